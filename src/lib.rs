@@ -1,0 +1,20 @@
+//! vrsph: an interactive explorer for variable-resolution smoothed particle hydrodynamics.
+//!
+//! The solver implements the weakly compressible SPH scheme of Vacondio, Rogers, Stansby,
+//! Mignosa and Feldman, "Variable resolution for SPH: a dynamic particle coalescing and
+//! splitting scheme" (CMAME 256, 2013): every particle carries its own mass and smoothing
+//! length; a momentum-conserving pressure gradient for mixed smoothing lengths, density
+//! diffusion and particle shifting keep it accurate.
+//!
+//! Modules:
+//! - [`sim`]: the solver (plain data in, plain data out; no GUI, GPU or logging dependency).
+//! - [`scene`]: scene files (`cases/*.toml`), the parameter declarations, validation and the
+//!   analytic solutions of the validation cases.
+//! - [`run`]: the headless runner behind `vrsph run` (summary, metrics).
+//!
+//! Feature flags: `gui` (default) builds the desktop explorer; without it (`--no-default-features`)
+//! only the solver, the scenes and the headless runner are built.
+
+pub mod run;
+pub mod scene;
+pub mod sim;

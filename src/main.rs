@@ -1,0 +1,168 @@
+//! The `vrsph` command: with no arguments it opens the explorer on the default case; `vrsph run`
+//! runs any case headless and reports its accuracy and cost.
+
+use clap::{Parser, Subcommand};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use vrsph::run::{RunOptions, run};
+use vrsph::scene::SceneSource;
+use vrsph::scene::params::PARAMS;
+use vrsph::sim::fields::FIELDS;
+
+/// The default case the explorer opens.
+pub const DEFAULT_CASE: &str = "cases/taylor_green.toml";
+
+#[derive(Parser)]
+#[command(name = "vrsph", version, about = "Variable-resolution SPH explorer and headless runner")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a case headless and report its accuracy and cost.
+    Run {
+        /// The scene file (cases/*.toml).
+        case: PathBuf,
+        /// Simulated end time in seconds (default: the scene's time.end).
+        #[arg(long, conflicts_with = "steps")]
+        until: Option<f64>,
+        /// Run this many steps instead of to an end time.
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Override a declared parameter (repeatable): --set physics.density_diffusion.xi=0.2
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Solver threads (0: all cores).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Write the JSON summary here.
+        #[arg(long)]
+        summary: Option<PathBuf>,
+        /// Write the metrics time series (CSV) here.
+        #[arg(long)]
+        metrics: Option<PathBuf>,
+        /// No progress bar and no summary on standard output.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Check a scene file (and overrides) without running it.
+    Check {
+        /// The scene file.
+        case: PathBuf,
+        /// Overrides, as for `run`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+    },
+    /// List the declared parameters (keys for --set) with unit, range and help.
+    Params,
+    /// List the per-particle fields that can colour particles.
+    Fields,
+    /// Open the explorer (the same as no arguments).
+    Explore {
+        /// The scene file to open.
+        case: Option<PathBuf>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        None => explore(None),
+        Some(Command::Explore { case }) => explore(case),
+        Some(Command::Params) => {
+            for p in PARAMS {
+                println!("{}", p.describe());
+            }
+            ExitCode::SUCCESS
+        }
+        Some(Command::Fields) => {
+            for f in FIELDS {
+                println!("{:<14} {:<8} {}", f.name, f.unit, f.help);
+            }
+            ExitCode::SUCCESS
+        }
+        Some(Command::Check { case, sets }) => match SceneSource::open(&case, &sets) {
+            Ok(src) => {
+                let n = src.scene.particles();
+                println!("{}: ok ({} particles, {} fluid)", case.display(), n.len(), n.fluid_count());
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
+        Some(Command::Run { case, until, steps, sets, threads, summary, metrics, quiet }) => {
+            run_case(case, until, steps, sets, threads, summary, metrics, quiet)
+        }
+    }
+}
+
+/// Opens the explorer. Until the explorer lands, the main job runs the case headless.
+fn explore(case: Option<PathBuf>) -> ExitCode {
+    let case = case.unwrap_or_else(|| PathBuf::from(DEFAULT_CASE));
+    eprintln!("vrsph: the desktop explorer is not built yet; running {} headless", case.display());
+    run_case(case, None, None, vec![], 0, None, None, false)
+}
+
+/// `vrsph run`: validates, runs, writes the summary and metrics, maps the outcome to an exit code.
+#[allow(clippy::too_many_arguments)]
+fn run_case(
+    case: PathBuf,
+    until: Option<f64>,
+    steps: Option<u64>,
+    sets: Vec<String>,
+    threads: usize,
+    summary: Option<PathBuf>,
+    metrics: Option<PathBuf>,
+    quiet: bool,
+) -> ExitCode {
+    let src = match SceneSource::open(&case, &sets) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        // A second Ctrl-C is not caught: it ends the process at once.
+        let _ = ctrlc::set_handler(move || stop.store(true, std::sync::atomic::Ordering::SeqCst));
+    }
+    let opts = RunOptions {
+        until,
+        steps,
+        threads,
+        summary,
+        metrics,
+        progress: !quiet && std::io::stderr().is_terminal(),
+        stop: Some(stop),
+    };
+    match run(&src, &opts) {
+        Ok(out) => {
+            let s = &out.summary;
+            if !quiet {
+                println!("{}", serde_json::to_string_pretty(s).unwrap_or_default());
+            }
+            if let Some(e) = &s.error {
+                eprintln!("error: {e}");
+                ExitCode::from(3)
+            } else if s.interrupted {
+                eprintln!("interrupted at t = {:.6e} s (step {}); summary and metrics written", s.sim_time, s.steps);
+                ExitCode::from(130)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}

@@ -1,0 +1,246 @@
+//! The headless runner behind `vrsph run`: steps a scene to its end, writes the metrics time
+//! series and the JSON summary, and stops cleanly on instability or Ctrl-C.
+
+use crate::scene::SceneSource;
+use crate::scene::analytic::Analytic;
+use crate::sim::{SimError, Simulation, StageTimes};
+use glam::DVec2;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// How to run.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Simulated end time (s); default: the scene's `time.end`.
+    pub until: Option<f64>,
+    /// Number of steps instead of an end time.
+    pub steps: Option<u64>,
+    /// Solver threads (0: all cores).
+    pub threads: usize,
+    /// Where to write the JSON summary.
+    pub summary: Option<PathBuf>,
+    /// Where to write the metrics CSV.
+    pub metrics: Option<PathBuf>,
+    /// Show a progress bar (only on a terminal).
+    pub progress: bool,
+    /// Set to stop the run early (Ctrl-C); the summary still gets written.
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+/// The JSON summary of a run (every key is documented in the README).
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// Case name.
+    pub case: String,
+    /// Fluid particles at the end.
+    pub particles: usize,
+    /// Wall particles.
+    pub wall_particles: usize,
+    /// Steps taken.
+    pub steps: u64,
+    /// Simulated time reached (s).
+    pub sim_time: f64,
+    /// Wall-clock time of the stepping loop (s).
+    pub wall_secs: f64,
+    /// Fluid particle-steps per wall-clock second.
+    pub particle_steps_per_sec: f64,
+    /// Pair interactions (directed fluid neighbour entries) evaluated per wall-clock second.
+    pub interactions_per_sec: f64,
+    /// Solver threads.
+    pub threads: usize,
+    /// (M_end - M_0) / M_0 for the fluid mass.
+    pub mass_rel_drift: f64,
+    /// |P_end - P_0| of the fluid momentum (kg m/s per m).
+    pub momentum_abs_drift: f64,
+    /// Kinetic energy at the end (J/m).
+    pub kinetic_energy: f64,
+    /// Range of rho/rho0 - 1 at the end.
+    pub density_err_range: [f64; 2],
+    /// The last time step (s).
+    pub dt_last: f64,
+    /// False when the run stopped on an instability.
+    pub stable: bool,
+    /// True when the run was stopped early by the user.
+    pub interrupted: bool,
+    /// The instability diagnostic, or null.
+    pub error: Option<String>,
+    /// Analytic error norms at the end (cases with an analytic solution).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub errors: Option<BTreeMap<String, f64>>,
+    /// Seconds spent in each stage.
+    pub stage_secs: StageTimes,
+}
+
+/// The result of a run: the summary and the simulation in its final state.
+pub struct RunOutcome {
+    /// The summary (also written to `--summary`).
+    pub summary: Summary,
+    /// The final simulation.
+    pub sim: Simulation,
+}
+
+struct Metrics {
+    out: Option<std::io::BufWriter<std::fs::File>>,
+    keys: &'static [&'static str],
+}
+
+impl Metrics {
+    fn new(path: Option<&PathBuf>, analytic: Option<&Analytic>) -> anyhow::Result<Self> {
+        let keys = analytic.map_or(&[][..], |a| a.error_keys());
+        let out = match path {
+            Some(p) => {
+                let mut w = std::io::BufWriter::new(
+                    std::fs::File::create(p).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", p.display()))?,
+                );
+                write!(
+                    w,
+                    "time,step,dt,particles,kinetic_energy,mass,momentum_x,momentum_y,v_max,density_err_min,density_err_max"
+                )?;
+                for k in keys {
+                    write!(w, ",{k}")?;
+                }
+                writeln!(w)?;
+                Some(w)
+            }
+            None => None,
+        };
+        Ok(Metrics { out, keys })
+    }
+
+    fn row(&mut self, sim: &Simulation, analytic: Option<&Analytic>) -> anyhow::Result<()> {
+        let Some(w) = self.out.as_mut() else { return Ok(()) };
+        let d = sim.diagnostics();
+        write!(
+            w,
+            "{:.9e},{},{:.6e},{},{:.9e},{:.12e},{:.9e},{:.9e},{:.6e},{:.6e},{:.6e}",
+            sim.time,
+            sim.steps,
+            sim.last_dt.dt(),
+            d.fluid_particles,
+            d.kinetic_energy,
+            d.mass,
+            d.momentum[0],
+            d.momentum[1],
+            d.v_max,
+            d.density_err_min,
+            d.density_err_max
+        )?;
+        let errs = analytic.map(|a| a.errors(sim)).unwrap_or_default();
+        for k in self.keys {
+            match errs.get(*k) {
+                Some(v) => write!(w, ",{v:.6e}")?,
+                None => write!(w, ",")?,
+            }
+        }
+        writeln!(w)?;
+        Ok(())
+    }
+}
+
+/// Runs a validated scene.
+pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
+    let scene = &src.scene;
+    let analytic = scene.analytic();
+    let mut sim = scene.build(opts.threads);
+    let d0 = sim.diagnostics();
+    let end = opts.until.unwrap_or(scene.time.end);
+    let mut metrics = Metrics::new(opts.metrics.as_ref(), analytic.as_ref())?;
+    metrics.row(&sim, analytic.as_ref())?;
+    let every = scene.output.metrics_every;
+    let mut next_row = every;
+
+    let bar = if opts.progress {
+        let b = match opts.steps {
+            Some(n) => indicatif::ProgressBar::new(n),
+            None => indicatif::ProgressBar::new(1000),
+        };
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {msg} [{elapsed_precise} < {eta_precise}]")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Some(b)
+    } else {
+        None
+    };
+
+    sim.interactions = 0;
+    let start = Instant::now();
+    let mut error: Option<SimError> = None;
+    let mut interrupted = false;
+    let mut fluid_steps: u64 = 0;
+    loop {
+        let done = match opts.steps {
+            Some(n) => sim.steps >= n,
+            None => sim.time >= end,
+        };
+        if done {
+            break;
+        }
+        if opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
+            interrupted = true;
+            break;
+        }
+        let n_fluid = sim.parts.fluid_count() as u64;
+        let r = sim.step();
+        fluid_steps += n_fluid;
+        if let Err(e) = r {
+            error = Some(e);
+            break;
+        }
+        if sim.time >= next_row - 1e-12 * end {
+            metrics.row(&sim, analytic.as_ref())?;
+            next_row = if every > 0.0 { (sim.time / every).floor() * every + every } else { sim.time };
+        }
+        if let Some(b) = bar.as_ref().filter(|_| sim.steps.is_multiple_of(20)) {
+            {
+                match opts.steps {
+                    Some(_) => b.set_position(sim.steps),
+                    None => b.set_position(((sim.time / end) * 1000.0).min(1000.0) as u64),
+                }
+                b.set_message(format!("t = {:.4e} s, step {}, dt {:.2e} s", sim.time, sim.steps, sim.last_dt.dt()));
+            }
+        }
+    }
+    let wall = start.elapsed().as_secs_f64();
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    metrics.row(&sim, analytic.as_ref())?;
+    if let Some(w) = metrics.out.as_mut() {
+        w.flush()?;
+    }
+
+    let d = sim.diagnostics();
+    let stable = error.is_none();
+    let summary = Summary {
+        case: scene.name.clone(),
+        particles: d.fluid_particles,
+        wall_particles: sim.parts.len() - d.fluid_particles,
+        steps: sim.steps,
+        sim_time: sim.time,
+        wall_secs: wall,
+        particle_steps_per_sec: if wall > 0.0 { fluid_steps as f64 / wall } else { 0.0 },
+        interactions_per_sec: if wall > 0.0 { sim.interactions as f64 / wall } else { 0.0 },
+        threads: sim.threads(),
+        mass_rel_drift: (d.mass - d0.mass) / d0.mass,
+        momentum_abs_drift: (DVec2::from(d.momentum) - DVec2::from(d0.momentum)).length(),
+        kinetic_energy: d.kinetic_energy,
+        density_err_range: [d.density_err_min, d.density_err_max],
+        dt_last: sim.last_dt.dt(),
+        stable,
+        interrupted,
+        error: error.map(|e| e.to_string()),
+        errors: analytic.as_ref().filter(|_| stable).map(|a| a.errors(&sim)),
+        stage_secs: sim.total_times,
+    };
+    if let Some(p) = &opts.summary {
+        let text = serde_json::to_string_pretty(&summary)?;
+        std::fs::write(p, text + "\n").map_err(|e| anyhow::anyhow!("cannot write {}: {e}", p.display()))?;
+    }
+    Ok(RunOutcome { summary, sim })
+}

@@ -1,0 +1,481 @@
+//! Scenes: the TOML case files, their validation and the simulation they build.
+//!
+//! Loading is two-staged so that every error says where: serde (with `deny_unknown_fields`)
+//! reports syntax, unknown keys and wrong types with the file, line and column the `toml` crate
+//! gives; then every declared parameter ([`params::PARAMS`]) is range-checked and the scene's
+//! consistency checked (c0 against u_max, blocks inside the domain, the periodic box against the
+//! kernel support, ...), each error located at the offending key.
+
+pub mod analytic;
+pub mod geometry;
+pub mod params;
+pub mod types;
+
+pub use types::*;
+
+use crate::sim::domain::Domain;
+use crate::sim::eos::Tait;
+use crate::sim::kernel::{Kernel, SUPPORT};
+use crate::sim::particles::{Kind, NewParticle, Particles};
+use crate::sim::{SimParams, Simulation};
+use analytic::Analytic;
+use glam::DVec2;
+use params::{PARAMS, ParamValue};
+use std::path::Path;
+
+/// A scene error with its location.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}", self.render())]
+pub struct SceneError {
+    /// File name as given (or `--set` for an override).
+    pub file: String,
+    /// 1-based line and column, when known.
+    pub position: Option<(usize, usize)>,
+    /// The dotted key concerned, when known.
+    pub key: Option<String>,
+    /// What was wrong and what was expected.
+    pub message: String,
+}
+
+impl SceneError {
+    fn render(&self) -> String {
+        match self.position {
+            Some((l, c)) => format!("{}:{l}:{c}: {}", self.file, self.message),
+            None => format!("{}: {}", self.file, self.message),
+        }
+    }
+}
+
+/// A parsed scene and the text it came from (for locating errors).
+#[derive(Clone, Debug)]
+pub struct SceneSource {
+    /// The scene.
+    pub scene: Scene,
+    /// File label used in messages.
+    pub file: String,
+    /// The source text.
+    pub text: String,
+    /// Keys set from the command line (their errors are reported as `--set`).
+    pub overridden: Vec<String>,
+}
+
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rfind('\n').map_or(before.len(), |k| before.len() - k - 1) + 1;
+    (line, col)
+}
+
+/// Finds the byte span of the value at a dotted path such as `resolution.dx` or `block[1].max`.
+fn locate(text: &str, path: &str) -> Option<std::ops::Range<usize>> {
+    use toml::de::{DeTable, DeValue};
+    let doc = DeTable::parse(text).ok()?;
+    let mut table: &DeTable = doc.get_ref();
+    let parts: Vec<&str> = path.split('.').collect();
+    let mut span = None;
+    for (k, part) in parts.iter().enumerate() {
+        let (name, index) = match part.find('[') {
+            Some(b) => (&part[..b], part[b + 1..part.len() - 1].parse::<usize>().ok()),
+            None => (*part, None),
+        };
+        let (_, value) = table.iter().find(|(key, _)| key.get_ref().as_ref() == name)?;
+        let mut value = value;
+        if let Some(ix) = index {
+            match value.get_ref() {
+                DeValue::Array(a) => value = a.get(ix)?,
+                _ => return None,
+            }
+        }
+        span = Some(value.span());
+        if k + 1 < parts.len() {
+            match value.get_ref() {
+                DeValue::Table(t) => table = t,
+                _ => return span,
+            }
+        }
+    }
+    span
+}
+
+impl SceneSource {
+    /// Reads and parses a scene file (no validation yet).
+    pub fn load(path: &Path) -> Result<Self, SceneError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError {
+            file: file.clone(),
+            position: None,
+            key: None,
+            message: format!("cannot read the scene file: {e}"),
+        })?;
+        Self::parse(&text, &file)
+    }
+
+    /// Parses scene text; `file` labels messages.
+    pub fn parse(text: &str, file: &str) -> Result<Self, SceneError> {
+        let scene: Scene = toml::from_str(text).map_err(|e| SceneError {
+            file: file.to_string(),
+            position: e.span().map(|s| line_col(text, s.start)),
+            key: None,
+            message: e.message().trim().to_string(),
+        })?;
+        Ok(SceneSource { scene, file: file.to_string(), text: text.to_string(), overridden: vec![] })
+    }
+
+    /// Applies `key=value` overrides through the parameter declarations (same checks as the file).
+    pub fn apply_sets(&mut self, sets: &[String]) -> Result<(), SceneError> {
+        for s in sets {
+            let err = |message: String| SceneError { file: "--set".into(), position: None, key: None, message };
+            let (key, value) = s.split_once('=').ok_or_else(|| {
+                err(format!("`{s}`: expected key=value, for example physics.density_diffusion.xi=0.2"))
+            })?;
+            let key = key.trim();
+            let decl = params::param(key).ok_or_else(|| {
+                let keys: Vec<&str> = PARAMS.iter().map(|p| p.key).collect();
+                err(format!("`{key}` is not a declared parameter; known keys: {}", keys.join(", ")))
+            })?;
+            let v = decl.parse(value).map_err(|m| SceneError { key: Some(key.into()), ..err(m) })?;
+            (decl.set)(&mut self.scene, &v);
+            self.overridden.push(key.to_string());
+        }
+        Ok(())
+    }
+
+    /// An error located at `key` (in the file, or on the command line if it was overridden).
+    pub fn error_at(&self, key: &str, message: String) -> SceneError {
+        let top = key.split(['.', '[']).next().unwrap_or(key);
+        if self.overridden.iter().any(|k| k == key || k.starts_with(&format!("{top}.")))
+            && locate(&self.text, key).is_none()
+        {
+            return SceneError { file: "--set".into(), position: None, key: Some(key.into()), message };
+        }
+        let span = locate(&self.text, key).or_else(|| {
+            // Fall back to the enclosing table.
+            key.rsplit_once('.').and_then(|(parent, _)| locate(&self.text, parent))
+        });
+        SceneError {
+            file: self.file.clone(),
+            position: span.map(|s| line_col(&self.text, s.start)),
+            key: Some(key.into()),
+            message,
+        }
+    }
+
+    /// Checks every declared parameter's range and the scene's consistency.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        let s = &self.scene;
+        if s.version != 1 {
+            return Err(
+                self.error_at("version", format!("`version` = {}: this vrsph reads scene version 1", s.version))
+            );
+        }
+        for decl in PARAMS {
+            if let Some(v) = (decl.get)(s) {
+                decl.check(&v).map_err(|m| self.error_at(decl.key, m))?;
+            }
+        }
+        let (lo, hi) = (DVec2::from(s.domain.min), DVec2::from(s.domain.max));
+        for ax in 0..2 {
+            if hi[ax].partial_cmp(&lo[ax]) != Some(std::cmp::Ordering::Greater)
+                || !lo[ax].is_finite()
+                || !hi[ax].is_finite()
+            {
+                return Err(self.error_at(
+                    "domain.max",
+                    format!(
+                        "`domain.max` must exceed `domain.min` on both axes (got {:?} and {:?})",
+                        s.domain.min, s.domain.max
+                    ),
+                ));
+            }
+        }
+        let c0 = s.fluid.c0();
+        if c0 < 5.0 * s.fluid.u_max {
+            return Err(self.error_at(
+                "fluid.c0",
+                format!(
+                    "`fluid.c0` = {c0} is too small for `fluid.u_max` = {}: c0 must be at least 5 u_max (Mach <= 0.2, density variation about 4%); 10 u_max is the usual choice",
+                    s.fluid.u_max
+                ),
+            ));
+        }
+        let dx = s.resolution.dx;
+        let h = s.resolution.h_over_dx * dx;
+        for ax in 0..2 {
+            if s.domain.periodic[ax] && hi[ax] - lo[ax] < 3.0 * SUPPORT * h {
+                return Err(self.error_at(
+                    "domain.periodic",
+                    format!(
+                        "the periodic {} extent {} m is smaller than 3 kernel supports (3 x 2h = {} m): enlarge the domain or refine dx",
+                        ["x", "y"][ax],
+                        hi[ax] - lo[ax],
+                        3.0 * SUPPORT * h
+                    ),
+                ));
+            }
+        }
+        if s.blocks.is_empty() {
+            return Err(self.error_at("block", "the scene has no fluid: add at least one [[block]]".into()));
+        }
+        let tol = 1e-9 * (hi - lo).max_element();
+        for (k, b) in s.blocks.iter().enumerate() {
+            let key = format!("block[{k}]");
+            for ax in 0..2 {
+                if b.max[ax].partial_cmp(&b.min[ax]) != Some(std::cmp::Ordering::Greater) {
+                    return Err(self
+                        .error_at(&format!("{key}.max"), format!("`{key}.max` must exceed `{key}.min` on both axes")));
+                }
+                if b.min[ax] < lo[ax] - tol || b.max[ax] > hi[ax] + tol {
+                    return Err(self.error_at(
+                        &format!("{key}.min"),
+                        format!(
+                            "fluid block {k} [{:?}, {:?}] lies outside the domain [{:?}, {:?}]",
+                            b.min, b.max, s.domain.min, s.domain.max
+                        ),
+                    ));
+                }
+                let n = (b.max[ax] - b.min[ax]) / dx;
+                if (n - n.round()).abs() > 1e-6 {
+                    return Err(self.error_at(
+                        &format!("{key}.max"),
+                        format!(
+                            "fluid block {k} is {} m wide on {}, not a whole number of dx = {dx} m",
+                            b.max[ax] - b.min[ax],
+                            ["x", "y"][ax]
+                        ),
+                    ));
+                }
+            }
+            if matches!(b.initial, Initial::Hydrostatic) && s.physics.body_force.is_none() {
+                return Err(self.error_at(
+                    &format!("{key}.initial"),
+                    "`initial = \"hydrostatic\"` needs [physics.body_force]".into(),
+                ));
+            }
+            if matches!(b.initial, Initial::TaylorGreen) && !matches!(s.analytic, Some(AnalyticCfg::TaylorGreen { .. }))
+            {
+                return Err(self.error_at(
+                    &format!("{key}.initial"),
+                    "`initial = \"taylor_green\"` needs [analytic] kind = \"taylor_green\"".into(),
+                ));
+            }
+        }
+        for (k, w) in s.walls.iter().enumerate() {
+            self.validate_wall(k, w, h)?;
+        }
+        match &s.analytic {
+            Some(AnalyticCfg::TaylorGreen { u }) => {
+                if !(s.domain.periodic[0] && s.domain.periodic[1]) {
+                    return Err(self.error_at(
+                        "analytic",
+                        "the Taylor-Green solution needs a doubly periodic domain (`domain.periodic = [true, true]`)"
+                            .into(),
+                    ));
+                }
+                if ((hi.x - lo.x) - (hi.y - lo.y)).abs() > tol {
+                    return Err(self.error_at("analytic", "the Taylor-Green solution needs a square domain".into()));
+                }
+                if !(*u > 0.0 && u.is_finite()) {
+                    return Err(self
+                        .error_at("analytic.u", format!("`analytic.u` = {u}: expected a positive amplitude in m/s")));
+                }
+            }
+            Some(AnalyticCfg::Poiseuille) => {
+                if s.physics.viscosity.is_none() || s.physics.body_force.as_ref().is_none_or(|b| b.x == 0.0) {
+                    return Err(self.error_at(
+                        "analytic",
+                        "the Poiseuille solution needs [physics.viscosity] and a non-zero `physics.body_force.x`"
+                            .into(),
+                    ));
+                }
+                if !s.domain.periodic[0] || s.domain.periodic[1] || s.walls.is_empty() {
+                    return Err(self.error_at(
+                        "analytic",
+                        "the Poiseuille solution needs a domain periodic in x only, with walls at its y bounds".into(),
+                    ));
+                }
+            }
+            Some(AnalyticCfg::Hydrostatic) if s.physics.body_force.is_none() => {
+                return Err(self.error_at("analytic", "the hydrostatic solution needs [physics.body_force]".into()));
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    fn validate_wall(&self, k: usize, w: &WallCfg, h: f64) -> Result<(), SceneError> {
+        let key = format!("wall[{k}]");
+        let dx = self.scene.resolution.dx;
+        let need = |field: &str, ok: bool| {
+            if ok {
+                Ok(())
+            } else {
+                Err(self.error_at(
+                    &key,
+                    format!("`{key}`: a {} wall needs `{field}`", format!("{:?}", w.shape).to_lowercase()),
+                ))
+            }
+        };
+        match w.shape {
+            WallShape::Container | WallShape::Box => {
+                need("min", w.min.is_some())?;
+                need("max", w.max.is_some())?;
+                let (a, b) = (w.min.unwrap_or_default(), w.max.unwrap_or_default());
+                if !(b[0] > a[0] && b[1] > a[1]) {
+                    return Err(self
+                        .error_at(&format!("{key}.max"), format!("`{key}.max` must exceed `{key}.min` on both axes")));
+                }
+            }
+            WallShape::Circle => {
+                need("center", w.center.is_some())?;
+                need("radius", w.radius.is_some())?;
+                let r = w.radius.unwrap_or(0.0);
+                if !(r > 0.0 && r.is_finite()) {
+                    return Err(self.error_at(
+                        &format!("{key}.radius"),
+                        format!("`{key}.radius` = {r}: expected a positive radius in m"),
+                    ));
+                }
+            }
+            WallShape::Polyline => {
+                need("points", w.points.is_some())?;
+                if w.points.as_ref().is_some_and(|p| p.len() < 2) {
+                    return Err(
+                        self.error_at(&format!("{key}.points"), format!("`{key}.points` needs at least 2 vertices"))
+                    );
+                }
+            }
+        }
+        if w.layers as f64 * dx < SUPPORT * h - 1e-9 * dx || w.layers > 16 {
+            return Err(self.error_at(
+                &format!("{key}.layers"),
+                format!(
+                    "`{key}.layers` = {} makes the wall {:.3} dx thick; it must cover the kernel support 2h = {:.3} dx (at least {} layers, at most 16)",
+                    w.layers,
+                    w.layers as f64,
+                    SUPPORT * h / dx,
+                    (SUPPORT * h / dx - 1e-9).ceil()
+                ),
+            ));
+        }
+        if w.velocity.iter().any(|v| !v.is_finite()) {
+            return Err(self.error_at(&format!("{key}.velocity"), "wall velocity must be finite".into()));
+        }
+        Ok(())
+    }
+
+    /// Loads, applies overrides and validates in one go.
+    pub fn open(path: &Path, sets: &[String]) -> Result<Self, SceneError> {
+        let mut src = Self::load(path)?;
+        src.apply_sets(sets)?;
+        src.validate()?;
+        Ok(src)
+    }
+}
+
+impl Scene {
+    /// The solver parameters of this scene.
+    pub fn sim_params(&self) -> SimParams {
+        SimParams {
+            kernel: Kernel::new(self.resolution.kernel),
+            eos: self.eos(),
+            nu: self.physics.viscosity.as_ref().map(|v| v.nu),
+            body_force: self.physics.body_force.as_ref().map(|b| DVec2::new(b.x, b.y)),
+            xi: self.physics.density_diffusion.as_ref().map(|d| d.xi),
+            cfl: self.time.cfl,
+            density_bound: self.time.density_bound,
+            domain: Domain {
+                min: DVec2::from(self.domain.min),
+                max: DVec2::from(self.domain.max),
+                periodic: self.domain.periodic,
+            },
+            wall_moves: self.walls.iter().map(|w| w.moves).collect(),
+            resort_every: 20,
+        }
+    }
+
+    /// The equation of state of this scene.
+    pub fn eos(&self) -> Tait {
+        Tait::new(self.fluid.rho0, self.fluid.c0(), self.fluid.gamma, self.fluid.background_pressure)
+    }
+
+    /// The analytic solution, if the scene has one.
+    pub fn analytic(&self) -> Option<Analytic> {
+        Analytic::from_scene(self)
+    }
+
+    /// Generates the particles: fluid blocks (minus anything inside solid walls), then walls.
+    pub fn particles(&self) -> Particles {
+        let dx = self.resolution.dx;
+        let h = self.resolution.h_over_dx * dx;
+        let eos = self.eos();
+        let analytic = self.analytic();
+        let g = self.physics.body_force.as_ref().map_or(0.0, |b| DVec2::new(b.x, b.y).length());
+        let mut parts = Particles::new();
+        let mut seen = Vec::new();
+        for b in &self.blocks {
+            for x in geometry::block_points(b.min, b.max, dx) {
+                if self.walls.iter().any(|w| geometry::inside_solid(w, x)) {
+                    continue;
+                }
+                // Overlapping blocks: keep the first particle at a lattice site.
+                if seen.iter().any(|&(lo, hi): &(DVec2, DVec2)| x.x > lo.x && x.x < hi.x && x.y > lo.y && x.y < hi.y) {
+                    continue;
+                }
+                let (v, p) = match b.initial {
+                    Initial::Rest => (DVec2::ZERO, 0.0),
+                    Initial::Hydrostatic => (DVec2::ZERO, self.fluid.rho0 * g * (b.max[1] - x.y)),
+                    Initial::TaylorGreen => {
+                        let a = analytic.as_ref();
+                        (
+                            a.and_then(|a| a.velocity(x, 0.0)).unwrap_or_default(),
+                            a.and_then(|a| a.pressure(x, 0.0)).unwrap_or(0.0),
+                        )
+                    }
+                };
+                let rho = eos.density(p + eos.p_background);
+                parts.push(NewParticle {
+                    x,
+                    v: v + DVec2::from(b.velocity),
+                    rho,
+                    m: rho * dx * dx,
+                    h,
+                    kind: Kind::Fluid,
+                    level: 0,
+                    group: 0,
+                });
+            }
+            seen.push((DVec2::from(b.min), DVec2::from(b.max)));
+        }
+        let domain = self.sim_params().domain;
+        for (k, w) in self.walls.iter().enumerate() {
+            for x in geometry::wall_points(w, dx) {
+                parts.push(NewParticle {
+                    x: domain.wrap(x),
+                    v: DVec2::from(w.velocity),
+                    rho: self.fluid.rho0,
+                    m: self.fluid.rho0 * dx * dx,
+                    h,
+                    kind: Kind::Wall,
+                    level: 0,
+                    group: k as u16,
+                });
+            }
+        }
+        parts
+    }
+
+    /// Builds the simulation (`threads = 0`: all cores).
+    pub fn build(&self, threads: usize) -> Simulation {
+        Simulation::new(self.particles(), self.sim_params(), threads)
+    }
+
+    /// The scene as TOML text that `vrsph run` accepts.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_else(|e| format!("# could not serialise the scene: {e}\n"))
+    }
+
+    /// Reads a declared parameter's current value.
+    pub fn get_param(&self, key: &str) -> Option<ParamValue> {
+        params::param(key).and_then(|d| (d.get)(self))
+    }
+}

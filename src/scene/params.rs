@@ -1,0 +1,291 @@
+//! Every tunable parameter, declared once: key, unit, range, help, and whether it can change
+//! while a run goes on. The declarations drive validation of scene files, `--set key=value`,
+//! `vrsph params`, and the explorer's parameter panel.
+
+use super::types::{BodyForceCfg, DiffusionCfg, Scene, ViscosityCfg};
+use crate::sim::kernel::KernelKind;
+
+/// The kind of value and its allowed range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ParamKind {
+    /// A real number in `[min, max]`.
+    Real {
+        /// Smallest allowed value.
+        min: f64,
+        /// Largest allowed value.
+        max: f64,
+    },
+    /// One of a list of names.
+    Choice(&'static [&'static str]),
+}
+
+/// A parameter value.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamValue {
+    /// A number.
+    Real(f64),
+    /// A name.
+    Choice(String),
+}
+
+impl std::fmt::Display for ParamValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ParamValue::Real(x) => write!(f, "{x}"),
+            ParamValue::Choice(s) => write!(f, "\"{s}\""),
+        }
+    }
+}
+
+/// One declared parameter.
+#[derive(Clone, Copy)]
+pub struct ParamDecl {
+    /// Dotted key, as in the scene file (`physics.density_diffusion.xi`).
+    pub key: &'static str,
+    /// SI unit ("1" for dimensionless).
+    pub unit: &'static str,
+    /// Kind and range.
+    pub kind: ParamKind,
+    /// What it does and why the range.
+    pub help: &'static str,
+    /// True when it may change during a run; false when it applies on reset.
+    pub live: bool,
+    /// Reads it from a scene (`None`: the term it belongs to is off).
+    pub get: fn(&Scene) -> Option<ParamValue>,
+    /// Writes it into a scene (turning its term on if needed). The value has been checked
+    /// against `kind` already.
+    pub set: fn(&mut Scene, &ParamValue),
+}
+
+impl std::fmt::Debug for ParamDecl {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ParamDecl").field("key", &self.key).finish()
+    }
+}
+
+impl ParamDecl {
+    /// Checks a value against the declared kind and range; the error says why.
+    pub fn check(&self, v: &ParamValue) -> Result<(), String> {
+        match (self.kind, v) {
+            (ParamKind::Real { min, max }, ParamValue::Real(x)) => {
+                if x.is_finite() && *x >= min && *x <= max {
+                    Ok(())
+                } else {
+                    Err(format!(
+                        "`{}` = {x} is out of range: expected a number in [{min}, {max}] {} ({})",
+                        self.key, self.unit, self.help
+                    ))
+                }
+            }
+            (ParamKind::Choice(names), ParamValue::Choice(s)) => {
+                if names.contains(&s.as_str()) {
+                    Ok(())
+                } else {
+                    Err(format!("`{}` = \"{s}\" is not one of {}", self.key, quote_list(names)))
+                }
+            }
+            (ParamKind::Real { .. }, ParamValue::Choice(s)) => {
+                Err(format!("`{}` expects a number ({}), found \"{s}\"", self.key, self.unit))
+            }
+            (ParamKind::Choice(names), ParamValue::Real(x)) => {
+                Err(format!("`{}` expects one of {}, found {x}", self.key, quote_list(names)))
+            }
+        }
+    }
+
+    /// Parses the text of `--set key=text` for this parameter.
+    pub fn parse(&self, text: &str) -> Result<ParamValue, String> {
+        let t = text.trim();
+        let v = match self.kind {
+            ParamKind::Real { .. } => ParamValue::Real(
+                t.parse::<f64>()
+                    .map_err(|_| format!("`{}` expects a number ({}), found `{t}`", self.key, self.unit))?,
+            ),
+            ParamKind::Choice(_) => ParamValue::Choice(t.trim_matches('"').to_string()),
+        };
+        self.check(&v)?;
+        Ok(v)
+    }
+
+    /// A one-line description for listings: key, unit, range, live or restart, help.
+    pub fn describe(&self) -> String {
+        let range = match self.kind {
+            ParamKind::Real { min, max } => format!("[{min}, {max}] {}", self.unit),
+            ParamKind::Choice(n) => n.join(" | "),
+        };
+        let when = if self.live { "live" } else { "restart" };
+        format!("{:<36} {:<28} {:<8} {}", self.key, range, when, self.help)
+    }
+}
+
+fn quote_list(names: &[&str]) -> String {
+    names.iter().map(|n| format!("\"{n}\"")).collect::<Vec<_>>().join(", ")
+}
+
+fn real(v: &ParamValue) -> f64 {
+    match v {
+        ParamValue::Real(x) => *x,
+        ParamValue::Choice(_) => f64::NAN,
+    }
+}
+
+const fn r(min: f64, max: f64) -> ParamKind {
+    ParamKind::Real { min, max }
+}
+
+/// All declared parameters.
+pub const PARAMS: &[ParamDecl] = &[
+    ParamDecl {
+        key: "fluid.rho0",
+        unit: "kg/m^3",
+        kind: r(1e-3, 1e5),
+        help: "reference density",
+        live: false,
+        get: |s| Some(ParamValue::Real(s.fluid.rho0)),
+        set: |s, v| s.fluid.rho0 = real(v),
+    },
+    ParamDecl {
+        key: "fluid.u_max",
+        unit: "m/s",
+        kind: r(1e-12, 1e4),
+        help: "largest expected speed; c0 defaults to 10 u_max",
+        live: false,
+        get: |s| Some(ParamValue::Real(s.fluid.u_max)),
+        set: |s, v| s.fluid.u_max = real(v),
+    },
+    ParamDecl {
+        key: "fluid.c0",
+        unit: "m/s",
+        kind: r(1e-12, 1e5),
+        help: "artificial speed of sound; at least 5 u_max (Mach <= 0.2)",
+        live: false,
+        get: |s| Some(ParamValue::Real(s.fluid.c0())),
+        set: |s, v| s.fluid.c0 = Some(real(v)),
+    },
+    ParamDecl {
+        key: "fluid.gamma",
+        unit: "1",
+        kind: r(1.0, 7.0),
+        help: "Tait exponent",
+        live: false,
+        get: |s| Some(ParamValue::Real(s.fluid.gamma)),
+        set: |s, v| s.fluid.gamma = real(v),
+    },
+    ParamDecl {
+        key: "fluid.background_pressure",
+        unit: "Pa",
+        kind: r(0.0, 1e9),
+        help: "constant added to the equation of state",
+        live: false,
+        get: |s| Some(ParamValue::Real(s.fluid.background_pressure)),
+        set: |s, v| s.fluid.background_pressure = real(v),
+    },
+    ParamDecl {
+        key: "resolution.dx",
+        unit: "m",
+        kind: r(1e-7, 1e3),
+        help: "base particle spacing",
+        live: false,
+        get: |s| Some(ParamValue::Real(s.resolution.dx)),
+        set: |s, v| s.resolution.dx = real(v),
+    },
+    ParamDecl {
+        key: "resolution.h_over_dx",
+        unit: "1",
+        kind: r(1.0, 2.5),
+        help: "smoothing length over spacing: below 1 too few neighbours, above 2.5 cost without accuracy",
+        live: false,
+        get: |s| Some(ParamValue::Real(s.resolution.h_over_dx)),
+        set: |s, v| s.resolution.h_over_dx = real(v),
+    },
+    ParamDecl {
+        key: "resolution.kernel",
+        unit: "",
+        kind: ParamKind::Choice(KernelKind::NAMES),
+        help: "smoothing kernel",
+        live: false,
+        get: |s| Some(ParamValue::Choice(s.resolution.kernel.name().to_string())),
+        set: |s, v| {
+            if let ParamValue::Choice(n) = v {
+                s.resolution.kernel = KernelKind::from_name(n).unwrap_or_default();
+            }
+        },
+    },
+    ParamDecl {
+        key: "time.end",
+        unit: "s",
+        kind: r(1e-12, 1e6),
+        help: "simulated end time",
+        live: true,
+        get: |s| Some(ParamValue::Real(s.time.end)),
+        set: |s, v| s.time.end = real(v),
+    },
+    ParamDecl {
+        key: "time.cfl",
+        unit: "1",
+        kind: r(0.01, 0.5),
+        help: "CFL number of the acoustic time-step limit",
+        live: true,
+        get: |s| Some(ParamValue::Real(s.time.cfl)),
+        set: |s, v| s.time.cfl = real(v),
+    },
+    ParamDecl {
+        key: "time.density_bound",
+        unit: "1",
+        kind: r(0.001, 0.9),
+        help: "largest |rho/rho0 - 1| before the run stops as unstable",
+        live: true,
+        get: |s| Some(ParamValue::Real(s.time.density_bound)),
+        set: |s, v| s.time.density_bound = real(v),
+    },
+    ParamDecl {
+        key: "physics.viscosity.nu",
+        unit: "m^2/s",
+        kind: r(0.0, 1e3),
+        help: "kinematic viscosity (laminar, Morris 1997)",
+        live: true,
+        get: |s| s.physics.viscosity.as_ref().map(|v| ParamValue::Real(v.nu)),
+        set: |s, v| s.physics.viscosity = Some(ViscosityCfg { nu: real(v) }),
+    },
+    ParamDecl {
+        key: "physics.density_diffusion.xi",
+        unit: "1",
+        kind: r(0.0, 1.0),
+        help: "density diffusion coefficient (0.2 = Molteni-Colagrossi delta 0.1)",
+        live: true,
+        get: |s| s.physics.density_diffusion.as_ref().map(|d| ParamValue::Real(d.xi)),
+        set: |s, v| s.physics.density_diffusion = Some(DiffusionCfg { xi: real(v) }),
+    },
+    ParamDecl {
+        key: "physics.body_force.x",
+        unit: "m/s^2",
+        kind: r(-1e6, 1e6),
+        help: "body force, x component",
+        live: true,
+        get: |s| s.physics.body_force.as_ref().map(|b| ParamValue::Real(b.x)),
+        set: |s, v| s.physics.body_force.get_or_insert_with(BodyForceCfg::default).x = real(v),
+    },
+    ParamDecl {
+        key: "physics.body_force.y",
+        unit: "m/s^2",
+        kind: r(-1e6, 1e6),
+        help: "body force, y component (gravity: -9.81)",
+        live: true,
+        get: |s| s.physics.body_force.as_ref().map(|b| ParamValue::Real(b.y)),
+        set: |s, v| s.physics.body_force.get_or_insert_with(BodyForceCfg::default).y = real(v),
+    },
+    ParamDecl {
+        key: "output.metrics_every",
+        unit: "s",
+        kind: r(0.0, 1e6),
+        help: "simulated time between metrics rows (0: every step)",
+        live: true,
+        get: |s| Some(ParamValue::Real(s.output.metrics_every)),
+        set: |s, v| s.output.metrics_every = real(v),
+    },
+];
+
+/// Looks a declaration up by key.
+pub fn param(key: &str) -> Option<&'static ParamDecl> {
+    PARAMS.iter().find(|p| p.key == key)
+}

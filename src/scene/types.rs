@@ -1,0 +1,297 @@
+//! The serde types of a scene file (`cases/*.toml`, `version = 1`). Unknown keys are refused.
+
+use crate::sim::kernel::KernelKind;
+use serde::{Deserialize, Serialize};
+
+/// A complete scene: everything a run needs.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// File format version; must be 1.
+    pub version: u32,
+    /// Short identifier of the case.
+    pub name: String,
+    /// What the case shows, what to look at, what to try (shown by the explorer).
+    #[serde(default)]
+    pub description: String,
+    /// The fluid domain and its periodic axes.
+    pub domain: DomainCfg,
+    /// Fluid properties.
+    pub fluid: FluidCfg,
+    /// Spacing, kernel and h/dx.
+    pub resolution: ResolutionCfg,
+    /// End time and time-step control.
+    pub time: TimeCfg,
+    /// The physics terms the scene uses; an absent term costs nothing.
+    #[serde(default)]
+    pub physics: PhysicsCfg,
+    /// Fluid blocks, filled on a lattice of spacing `resolution.dx`.
+    #[serde(default, rename = "block")]
+    pub blocks: Vec<BlockCfg>,
+    /// Walls of boundary particles.
+    #[serde(default, rename = "wall")]
+    pub walls: Vec<WallCfg>,
+    /// Analytic solution to compare with, when the case has one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub analytic: Option<AnalyticCfg>,
+    /// Output settings.
+    #[serde(default)]
+    pub output: OutputCfg,
+}
+
+/// `[domain]`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DomainCfg {
+    /// Lower corner (m).
+    pub min: [f64; 2],
+    /// Upper corner (m).
+    pub max: [f64; 2],
+    /// Periodic in x, in y.
+    #[serde(default)]
+    pub periodic: [bool; 2],
+}
+
+/// `[fluid]`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FluidCfg {
+    /// Reference density (kg/m^3).
+    pub rho0: f64,
+    /// Largest expected speed (m/s); sets `c0 = 10 u_max` when `c0` is absent.
+    pub u_max: f64,
+    /// Artificial speed of sound (m/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c0: Option<f64>,
+    /// Tait exponent.
+    #[serde(default = "default_gamma")]
+    pub gamma: f64,
+    /// Background pressure added to the equation of state (Pa).
+    #[serde(default)]
+    pub background_pressure: f64,
+}
+
+fn default_gamma() -> f64 {
+    7.0
+}
+
+impl FluidCfg {
+    /// The speed of sound in force: `c0`, or `10 u_max`.
+    pub fn c0(&self) -> f64 {
+        self.c0.unwrap_or(10.0 * self.u_max)
+    }
+}
+
+/// `[resolution]`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ResolutionCfg {
+    /// Base particle spacing (m).
+    pub dx: f64,
+    /// Smoothing length over spacing.
+    #[serde(default = "default_h_over_dx")]
+    pub h_over_dx: f64,
+    /// Kernel.
+    #[serde(default)]
+    pub kernel: KernelKind,
+}
+
+fn default_h_over_dx() -> f64 {
+    1.3
+}
+
+/// `[time]`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TimeCfg {
+    /// End time (s).
+    pub end: f64,
+    /// CFL number.
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    /// Largest allowed `|rho/rho0 - 1|`.
+    #[serde(default = "default_density_bound")]
+    pub density_bound: f64,
+}
+
+fn default_cfl() -> f64 {
+    0.25
+}
+fn default_density_bound() -> f64 {
+    0.5
+}
+
+/// `[physics]`: each present table turns a term on.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PhysicsCfg {
+    /// Laminar (Morris) viscosity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub viscosity: Option<ViscosityCfg>,
+    /// Body force (gravity or a driving force).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body_force: Option<BodyForceCfg>,
+    /// Density diffusion.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density_diffusion: Option<DiffusionCfg>,
+}
+
+/// `[physics.viscosity]`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ViscosityCfg {
+    /// Kinematic viscosity (m^2/s).
+    pub nu: f64,
+}
+
+/// `[physics.body_force]`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct BodyForceCfg {
+    /// x component (m/s^2).
+    #[serde(default)]
+    pub x: f64,
+    /// y component (m/s^2).
+    #[serde(default)]
+    pub y: f64,
+}
+
+/// `[physics.density_diffusion]`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DiffusionCfg {
+    /// Coefficient xi (0.2 here is Molteni & Colagrossi's delta = 0.1).
+    pub xi: f64,
+}
+
+/// Initial state of a fluid block.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Initial {
+    /// At rest, `rho = rho0`.
+    #[default]
+    Rest,
+    /// At rest with the hydrostatic pressure of the body force below the block's top.
+    Hydrostatic,
+    /// The Taylor-Green vortex at t = 0 (velocity and pressure), needs `[analytic]` of that kind.
+    TaylorGreen,
+}
+
+/// `[[block]]`: a rectangle of fluid.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BlockCfg {
+    /// Lower corner (m).
+    pub min: [f64; 2],
+    /// Upper corner (m).
+    pub max: [f64; 2],
+    /// Initial state.
+    #[serde(default)]
+    pub initial: Initial,
+    /// Initial velocity added to the initial state (m/s).
+    #[serde(default)]
+    pub velocity: [f64; 2],
+}
+
+/// Wall shapes.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum WallShape {
+    /// Layers outside the sides of the rectangle `[min, max]` (a tank or channel).
+    Container,
+    /// A solid rectangle `[min, max]` (an obstacle).
+    Box,
+    /// A solid disk of `radius` about `center`.
+    Circle,
+    /// Layers along the polyline `points`, on the right of the direction of travel.
+    Polyline,
+}
+
+/// The sides of a container.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    /// y = min.y
+    Bottom,
+    /// y = max.y
+    Top,
+    /// x = min.x
+    Left,
+    /// x = max.x
+    Right,
+}
+
+/// `[[wall]]`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WallCfg {
+    /// The shape.
+    pub shape: WallShape,
+    /// Lower corner (container, box) (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<[f64; 2]>,
+    /// Upper corner (container, box) (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<[f64; 2]>,
+    /// Container sides that get a wall (default: all four).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sides: Option<Vec<Side>>,
+    /// Centre (circle) (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center: Option<[f64; 2]>,
+    /// Radius (circle) (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Vertices (polyline) (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<Vec<[f64; 2]>>,
+    /// Number of particle layers (the wall's thickness in units of dx).
+    #[serde(default = "default_layers")]
+    pub layers: u32,
+    /// Prescribed wall velocity (m/s): the no-slip condition's wall speed.
+    #[serde(default)]
+    pub velocity: [f64; 2],
+    /// Whether the wall's particles translate with `velocity` (a moving plate) or stay put
+    /// (a lid whose surface slides).
+    #[serde(default)]
+    pub moves: bool,
+}
+
+fn default_layers() -> u32 {
+    3
+}
+
+/// `[analytic]`: the analytic solution the run is compared with.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum AnalyticCfg {
+    /// Taylor-Green vortex of amplitude `u` (m/s) in a doubly periodic square.
+    TaylorGreen {
+        /// Velocity amplitude (m/s).
+        u: f64,
+    },
+    /// Poiseuille start-up flow (Morris et al. 1997) between walls at the domain's y bounds,
+    /// driven by `physics.body_force.x`.
+    Poiseuille,
+    /// Hydrostatic pressure `rho0 |g| (top - y)` below the top of the first block.
+    Hydrostatic,
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OutputCfg {
+    /// Simulated time between metrics rows (s); 0: every step.
+    #[serde(default = "default_metrics_every")]
+    pub metrics_every: f64,
+}
+
+fn default_metrics_every() -> f64 {
+    0.01
+}
+
+impl Default for OutputCfg {
+    fn default() -> Self {
+        OutputCfg { metrics_every: default_metrics_every() }
+    }
+}

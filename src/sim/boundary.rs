@@ -1,0 +1,64 @@
+//! Solid walls of boundary particles (Adami, Hu & Adams 2012, J. Comput. Phys. 231).
+//!
+//! Each wall particle `w` gathers its fluid neighbours `f` and takes
+//!
+//! ```text
+//! p_w   = [ sum_f p_f W_wf + (g - a_w) . sum_f rho_f (x_w - x_f) W_wf ] / sum_f W_wf      (Adami eq. 27)
+//! rho_w = EOS^-1(p_w)
+//! v~_w  = sum_f v_f W_wf / sum_f W_wf,   v^_w = 2 v_w - v~_w                            (no-slip, eq. 22-23)
+//! ```
+//!
+//! `W_wf = W(r_wf, h_w)`. The prescribed wall velocity `v_w` enters the continuity equation
+//! (no penetration), the extrapolated `v^_w` the viscous term (no slip). A wall with no fluid
+//! neighbour keeps `p = p_b`, `rho = rho0`, `v^ = v_w`.
+
+use super::domain::Domain;
+use super::eos::Tait;
+use super::kernel::Kernel;
+use super::neighbors::NeighborList;
+use super::particles::{Kind, Particles};
+use glam::DVec2;
+use rayon::prelude::*;
+
+/// Updates `p`, `rho_eval` and `v_eval` of every wall particle from the fluid's evaluation state.
+/// `g` is the body force (m/s^2); walls are taken as unaccelerated (`a_w = 0`).
+pub fn extrapolate_walls(
+    parts: &mut Particles,
+    nbrs: &NeighborList,
+    domain: &Domain,
+    kernel: &Kernel,
+    eos: &Tait,
+    g: DVec2,
+) {
+    let (x, h, kind, v) = (&parts.x, &parts.h, &parts.kind, &parts.v);
+    let (p_f, rho_f, v_f) = (&parts.p, &parts.rho_eval, &parts.v_eval);
+    let out: Vec<(usize, f64, f64, DVec2)> = (0..parts.len())
+        .into_par_iter()
+        .with_min_len(256)
+        .filter(|&i| kind[i] == Kind::Wall)
+        .map(|i| {
+            let (mut sw, mut sp, mut srx, mut sv) = (0.0, 0.0, DVec2::ZERO, DVec2::ZERO);
+            for &j in nbrs.of(i) {
+                let j = j as usize;
+                let d = domain.delta(x[i], x[j]);
+                let w = kernel.w(d.length(), h[i]);
+                sw += w;
+                sp += p_f[j] * w;
+                srx += rho_f[j] * w * d;
+                sv += v_f[j] * w;
+            }
+            if sw > 0.0 {
+                let p = ((sp + g.dot(srx)) / sw).max(eos.p_background);
+                (i, p, eos.density(p), 2.0 * v[i] - sv / sw)
+            } else {
+                (i, eos.p_background, eos.rho0, v[i])
+            }
+        })
+        .collect();
+    for (i, p, rho, vhat) in out {
+        parts.p[i] = p;
+        parts.rho_eval[i] = rho;
+        parts.rho[i] = rho;
+        parts.v_eval[i] = vhat;
+    }
+}

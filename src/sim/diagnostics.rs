@@ -1,0 +1,135 @@
+//! Conserved quantities, error bounds and the stability check.
+//!
+//! Sums are taken over fixed chunks of particles and the chunk results added in order, so every
+//! figure is bitwise identical whatever the thread count.
+
+use super::domain::Domain;
+use super::particles::{Kind, Particles};
+use glam::DVec2;
+use rayon::prelude::*;
+use serde::Serialize;
+
+const SUM_CHUNK: usize = 4096;
+
+/// A deterministic parallel sum of `f(i)` over fluid particles.
+pub fn fluid_sum<T, F>(parts: &Particles, f: F) -> T
+where
+    T: Send + Copy + Default + std::ops::Add<Output = T>,
+    F: Fn(usize) -> T + Sync,
+{
+    let n = parts.len();
+    let partial: Vec<T> = (0..n.div_ceil(SUM_CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            let mut s = T::default();
+            for i in c * SUM_CHUNK..((c + 1) * SUM_CHUNK).min(n) {
+                if parts.kind[i] == Kind::Fluid {
+                    s = s + f(i);
+                }
+            }
+            s
+        })
+        .collect();
+    partial.into_iter().fold(T::default(), |a, b| a + b)
+}
+
+/// Whole-system figures at one instant.
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct Diagnostics {
+    /// Fluid particles.
+    pub fluid_particles: usize,
+    /// Kinetic energy sum m |v|^2 / 2 (J/m).
+    pub kinetic_energy: f64,
+    /// Total fluid mass (kg/m).
+    pub mass: f64,
+    /// Total fluid momentum (kg m/s per m).
+    pub momentum: [f64; 2],
+    /// Largest fluid speed (m/s).
+    pub v_max: f64,
+    /// Smallest `rho/rho0 - 1` over the fluid.
+    pub density_err_min: f64,
+    /// Largest `rho/rho0 - 1` over the fluid.
+    pub density_err_max: f64,
+}
+
+/// Computes [`Diagnostics`].
+pub fn diagnostics(parts: &Particles, rho0: f64) -> Diagnostics {
+    let ke = fluid_sum(parts, |i| 0.5 * parts.m[i] * parts.v[i].length_squared());
+    let mass = fluid_sum(parts, |i| parts.m[i]);
+    let mom: DVec2 = fluid_sum(parts, |i| parts.m[i] * parts.v[i]);
+    let (v2, lo, hi) = (0..parts.len())
+        .into_par_iter()
+        .with_min_len(1024)
+        .filter(|&i| parts.kind[i] == Kind::Fluid)
+        .map(|i| {
+            let e = parts.rho[i] / rho0 - 1.0;
+            (parts.v[i].length_squared(), e, e)
+        })
+        .reduce(|| (0.0, f64::INFINITY, f64::NEG_INFINITY), |a, b| (a.0.max(b.0), a.1.min(b.1), a.2.max(b.2)));
+    let n = parts.fluid_count();
+    Diagnostics {
+        fluid_particles: n,
+        kinetic_energy: ke,
+        mass,
+        momentum: mom.to_array(),
+        v_max: v2.sqrt(),
+        density_err_min: if n > 0 { lo } else { 0.0 },
+        density_err_max: if n > 0 { hi } else { 0.0 },
+    }
+}
+
+/// What went wrong with one particle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Violation {
+    /// Slot of the particle at the time of the check.
+    pub slot: usize,
+    /// Which quantity.
+    pub quantity: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// What was allowed.
+    pub limit: String,
+}
+
+/// Finds the lowest-slot fluid particle that is not finite, whose density is outside
+/// `rho0 (1 +- density_bound)`, or that left the domain (grown by `margin` on closed axes).
+pub fn check_stability(
+    p: &Particles,
+    domain: &Domain,
+    rho0: f64,
+    density_bound: f64,
+    margin: f64,
+) -> Option<Violation> {
+    (0..p.len())
+        .into_par_iter()
+        .with_min_len(1024)
+        .filter(|&i| p.kind[i] == Kind::Fluid)
+        .filter_map(|i| {
+            let bad = |quantity, value: f64, limit: String| Some(Violation { slot: i, quantity, value, limit });
+            let (x, v, rho) = (p.x[i], p.v[i], p.rho[i]);
+            if !x.is_finite() {
+                return bad("position", if x.x.is_finite() { x.y } else { x.x }, "finite".into());
+            }
+            if !v.is_finite() {
+                return bad("velocity", if v.x.is_finite() { v.y } else { v.x }, "finite".into());
+            }
+            let e = rho / rho0 - 1.0;
+            if !e.is_finite() || e.abs() > density_bound {
+                return bad("density rho/rho0 - 1", e, format!("|rho/rho0 - 1| <= {density_bound}"));
+            }
+            if !domain.contains_closed(x, margin) {
+                let out_x = !domain.periodic[0] && (x.x < domain.min.x - margin || x.x > domain.max.x + margin);
+                return bad(
+                    if out_x { "position x" } else { "position y" },
+                    if out_x { x.x } else { x.y },
+                    format!(
+                        "inside the domain [{:?}, {:?}] grown by {margin:.3e} m",
+                        domain.min.to_array(),
+                        domain.max.to_array()
+                    ),
+                );
+            }
+            None
+        })
+        .min_by_key(|v| v.slot)
+}

@@ -1,0 +1,92 @@
+//! The registry of per-particle fields that can colour particles, be logged or be inspected:
+//! each declared once with its name, unit, description and whether a diverging colour map suits it.
+
+use super::Simulation;
+use super::particles::Kind;
+use rayon::prelude::*;
+
+/// A colourable field.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FieldDecl {
+    /// Identifier used on the command line, in the explorer and in logs.
+    pub name: &'static str,
+    /// SI unit.
+    pub unit: &'static str,
+    /// One-line description.
+    pub help: &'static str,
+    /// Signed field centred on zero: use a diverging colour map with a symmetric range.
+    pub diverging: bool,
+}
+
+/// Every field, in display order.
+pub const FIELDS: &[FieldDecl] = &[
+    FieldDecl { name: "h", unit: "m", help: "smoothing length", diverging: false },
+    FieldDecl { name: "pressure", unit: "Pa", help: "pressure from the equation of state", diverging: true },
+    FieldDecl {
+        name: "vorticity",
+        unit: "1/s",
+        help: "omega = sum_j V_j gradW(x_ij, h_i) x (v_j - v_i)",
+        diverging: true,
+    },
+    FieldDecl { name: "speed", unit: "m/s", help: "velocity magnitude |v|", diverging: false },
+    FieldDecl { name: "density", unit: "kg/m^3", help: "density rho", diverging: false },
+    FieldDecl { name: "density_error", unit: "1", help: "rho/rho0 - 1", diverging: true },
+    FieldDecl { name: "level", unit: "1", help: "refinement level (0 = base resolution)", diverging: false },
+    FieldDecl { name: "mass", unit: "kg/m", help: "particle mass", diverging: false },
+];
+
+/// Looks a field up by name.
+pub fn field(name: &str) -> Option<&'static FieldDecl> {
+    FIELDS.iter().find(|f| f.name == name)
+}
+
+impl Simulation {
+    /// Values of field `name` for every particle slot (walls included), or `None` for an unknown
+    /// name. Vorticity needs a neighbour pass and is computed only when asked for.
+    pub fn field_values(&self, name: &str) -> Option<Vec<f64>> {
+        let p = &self.parts;
+        let eos = self.params.eos;
+        let v: Vec<f64> = match name {
+            "h" => p.h.clone(),
+            "pressure" => {
+                (0..p.len()).map(|i| if p.kind[i] == Kind::Fluid { eos.pressure(p.rho[i]) } else { p.p[i] }).collect()
+            }
+            "vorticity" => self.vorticity(),
+            "speed" => p.v.iter().map(|v| v.length()).collect(),
+            "density" => p.rho.clone(),
+            "density_error" => p.rho.iter().map(|r| r / eos.rho0 - 1.0).collect(),
+            "level" => p.level.iter().map(|&l| l as f64).collect(),
+            "mass" => p.m.clone(),
+            _ => return None,
+        };
+        Some(v)
+    }
+
+    /// Vorticity (1/s) of every slot: `omega_i = sum_j V_j gradW(x_ij, h_i) x (v_j - v_i)`
+    /// (2D cross product `a x b = a_x b_y - a_y b_x`), fluid neighbours only; 0 on walls.
+    pub fn vorticity(&self) -> Vec<f64> {
+        let p = &self.parts;
+        let (dom, k) = (&self.params.domain, &self.params.kernel);
+        (0..p.len())
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|i| {
+                if p.kind[i] != Kind::Fluid {
+                    return 0.0;
+                }
+                let mut w = 0.0;
+                for &j in self.nbrs.of(i) {
+                    let j = j as usize;
+                    if p.kind[j] != Kind::Fluid {
+                        continue;
+                    }
+                    let d = dom.delta(p.x[i], p.x[j]);
+                    let g = d * k.f(d.length(), p.h[i]);
+                    let dv = p.v[j] - p.v[i];
+                    w += p.m[j] / p.rho[j] * (g.x * dv.y - g.y * dv.x);
+                }
+                w
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,307 @@
+//! The solver: variable-resolution weakly compressible SPH (Vacondio et al. 2013), plain data in
+//! and out, with no knowledge of its viewers.
+//!
+//! [`Simulation::step`] runs a short list of timed stages: drift (integrate), neighbours,
+//! boundary, rates (density rate and forces, fused), kick (integrate), check.
+
+pub mod boundary;
+pub mod continuity;
+pub mod diagnostics;
+pub mod domain;
+pub mod eos;
+pub mod fields;
+pub mod integrate;
+pub mod kernel;
+pub mod momentum;
+pub mod neighbors;
+pub mod particles;
+pub mod rates;
+
+use diagnostics::Diagnostics;
+use domain::Domain;
+use eos::Tait;
+use glam::DVec2;
+use integrate::DtLimits;
+use kernel::Kernel;
+use neighbors::{CellGrid, NeighborList};
+use particles::{Kind, Particles};
+use rates::RateParams;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Everything the step needs besides the particles. Fields marked *live* may be changed between
+/// steps; the others fix the particle set and need a rebuild.
+#[derive(Clone, Debug)]
+pub struct SimParams {
+    /// Smoothing kernel (restart).
+    pub kernel: Kernel,
+    /// Equation of state (restart).
+    pub eos: Tait,
+    /// Kinematic viscosity (m^2/s); `None`: no viscous term (live).
+    pub nu: Option<f64>,
+    /// Body force (m/s^2); `None`: none (live).
+    pub body_force: Option<DVec2>,
+    /// Density diffusion coefficient; `None`: off (live).
+    pub xi: Option<f64>,
+    /// CFL number (live).
+    pub cfl: f64,
+    /// Largest allowed `|rho/rho0 - 1|` before the run is declared unstable (live).
+    pub density_bound: f64,
+    /// The domain (restart).
+    pub domain: Domain,
+    /// Per wall group: whether its particles translate with the prescribed velocity.
+    pub wall_moves: Vec<bool>,
+    /// Re-sort the particle store into cell order every this many steps (0: never).
+    pub resort_every: u64,
+}
+
+/// Wall-clock seconds spent in each stage.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize, PartialEq)]
+pub struct StageTimes {
+    /// Neighbour grid, optional re-sort and neighbour lists.
+    pub neighbours: f64,
+    /// Wall pressure and velocity extrapolation.
+    pub boundary: f64,
+    /// Equation of state, density rate and forces.
+    pub rates: f64,
+    /// Kicks, drift and the time-step limits.
+    pub integrate: f64,
+    /// Stability check.
+    pub check: f64,
+}
+
+impl StageTimes {
+    /// Stage names and values, in step order.
+    pub fn entries(&self) -> [(&'static str, f64); 5] {
+        [
+            ("integrate", self.integrate),
+            ("neighbours", self.neighbours),
+            ("boundary", self.boundary),
+            ("rates", self.rates),
+            ("check", self.check),
+        ]
+    }
+
+    fn add(&mut self, o: &StageTimes) {
+        self.neighbours += o.neighbours;
+        self.boundary += o.boundary;
+        self.rates += o.rates;
+        self.integrate += o.integrate;
+        self.check += o.check;
+    }
+
+    /// Sum of all stages (s).
+    pub fn total(&self) -> f64 {
+        self.entries().iter().map(|e| e.1).sum()
+    }
+}
+
+/// Why a run stopped.
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+pub enum SimError {
+    /// A particle became non-finite, too dense or too rarefied, or left the domain.
+    #[error(
+        "unstable at step {step} (t = {time:.6e} s): particle {id} at ({x:.6e}, {y:.6e}) m: {quantity} = {value:.6e}, expected {limit}"
+    )]
+    Unstable {
+        /// The step that produced the state.
+        step: u64,
+        /// Simulated time after it (s).
+        time: f64,
+        /// Stable particle id.
+        id: u64,
+        /// Position x (m).
+        x: f64,
+        /// Position y (m).
+        y: f64,
+        /// What went wrong.
+        quantity: &'static str,
+        /// Its value.
+        value: f64,
+        /// What was allowed.
+        limit: String,
+    },
+}
+
+/// A running simulation.
+pub struct Simulation {
+    /// The particles (fluid and wall).
+    pub parts: Particles,
+    /// Parameters.
+    pub params: SimParams,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// The last step's time-step limits.
+    pub last_dt: DtLimits,
+    /// Time spent in the last step's stages.
+    pub last_times: StageTimes,
+    /// Time spent in each stage since the start.
+    pub total_times: StageTimes,
+    /// Pair interactions evaluated since the start (directed neighbour entries of fluid
+    /// particles, summed over rate passes).
+    pub interactions: u64,
+    grid: CellGrid,
+    nbrs: NeighborList,
+    pool: Arc<rayon::ThreadPool>,
+}
+
+impl Simulation {
+    /// Builds a simulation and evaluates the rates of the initial state. `threads = 0` uses
+    /// every core.
+    pub fn new(parts: Particles, params: SimParams, threads: usize) -> Self {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("vrsph-solver-{i}"))
+            .build()
+            .expect("failed to start the solver thread pool");
+        let mut sim = Simulation {
+            parts,
+            params,
+            time: 0.0,
+            steps: 0,
+            last_dt: DtLimits::default(),
+            last_times: StageTimes::default(),
+            total_times: StageTimes::default(),
+            interactions: 0,
+            grid: CellGrid::default(),
+            nbrs: NeighborList::default(),
+            pool: Arc::new(pool),
+        };
+        for i in 0..sim.parts.len() {
+            sim.parts.v_eval[i] = sim.parts.v[i];
+            sim.parts.rho_eval[i] = sim.parts.rho[i];
+        }
+        let pool = sim.pool.clone();
+        pool.install(|| {
+            let mut t = StageTimes::default();
+            sim.sort_and_find_neighbours(true, &mut t);
+            sim.evaluate_rates(&mut t);
+        });
+        sim
+    }
+
+    /// Number of threads in the solver's pool.
+    pub fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+
+    /// The neighbour lists of the last evaluation.
+    pub fn neighbours(&self) -> &NeighborList {
+        &self.nbrs
+    }
+
+    /// Whole-system diagnostics now.
+    pub fn diagnostics(&self) -> Diagnostics {
+        self.pool.install(|| diagnostics::diagnostics(&self.parts, self.params.eos.rho0))
+    }
+
+    fn rate_params(&self) -> RateParams {
+        RateParams {
+            kernel: self.params.kernel,
+            nu: self.params.nu,
+            xi: self.params.xi,
+            c0: self.params.eos.c0,
+            g: self.params.body_force.unwrap_or(DVec2::ZERO),
+        }
+    }
+
+    fn sort_and_find_neighbours(&mut self, resort: bool, t: &mut StageTimes) {
+        let t0 = Instant::now();
+        let width = kernel::SUPPORT * self.parts.h_max();
+        self.grid.build(&self.parts, &self.params.domain, width);
+        if resort {
+            let perm = self.grid.cell_order().to_vec();
+            self.parts.permute(&perm);
+            self.grid.build(&self.parts, &self.params.domain, width);
+        }
+        self.nbrs.build(&self.grid, &self.parts, &self.params.domain);
+        t.neighbours += t0.elapsed().as_secs_f64();
+    }
+
+    fn evaluate_rates(&mut self, t: &mut StageTimes) {
+        let t0 = Instant::now();
+        let eos = self.params.eos;
+        {
+            use rayon::prelude::*;
+            let Particles { p, rho_eval, kind, .. } = &mut self.parts;
+            p.par_iter_mut().zip(rho_eval.par_iter()).zip(kind.par_iter()).with_min_len(2048).for_each(
+                |((p, r), k)| {
+                    if *k == Kind::Fluid {
+                        *p = eos.pressure(*r);
+                    }
+                },
+            );
+        }
+        boundary::extrapolate_walls(
+            &mut self.parts,
+            &self.nbrs,
+            &self.params.domain,
+            &self.params.kernel,
+            &eos,
+            self.params.body_force.unwrap_or(DVec2::ZERO),
+        );
+        let t1 = Instant::now();
+        t.boundary += (t1 - t0).as_secs_f64();
+        let rp = self.rate_params();
+        rates::evaluate(&mut self.parts, &self.nbrs, &self.params.domain, &rp);
+        t.rates += t1.elapsed().as_secs_f64();
+        let fluid_pairs: usize =
+            (0..self.parts.len()).filter(|&i| self.parts.kind[i] == Kind::Fluid).map(|i| self.nbrs.of(i).len()).sum();
+        self.interactions += fluid_pairs as u64;
+    }
+
+    /// Advances one time step. On an unstable state returns the diagnostic and leaves the state
+    /// as the failing step produced it (the caller may inspect it, change parameters or reset).
+    pub fn step(&mut self) -> Result<(), SimError> {
+        let pool = self.pool.clone();
+        pool.install(|| self.step_inner())
+    }
+
+    fn step_inner(&mut self) -> Result<(), SimError> {
+        let mut t = StageTimes::default();
+        let t0 = Instant::now();
+        let lim = integrate::dt_limits(&self.parts, self.params.cfl, self.params.eos.c0, self.params.nu);
+        let dt = lim.dt();
+        integrate::kick_drift_predict(&mut self.parts, dt, &self.params.domain, &self.params.wall_moves);
+        t.integrate += t0.elapsed().as_secs_f64();
+
+        let resort = self.params.resort_every > 0 && (self.steps + 1).is_multiple_of(self.params.resort_every);
+        self.sort_and_find_neighbours(resort, &mut t);
+        self.evaluate_rates(&mut t);
+
+        let t1 = Instant::now();
+        integrate::final_kick(&mut self.parts, dt);
+        t.integrate += t1.elapsed().as_secs_f64();
+        self.time += dt;
+        self.steps += 1;
+        self.last_dt = lim;
+
+        let t2 = Instant::now();
+        let margin = 4.0 * kernel::SUPPORT * self.parts.h_max();
+        let bad = diagnostics::check_stability(
+            &self.parts,
+            &self.params.domain,
+            self.params.eos.rho0,
+            self.params.density_bound,
+            margin,
+        );
+        t.check += t2.elapsed().as_secs_f64();
+        self.last_times = t;
+        self.total_times.add(&t);
+        match bad {
+            None => Ok(()),
+            Some(v) => Err(SimError::Unstable {
+                step: self.steps,
+                time: self.time,
+                id: self.parts.id[v.slot],
+                x: self.parts.x[v.slot].x,
+                y: self.parts.x[v.slot].y,
+                quantity: v.quantity,
+                value: v.value,
+                limit: v.limit,
+            }),
+        }
+    }
+}

@@ -1,0 +1,92 @@
+//! The fused rate evaluation: density rate (continuity, eq. 5 and 8) and acceleration
+//! (pressure eq. 6, viscosity eq. 7, body force) of every fluid particle in one gather over its
+//! neighbour list. Each particle writes only its own slot, so the pass is lock-free and gives the
+//! same bits with any number of threads.
+//!
+//! The terms a scene does not use are compiled out: the loop is monomorphised over
+//! `VISC` and `DIFF`, so a scene without viscosity or density diffusion pays nothing for them.
+
+use super::continuity::{diffusion_term, divergence_term};
+use super::domain::Domain;
+use super::kernel::Kernel;
+use super::momentum::{pressure_coeff, viscous_coeff};
+use super::neighbors::NeighborList;
+use super::particles::{Kind, Particles};
+use glam::DVec2;
+use rayon::prelude::*;
+
+/// Constants of the rate evaluation.
+#[derive(Clone, Copy, Debug)]
+pub struct RateParams {
+    /// The kernel.
+    pub kernel: Kernel,
+    /// Kinematic viscosity (m^2/s), `None` when the scene has no viscosity.
+    pub nu: Option<f64>,
+    /// Density diffusion coefficient xi (dimensionless), `None` when off.
+    pub xi: Option<f64>,
+    /// Speed of sound (m/s), for the diffusion term.
+    pub c0: f64,
+    /// Body force (m/s^2).
+    pub g: DVec2,
+}
+
+/// Computes `a` and `drho` of every fluid particle from `x`, `v_eval`, `rho_eval`, `p` (walls:
+/// `v` in continuity, `v_eval` in viscosity). Wall slots get zero rates.
+pub fn evaluate(parts: &mut Particles, nbrs: &NeighborList, domain: &Domain, rp: &RateParams) {
+    match (rp.nu.is_some(), rp.xi.is_some()) {
+        (false, false) => evaluate_impl::<false, false>(parts, nbrs, domain, rp),
+        (true, false) => evaluate_impl::<true, false>(parts, nbrs, domain, rp),
+        (false, true) => evaluate_impl::<false, true>(parts, nbrs, domain, rp),
+        (true, true) => evaluate_impl::<true, true>(parts, nbrs, domain, rp),
+    }
+}
+
+fn evaluate_impl<const VISC: bool, const DIFF: bool>(
+    parts: &mut Particles,
+    nbrs: &NeighborList,
+    domain: &Domain,
+    rp: &RateParams,
+) {
+    let Particles { x, v, v_eval, rho_eval, p, m, h, kind, a, drho, .. } = parts;
+    let (x, v, v_eval, rho_eval, p, m, h, kind) = (&*x, &*v, &*v_eval, &*rho_eval, &*p, &*m, &*h, &*kind);
+    let kernel = rp.kernel;
+    let nu = rp.nu.unwrap_or(0.0);
+    let xi = rp.xi.unwrap_or(0.0);
+    let (c0, g) = (rp.c0, rp.g);
+    a.par_iter_mut().zip(drho.par_iter_mut()).enumerate().with_min_len(128).for_each(|(i, (ai, di))| {
+        if kind[i] != Kind::Fluid {
+            *ai = DVec2::ZERO;
+            *di = 0.0;
+            return;
+        }
+        let (xi_, vi, rhoi, pi, hi) = (x[i], v_eval[i], rho_eval[i], p[i], h[i]);
+        let mut acc_p = DVec2::ZERO;
+        let mut acc_v = DVec2::ZERO;
+        let mut d_div = 0.0;
+        let mut d_dif = 0.0;
+        for &j in nbrs.of(i) {
+            let j = j as usize;
+            let d = domain.delta(xi_, x[j]);
+            let r2 = d.length_squared();
+            let r = r2.sqrt();
+            let hj = h[j];
+            let f_hi = kernel.f(r, hi);
+            let f_hj = if hj == hi { f_hi } else { kernel.f(r, hj) };
+            let rhoj = rho_eval[j];
+            let vol_j = m[j] / rhoj;
+            let wall_j = kind[j] == Kind::Wall;
+            let vj_cont = if wall_j { v[j] } else { v_eval[j] };
+            d_div += divergence_term(rhoi, vol_j, (vi - vj_cont).dot(d), f_hj);
+            if DIFF {
+                d_dif += diffusion_term(vol_j, rhoi, rhoj, r2, f_hj, hi);
+            }
+            acc_p += pressure_coeff(m[j], rhoi, rhoj, pi, p[j], f_hi, f_hj) * d;
+            if VISC {
+                let c = viscous_coeff(m[j], nu, r2, f_hi, f_hj, rhoi, rhoj, hi, hj);
+                acc_v += c * (vi - v_eval[j]);
+            }
+        }
+        *di = d_div + if DIFF { xi * hi * c0 * d_dif } else { 0.0 };
+        *ai = acc_p + acc_v + g;
+    });
+}

@@ -1,0 +1,93 @@
+//! Malformed and out-of-range scenes are refused before the run, each with the file, line,
+//! column and a message naming the key and what was expected.
+
+use vrsph::scene::SceneSource;
+
+const GOOD: &str = r#"version = 1
+name = "ok"
+[domain]
+min = [0.0, 0.0]
+max = [1.0, 1.0]
+periodic = [true, true]
+[fluid]
+rho0 = 1000.0
+u_max = 1.0
+[resolution]
+dx = 0.05
+[time]
+end = 0.1
+[physics.viscosity]
+nu = 0.01
+[[block]]
+min = [0.0, 0.0]
+max = [1.0, 1.0]
+"#;
+
+fn check(text: &str) -> Result<(), String> {
+    let s = SceneSource::parse(text, "bad.toml").map_err(|e| e.to_string())?;
+    s.validate().map_err(|e| e.to_string())
+}
+
+fn expect(edit: (&str, &str), want: &[&str]) {
+    let text = GOOD.replacen(edit.0, edit.1, 1);
+    assert_ne!(text, GOOD, "edit {edit:?} did not apply");
+    let err = check(&text).expect_err(&format!("accepted: {edit:?}"));
+    for w in want {
+        assert!(err.contains(w), "error for {edit:?} was `{err}`, expected it to contain `{w}`");
+    }
+}
+
+#[test]
+fn the_good_scene_is_accepted() {
+    check(GOOD).unwrap();
+}
+
+#[test]
+fn a_dozen_bad_scenes() {
+    expect(("dx = 0.05", "dx = -0.05"), &["bad.toml:11:6", "resolution.dx", "out of range"]);
+    expect(("dx = 0.05", "dx = 0.05\nh_over_dx = 3.0"), &["bad.toml:12:13", "resolution.h_over_dx", "[1, 2.5]"]);
+    expect(("u_max = 1.0", "u_max = 1.0\nc0 = 2.0"), &["bad.toml:10:6", "fluid.c0", "at least 5 u_max"]);
+    expect(("nu = 0.01", "nu = -0.01"), &["bad.toml:15:6", "physics.viscosity.nu"]);
+    expect(("rho0 = 1000.0", "rho0 = 1000.0\ndensity = 3.0"), &["bad.toml:9:1", "unknown field `density`"]);
+    expect(("dx = 0.05", "dx = \"fine\""), &["bad.toml:11:6", "invalid type"]);
+    expect(("end = 0.1", "end = = 0.1"), &["bad.toml:13:"]);
+    expect(
+        ("[[block]]\nmin = [0.0, 0.0]\nmax = [1.0, 1.0]", "[[block]]\nmin = [0.0, 0.0]\nmax = [1.5, 1.0]"),
+        &["bad.toml:17:7", "outside the domain"],
+    );
+    expect(("version = 1", "version = 2"), &["bad.toml:1:11", "scene version 1"]);
+    expect(("dx = 0.05", "dx = 0.05\nkernel = \"gaussian\""), &["bad.toml:12:10", "unknown variant `gaussian`"]);
+    expect(("dx = 0.05", "dx = 0.2"), &["bad.toml:6:12", "3 kernel supports"]);
+    expect(("[[block]]\nmin = [0.0, 0.0]\nmax = [1.0, 1.0]\n", ""), &["no fluid"]);
+    expect(
+        ("[[block]]", "[[wall]]\nshape = \"box\"\nmin = [0.4, 0.4]\nmax = [0.6, 0.6]\nlayers = 2\n[[block]]"),
+        &["bad.toml:20:10", "wall[0].layers", "at least 3 layers"],
+    );
+    expect(("end = 0.1", "end = 0.1\ncfl = 0.9"), &["bad.toml:14:7", "time.cfl", "[0.01, 0.5]"]);
+    expect(
+        ("[[block]]\nmin = [0.0, 0.0]\nmax = [1.0, 1.0]", "[[block]]\nmin = [0.0, 0.0]\nmax = [0.97, 1.0]"),
+        &["bad.toml:18:7", "whole number of dx"],
+    );
+    expect(("rho0 = 1000.0\n", ""), &["bad.toml:7:1", "missing field `rho0`"]);
+    expect(
+        ("[[block]]", "[[wall]]\nshape = \"circle\"\ncenter = [0.5, 0.5]\n[[block]]"),
+        &["wall[0]", "needs `radius`"],
+    );
+}
+
+#[test]
+fn bad_overrides_name_the_key() {
+    let mut s = SceneSource::parse(GOOD, "ok.toml").unwrap();
+    let e = s.apply_sets(&["resolution.dxx=0.1".into()]).unwrap_err().to_string();
+    assert!(e.contains("--set") && e.contains("not a declared parameter") && e.contains("resolution.dx"), "{e}");
+    let e = s.apply_sets(&["resolution.h_over_dx=9".into()]).unwrap_err().to_string();
+    assert!(e.contains("resolution.h_over_dx") && e.contains("out of range"), "{e}");
+    let e = s.apply_sets(&["time.cfl=fast".into()]).unwrap_err().to_string();
+    assert!(e.contains("expects a number"), "{e}");
+    let e = s.apply_sets(&["nonsense".into()]).unwrap_err().to_string();
+    assert!(e.contains("expected key=value"), "{e}");
+    // A valid override that makes the scene inconsistent is caught by validation, at --set.
+    s.apply_sets(&["fluid.c0=1.0".into()]).unwrap();
+    let e = s.validate().unwrap_err().to_string();
+    assert!(e.starts_with("--set:") && e.contains("at least 5 u_max"), "{e}");
+}

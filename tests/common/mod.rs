@@ -1,0 +1,62 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use glam::DVec2;
+use vrsph::scene::SceneSource;
+use vrsph::sim::domain::Domain;
+use vrsph::sim::particles::{Kind, NewParticle, Particles};
+
+/// A small deterministic generator (xorshift64*), so tests need no extra crate.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_f64(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+}
+
+/// A periodic unit box.
+pub fn periodic_box(l: f64) -> Domain {
+    Domain { min: DVec2::ZERO, max: DVec2::splat(l), periodic: [true, true] }
+}
+
+/// Random fluid particles in `[0, l]^2` with masses and smoothing lengths spread over
+/// `h0 * [1, h_ratio]`.
+pub fn random_particles(n: usize, l: f64, h0: f64, h_ratio: f64, rng: &mut Rng) -> Particles {
+    let mut p = Particles::new();
+    for _ in 0..n {
+        let h = h0 * rng.range(1.0, h_ratio);
+        let rho = 1000.0 * rng.range(0.98, 1.02);
+        p.push(NewParticle {
+            x: DVec2::new(rng.range(0.0, l), rng.range(0.0, l)),
+            v: DVec2::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)),
+            rho,
+            m: rho * (h / 1.3) * (h / 1.3),
+            h,
+            kind: Kind::Fluid,
+            level: 0,
+            group: 0,
+        });
+    }
+    p
+}
+
+/// Parses and validates a scene from text.
+pub fn scene(text: &str) -> SceneSource {
+    let s = SceneSource::parse(text, "test.toml").unwrap_or_else(|e| panic!("{e}"));
+    s.validate().unwrap_or_else(|e| panic!("{e}"));
+    s
+}
+
+/// Reads a case file from cases/ with overrides.
+pub fn case(name: &str, sets: &[&str]) -> SceneSource {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(name);
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    SceneSource::open(&path, &sets).unwrap_or_else(|e| panic!("{e}"))
+}

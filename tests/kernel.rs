@@ -1,0 +1,71 @@
+//! Kernel moments: normalisation, the gradient's first moment, consistency of F with dW/dr,
+//! compact support.
+
+use vrsph::sim::kernel::{Kernel, KernelKind};
+
+/// Midpoint quadrature over the disk of radius 2h on an n x n grid.
+fn moments(k: &Kernel, h: f64, n: usize) -> (f64, f64, f64, f64) {
+    let l = 2.0 * h;
+    let d = 2.0 * l / n as f64;
+    let (mut m0, mut mxx, mut myy, mut mxy) = (0.0, 0.0, 0.0, 0.0);
+    for i in 0..n {
+        for j in 0..n {
+            let x = -l + (i as f64 + 0.5) * d;
+            let y = -l + (j as f64 + 0.5) * d;
+            let r = (x * x + y * y).sqrt();
+            let f = k.f(r, h);
+            m0 += k.w(r, h) * d * d;
+            // -integral x_a dW/dx_b: should be delta_ab.
+            mxx -= x * x * f * d * d;
+            myy -= y * y * f * d * d;
+            mxy -= x * y * f * d * d;
+        }
+    }
+    (m0, mxx, myy, mxy)
+}
+
+#[test]
+fn normalisation_and_gradient_moments() {
+    for kind in [KernelKind::WendlandC2, KernelKind::CubicSpline] {
+        let k = Kernel::new(kind);
+        for h in [0.01, 0.5, 2.0] {
+            let (m0, mxx, myy, mxy) = moments(&k, h, 800);
+            // Midpoint quadrature with 400 points per h: error ~1e-5 (kernels are C1/C2 at the
+            // support edge); 1e-4 leaves room and still catches any wrong constant.
+            assert!((m0 - 1.0).abs() < 1e-4, "{kind:?} h={h}: integral W = {m0}");
+            assert!((mxx - 1.0).abs() < 1e-4, "{kind:?} h={h}: -int x dW/dx = {mxx}");
+            assert!((myy - 1.0).abs() < 1e-4, "{kind:?} h={h}: -int y dW/dy = {myy}");
+            assert!(mxy.abs() < 1e-10, "{kind:?} h={h}: off-diagonal {mxy}");
+        }
+    }
+}
+
+#[test]
+fn gradient_factor_matches_finite_difference() {
+    for kind in [KernelKind::WendlandC2, KernelKind::CubicSpline] {
+        let k = Kernel::new(kind);
+        let h = 0.7;
+        for i in 1..200 {
+            let r = i as f64 * 0.01 * h;
+            let e = 1e-6 * h;
+            let fd = (k.w(r + e, h) - k.w(r - e, h)) / (2.0 * e);
+            let an = k.dwdr(r, h);
+            assert!((fd - an).abs() < 1e-6 * k.w0(h) / h, "{kind:?} r/h={}: fd {fd} vs {an}", r / h);
+            assert!(k.f(r, h) <= 0.0);
+        }
+    }
+}
+
+#[test]
+fn compact_support_and_self_value() {
+    for kind in [KernelKind::WendlandC2, KernelKind::CubicSpline] {
+        let k = Kernel::new(kind);
+        let h = 1.3;
+        assert_eq!(k.w(2.0 * h, h), 0.0);
+        assert_eq!(k.f(2.0 * h, h), 0.0);
+        assert_eq!(k.w(2.0 * h + 1e-9, h), 0.0);
+        assert!(k.w(2.0 * h - 1e-6, h) >= 0.0);
+        assert!((k.w(0.0, h) - k.w0(h)).abs() < 1e-15);
+        assert!(k.f(0.0, h).is_finite());
+    }
+}

@@ -1,0 +1,91 @@
+//! The cell-list neighbour search against the brute-force oracle, including pairs at exactly
+//! the support radius.
+
+mod common;
+use common::*;
+use glam::DVec2;
+use vrsph::sim::domain::Domain;
+use vrsph::sim::kernel::SUPPORT;
+use vrsph::sim::neighbors::{CellGrid, NeighborList, brute_force};
+use vrsph::sim::particles::{Kind, NewParticle, Particles};
+
+fn fast(p: &Particles, d: &Domain) -> Vec<Vec<u32>> {
+    let mut g = CellGrid::default();
+    g.build(p, d, SUPPORT * p.h_max());
+    let mut nl = NeighborList::default();
+    nl.build(&g, p, d);
+    (0..p.len())
+        .map(|i| {
+            let mut v = nl.of(i).to_vec();
+            v.sort();
+            v
+        })
+        .collect()
+}
+
+#[test]
+fn matches_brute_force_periodic_mixed_h() {
+    let mut rng = Rng(7);
+    for &(n, ratio) in &[(300, 1.0), (500, 3.0), (400, 8.0)] {
+        let p = random_particles(n, 1.0, 0.02, ratio, &mut rng);
+        let d = periodic_box(1.0);
+        assert_eq!(fast(&p, &d), brute_force(&p, &d), "n={n} ratio={ratio}");
+    }
+}
+
+#[test]
+fn matches_brute_force_closed_and_with_walls() {
+    let mut rng = Rng(11);
+    let mut p = random_particles(400, 1.0, 0.03, 2.0, &mut rng);
+    for k in 0..100 {
+        p.push(NewParticle {
+            x: DVec2::new(k as f64 * 0.01, -0.01),
+            v: DVec2::ZERO,
+            rho: 1000.0,
+            m: 0.1,
+            h: 0.03,
+            kind: Kind::Wall,
+            level: 0,
+            group: 0,
+        });
+    }
+    for periodic in [[false, false], [true, false], [false, true]] {
+        let d = Domain { min: DVec2::ZERO, max: DVec2::ONE, periodic };
+        assert_eq!(fast(&p, &d), brute_force(&p, &d), "periodic {periodic:?}");
+    }
+}
+
+#[test]
+fn exactly_at_support_radius_is_excluded() {
+    // Pairs at r = 2h exactly (binary-exact values) contribute W = 0 and are left out; just
+    // inside they are kept, also when only the larger particle's support reaches.
+    let h = 0.125;
+    let mut p = Particles::new();
+    let mk = |x: f64, y: f64, h: f64| NewParticle {
+        x: DVec2::new(x, y),
+        v: DVec2::ZERO,
+        rho: 1.0,
+        m: 1.0,
+        h,
+        kind: Kind::Fluid,
+        level: 0,
+        group: 0,
+    };
+    p.push(mk(1.0, 1.0, h));
+    p.push(mk(1.25, 1.0, h)); // r = 0.25 = 2h: out
+    p.push(mk(1.0, 1.0 + 0.25 * (1.0 - 1e-12), h)); // just inside
+    p.push(mk(0.5, 1.0, 0.25)); // r = 0.5 = 2 h_j: out
+    p.push(mk(1.0, 0.5 + 1e-12, 0.25)); // just inside the big particle's support only
+    let d = Domain { min: DVec2::ZERO, max: DVec2::splat(4.0), periodic: [false, false] };
+    let f = fast(&p, &d);
+    assert_eq!(f, brute_force(&p, &d));
+    assert_eq!(f[0], vec![2, 4]);
+    // Periodic wrap at exactly the support across the boundary.
+    let d = Domain { min: DVec2::ZERO, max: DVec2::splat(1.5), periodic: [true, true] };
+    let mut q = Particles::new();
+    q.push(mk(0.125, 0.75, h));
+    q.push(mk(1.375, 0.75, h)); // image distance 0.25 = 2h: out
+    q.push(mk(1.375 + 1e-9, 0.75, h)); // image distance just below: in
+    assert_eq!(fast(&q, &d), brute_force(&q, &d));
+    assert_eq!(fast(&q, &d)[0], vec![2]);
+}

@@ -1,0 +1,40 @@
+//! The state is f64. This test shows that round-off does not limit accuracy at the finest
+//! resolution of the validation cases: re-running with the state rounded to f32 after every
+//! step changes the analytic error by far less than the error itself, so f64 (with 2^29 times
+//! smaller round-off) is certainly not the limit. The Poiseuille case is the demanding one:
+//! positions ~1e-3 m move ~1.6e-9 m a step, only ~14 f32 ulps.
+
+mod common;
+use common::*;
+use vrsph::scene::SceneSource;
+
+fn run_errors(src: &SceneSource, t_end: f64, round_f32: bool) -> std::collections::BTreeMap<String, f64> {
+    let mut sim = src.scene.build(2);
+    while sim.time < t_end {
+        sim.step().unwrap();
+        if round_f32 {
+            let p = &mut sim.parts;
+            for i in 0..p.len() {
+                p.x[i] = p.x[i].as_vec2().as_dvec2();
+                p.v[i] = p.v[i].as_vec2().as_dvec2();
+                p.rho[i] = p.rho[i] as f32 as f64;
+            }
+        }
+    }
+    src.scene.analytic().unwrap().errors(&sim)
+}
+
+#[test]
+fn round_off_is_far_below_discretisation_error() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/poiseuille.toml");
+    let text = std::fs::read_to_string(path).unwrap().replace("max = [0.001, 0.001]", "max = [0.00025, 0.001]");
+    let pois = SceneSource::parse(&text, "poiseuille.toml").unwrap();
+    pois.validate().unwrap();
+    let tg = case("taylor_green.toml", &[]); // 100 x 100, the finest TG resolution tested
+    for (name, src, t) in [("poiseuille", &pois, 0.05), ("taylor_green", &tg, 0.02)] {
+        let e64 = run_errors(src, t, false)["velocity_l2_rel"];
+        let e32 = run_errors(src, t, true)["velocity_l2_rel"];
+        eprintln!("{name}: L2 error f64 state {e64:.4e}, f32-rounded state {e32:.4e}");
+        assert!((e32 - e64).abs() < 0.1 * e64, "{name}: f32 rounding moves the error from {e64} to {e32}");
+    }
+}

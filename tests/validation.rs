@@ -1,0 +1,78 @@
+//! Validation against analytic solutions: Taylor-Green decay and convergence, Poiseuille
+//! start-up, the hydrostatic column. Tolerances and their reasons are stated at each check.
+
+mod common;
+use common::*;
+use vrsph::run::{RunOptions, run};
+use vrsph::scene::SceneSource;
+
+fn errors_at(src: &SceneSource, t: f64) -> std::collections::BTreeMap<String, f64> {
+    let out = run(src, &RunOptions { until: Some(t), threads: 2, ..Default::default() }).expect("run");
+    assert!(out.summary.stable, "{:?}", out.summary.error);
+    assert!(out.summary.mass_rel_drift.abs() < 1e-12);
+    out.summary.errors.expect("errors")
+}
+
+#[test]
+fn taylor_green_decay_and_convergence() {
+    // 50 x 50 and 25 x 25 particles, Re 100, to t = 0.05 (before the particle disorder that
+    // ends accuracy without shifting sets in, see README). Measured: decay error 2.4e-4
+    // (50^2), velocity L2 error 0.67% (50^2) and 0.92% (25^2). The L2 error saturates near
+    // Ma^2 = 1% (c0 = 10 U): the weak-compressibility error. Tolerances: decay 0.5%
+    // (20x the measurement, 10x below the few-percent goal), L2 1.5%.
+    let fine = errors_at(&case("taylor_green.toml", &["resolution.dx=0.02"]), 0.05);
+    let coarse = errors_at(&case("taylor_green.toml", &["resolution.dx=0.04"]), 0.05);
+    assert!(fine["decay_rel"] < 5e-3, "decay error {}", fine["decay_rel"]);
+    assert!(fine["velocity_l2_rel"] < 1.5e-2, "L2 {}", fine["velocity_l2_rel"]);
+    // Convergence: the error must fall with dx (measured ratio 0.73).
+    assert!(
+        fine["velocity_l2_rel"] < 0.85 * coarse["velocity_l2_rel"],
+        "fine {} vs coarse {}",
+        fine["velocity_l2_rel"],
+        coarse["velocity_l2_rel"]
+    );
+    // The amplitude follows exp(-8 pi^2 nu t / L^2): with a doubled viscosity (the reading of
+    // rho_ij as a mean in eq. 7) the decay error here would be 4%.
+    let a = fine["amplitude"];
+    let exact = (-8.0 * std::f64::consts::PI.powi(2) * 0.01 * 0.05f64).exp();
+    assert!((a / exact - 1.0).abs() < 5e-3, "amplitude {a} vs {exact}");
+}
+
+/// The Poiseuille case narrowed to 10 particles along the periodic x (the flow is 1D).
+fn poiseuille(sets: &[&str]) -> SceneSource {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/poiseuille.toml");
+    let text = std::fs::read_to_string(path).unwrap().replace("max = [0.001, 0.001]", "max = [0.00025, 0.001]");
+    let mut s = SceneSource::parse(&text, "poiseuille.toml").unwrap();
+    s.apply_sets(&sets.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap();
+    s.validate().unwrap();
+    s
+}
+
+#[test]
+fn poiseuille_profile_matches_the_series() {
+    // 40 particles across. Wendland C2 at h/dx = 1.3: the discrete Laplacian's lattice sum
+    // -sum V_j y^2 F is 0.974 of its continuum value and the 0.01 h^2 regularisation removes
+    // about 1.3% more, so the viscosity is about 4% low and the profile about 4% high
+    // (measured 2.7% at t = 0.225, 3.9% at steady state). Tolerance 5%. With the cubic spline
+    // (lattice sum 1.0105) the two effects cancel: measured 0.24%, tolerance 1%.
+    let w = errors_at(&poiseuille(&[]), 0.225);
+    assert!(w["velocity_l2_rel"] < 0.05, "Wendland L2 {}", w["velocity_l2_rel"]);
+    let c = errors_at(&poiseuille(&["resolution.kernel=cubic_spline"]), 0.225);
+    assert!(c["velocity_l2_rel"] < 0.01, "cubic L2 {}", c["velocity_l2_rel"]);
+    assert!(c["velocity_linf_rel"] < 0.01, "cubic Linf {}", c["velocity_linf_rel"]);
+}
+
+#[test]
+fn hydrostatic_column_pressure() {
+    // 0.4 m of water, walls below and at the sides, free surface on top, started hydrostatic.
+    // Wendland C2 at h/dx = 1.3: the pressure gradient's lattice moment is 0.974, so the
+    // equilibrium pressure is 2.7% above rho0 g depth, plus an undamped acoustic oscillation of
+    // 1-2% (measured up to 5.0% at t <= 1 s); tolerance 6%. Cubic spline (moment 1.0105,
+    // measured <= 1.5%): tolerance 2.5%.
+    let w = errors_at(&case("hydrostatic_tank.toml", &[]), 0.5);
+    assert!(w["pressure_l2_rel"] < 0.06, "Wendland {}", w["pressure_l2_rel"]);
+    let c = errors_at(&case("hydrostatic_tank.toml", &["resolution.kernel=cubic_spline"]), 0.5);
+    assert!(c["pressure_l2_rel"] < 0.025, "cubic {}", c["pressure_l2_rel"]);
+    // The water stays essentially at rest: spurious speeds below 2% of sqrt(g H) = 2 m/s.
+    assert!(c["velocity_max"] < 0.04, "spurious speed {}", c["velocity_max"]);
+}
