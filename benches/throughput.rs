@@ -1,1 +1,71 @@
-fn main() {}
+//! Throughput benchmark: Taylor-Green (Wendland C2, h/dx 1.3) at about 10k, 40k and 160k
+//! particles with 1 and 2 threads. Reports particle-steps and pair interactions per second
+//! (median of repeated runs measured in one process) and the 1 -> 2 thread speed-up.
+//!
+//! `cargo bench --bench throughput` (add `-- --quick` for fewer repetitions).
+
+use std::path::Path;
+use std::time::Instant;
+use vrsph::scene::SceneSource;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[v.len() / 2]
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "--quick");
+    let reps = if quick { 3 } else { 5 };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/taylor_green.toml");
+    println!("# Taylor-Green, Wendland C2, h/dx 1.3; median of {reps} runs each");
+    println!(
+        "{:>8} {:>7} {:>6} {:>14} {:>16} {:>10} {:>12}",
+        "N", "threads", "steps", "Mpart-steps/s", "Minteractions/s", "us/step", "nbr share"
+    );
+    let mut per_n = Vec::new();
+    for (dx, steps) in [(0.01, 60), (0.005, 30), (0.0025, 12)] {
+        let src = SceneSource::open(&path, &[format!("resolution.dx={dx}")]).expect("scene");
+        let mut rates = [0.0; 2];
+        for (k, threads) in [1usize, 2].into_iter().enumerate() {
+            let mut ps = Vec::new();
+            let mut ip = Vec::new();
+            let mut share = Vec::new();
+            let mut n = 0;
+            for _ in 0..reps {
+                let mut sim = src.scene.build(threads);
+                sim.step().expect("warm-up step");
+                n = sim.parts.fluid_count();
+                let i0 = sim.interactions;
+                let t0 = sim.total_times;
+                let start = Instant::now();
+                for _ in 0..steps {
+                    sim.step().expect("stable");
+                }
+                let secs = start.elapsed().as_secs_f64();
+                ps.push((n * steps) as f64 / secs);
+                ip.push((sim.interactions - i0) as f64 / secs);
+                share.push((sim.total_times.neighbours - t0.neighbours) / secs);
+            }
+            let m = median(ps);
+            rates[k] = m;
+            println!(
+                "{:>8} {:>7} {:>6} {:>14.3} {:>16.1} {:>10.0} {:>11.0}%",
+                n,
+                threads,
+                steps,
+                m / 1e6,
+                median(ip) / 1e6,
+                n as f64 / m * 1e6,
+                100.0 * median(share)
+            );
+        }
+        per_n.push((src.scene.particles().fluid_count(), rates));
+        println!("{:>8} speed-up 1 -> 2 threads: {:.2}x", "", rates[1] / rates[0]);
+    }
+    // Cost growth with N: time per step scales as N^alpha between successive sizes.
+    for w in per_n.windows(2) {
+        let ((n0, r0), (n1, r1)) = (w[0], w[1]);
+        let alpha = 1.0 + (r0[1] / r1[1]).ln() / (n1 as f64 / n0 as f64).ln();
+        println!("cost per step grows as N^{alpha:.2} from N = {n0} to {n1} (2 threads)");
+    }
+}

@@ -12,8 +12,8 @@
 //!   analytic solutions of the validation cases.
 //! - [`run`]: the headless runner behind `vrsph run` (summary, metrics).
 //!
-//! Feature flags: `gui` (default) builds the desktop explorer; without it (`--no-default-features`)
-//! only the solver, the scenes and the headless runner are built.
+//! Feature flags: none yet. The desktop explorer (egui/eframe + wgpu) and rerun logging will
+//! come behind features; the solver, scenes and headless runner never depend on them.
 
 pub mod run;
 pub mod scene;
