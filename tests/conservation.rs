@@ -19,7 +19,7 @@ fn lists(p: &Particles, d: &Domain) -> NeighborList {
 }
 
 fn params(kind: KernelKind, nu: Option<f64>, xi: Option<f64>) -> RateParams {
-    RateParams { kernel: Kernel::new(kind), nu, xi, c0: 10.0, g: DVec2::ZERO }
+    RateParams { kernel: Kernel::new(kind), nu, xi, c0: 10.0, g: DVec2::ZERO, shift: None }
 }
 
 fn momentum_rate(p: &Particles) -> (DVec2, f64) {

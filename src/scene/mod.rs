@@ -381,6 +381,11 @@ impl Scene {
             nu: self.physics.viscosity.as_ref().map(|v| v.nu),
             body_force: self.physics.body_force.as_ref().map(|b| DVec2::new(b.x, b.y)),
             xi: self.physics.density_diffusion.as_ref().map(|d| d.xi),
+            shift: self.physics.shifting.as_ref().map(|c| crate::sim::shifting::ShiftParams {
+                a: c.a,
+                u_ref: self.fluid.u_max,
+                surface_c: crate::sim::shifting::SURFACE_C,
+            }),
             cfl: self.time.cfl,
             density_bound: self.time.density_bound,
             domain: Domain {

@@ -2,7 +2,7 @@
 //! while a run goes on. The declarations drive validation of scene files, `--set key=value`,
 //! `vrsph params`, and the explorer's parameter panel.
 
-use super::types::{BodyForceCfg, DiffusionCfg, Scene, ViscosityCfg};
+use super::types::{BodyForceCfg, DiffusionCfg, Scene, ShiftModel, ShiftingCfg, ViscosityCfg};
 use crate::sim::kernel::KernelKind;
 
 /// The kind of value and its allowed range.
@@ -255,6 +255,18 @@ pub const PARAMS: &[ParamDecl] = &[
         live: true,
         get: |s| s.physics.density_diffusion.as_ref().map(|d| ParamValue::Real(d.xi)),
         set: |s, v| s.physics.density_diffusion = Some(DiffusionCfg { xi: real(v) }),
+    },
+    ParamDecl {
+        key: "physics.shifting.a",
+        unit: "1",
+        kind: r(0.0, 10.0),
+        help: "Fickian shifting coefficient A (Lind 2012: 1-6); delta = -A h u_max grad C",
+        live: true,
+        get: |s| s.physics.shifting.as_ref().map(|d| ParamValue::Real(d.a)),
+        set: |s, v| {
+            let model = s.physics.shifting.as_ref().map_or(ShiftModel::Fickian, |c| c.model);
+            s.physics.shifting = Some(ShiftingCfg { model, a: real(v) })
+        },
     },
     ParamDecl {
         key: "physics.body_force.x",

@@ -134,6 +134,29 @@ pub struct PhysicsCfg {
     /// Density diffusion.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub density_diffusion: Option<DiffusionCfg>,
+    /// Particle shifting.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shifting: Option<ShiftingCfg>,
+}
+
+/// Shifting models.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ShiftModel {
+    /// Lind et al. (2012): `delta = -A h u_ref grad C`, volume-weighted (consistent for mixed sizes).
+    #[default]
+    Fickian,
+}
+
+/// `[physics.shifting]`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ShiftingCfg {
+    /// The model.
+    #[serde(default)]
+    pub model: ShiftModel,
+    /// Fickian coefficient A (dimensionless).
+    pub a: f64,
 }
 
 /// `[physics.viscosity]`.

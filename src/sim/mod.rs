@@ -16,6 +16,7 @@ pub mod momentum;
 pub mod neighbors;
 pub mod particles;
 pub mod rates;
+pub mod shifting;
 
 use diagnostics::Diagnostics;
 use domain::Domain;
@@ -43,6 +44,8 @@ pub struct SimParams {
     pub body_force: Option<DVec2>,
     /// Density diffusion coefficient; `None`: off (live).
     pub xi: Option<f64>,
+    /// Particle shifting; `None`: off (live).
+    pub shift: Option<shifting::ShiftParams>,
     /// CFL number (live).
     pub cfl: f64,
     /// Largest allowed `|rho/rho0 - 1|` before the run is declared unstable (live).
@@ -204,6 +207,7 @@ impl Simulation {
             xi: self.params.xi,
             c0: self.params.eos.c0,
             g: self.params.body_force.unwrap_or(DVec2::ZERO),
+            shift: self.params.shift,
         }
     }
 

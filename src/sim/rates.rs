@@ -3,8 +3,11 @@
 //! neighbour list. Each particle writes only its own slot, so the pass is lock-free and gives the
 //! same bits with any number of threads.
 //!
+//! The same gather computes the shifting velocity (`shifting.rs`) when shifting is on.
+//!
 //! The terms a scene does not use are compiled out: the loop is monomorphised over
-//! `VISC` and `DIFF`, so a scene without viscosity or density diffusion pays nothing for them.
+//! `VISC`, `DIFF` and `SHIFT`, so a scene without viscosity, density diffusion or shifting pays
+//! nothing for them.
 
 use super::continuity::{diffusion_term, divergence_term};
 use super::domain::Domain;
@@ -12,6 +15,7 @@ use super::kernel::Kernel;
 use super::momentum::{pressure_coeff, viscous_coeff};
 use super::neighbors::NeighborList;
 use super::particles::{Kind, Particles};
+use super::shifting::{ShiftParams, grad_c_term};
 use glam::DVec2;
 use rayon::prelude::*;
 
@@ -28,35 +32,44 @@ pub struct RateParams {
     pub c0: f64,
     /// Body force (m/s^2).
     pub g: DVec2,
+    /// Particle shifting, `None` when off.
+    pub shift: Option<ShiftParams>,
 }
 
 /// Computes `a` and `drho` of every fluid particle from `x`, `v_eval`, `rho_eval`, `p` (walls:
 /// `v` in continuity, `v_eval` in viscosity). Wall slots get zero rates.
 pub fn evaluate(parts: &mut Particles, nbrs: &NeighborList, domain: &Domain, rp: &RateParams) {
-    match (rp.nu.is_some(), rp.xi.is_some()) {
-        (false, false) => evaluate_impl::<false, false>(parts, nbrs, domain, rp),
-        (true, false) => evaluate_impl::<true, false>(parts, nbrs, domain, rp),
-        (false, true) => evaluate_impl::<false, true>(parts, nbrs, domain, rp),
-        (true, true) => evaluate_impl::<true, true>(parts, nbrs, domain, rp),
+    match (rp.nu.is_some(), rp.xi.is_some(), rp.shift.is_some()) {
+        (false, false, false) => evaluate_impl::<false, false, false>(parts, nbrs, domain, rp),
+        (true, false, false) => evaluate_impl::<true, false, false>(parts, nbrs, domain, rp),
+        (false, true, false) => evaluate_impl::<false, true, false>(parts, nbrs, domain, rp),
+        (true, true, false) => evaluate_impl::<true, true, false>(parts, nbrs, domain, rp),
+        (false, false, true) => evaluate_impl::<false, false, true>(parts, nbrs, domain, rp),
+        (true, false, true) => evaluate_impl::<true, false, true>(parts, nbrs, domain, rp),
+        (false, true, true) => evaluate_impl::<false, true, true>(parts, nbrs, domain, rp),
+        (true, true, true) => evaluate_impl::<true, true, true>(parts, nbrs, domain, rp),
     }
 }
 
-fn evaluate_impl<const VISC: bool, const DIFF: bool>(
+fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
     parts: &mut Particles,
     nbrs: &NeighborList,
     domain: &Domain,
     rp: &RateParams,
 ) {
-    let Particles { x, v, v_eval, rho_eval, p, m, h, kind, a, drho, .. } = parts;
+    let Particles { x, v, v_eval, rho_eval, p, m, h, kind, a, drho, shift, .. } = parts;
     let (x, v, v_eval, rho_eval, p, m, h, kind) = (&*x, &*v, &*v_eval, &*rho_eval, &*p, &*m, &*h, &*kind);
     let kernel = rp.kernel;
     let nu = rp.nu.unwrap_or(0.0);
     let xi = rp.xi.unwrap_or(0.0);
     let (c0, g) = (rp.c0, rp.g);
-    a.par_iter_mut().zip(drho.par_iter_mut()).enumerate().with_min_len(128).for_each(|(i, (ai, di))| {
+    let sp = rp.shift.unwrap_or(ShiftParams { a: 0.0, u_ref: 0.0, surface_c: 0.0 });
+    let out = a.par_iter_mut().zip(drho.par_iter_mut()).zip(shift.par_iter_mut());
+    out.enumerate().with_min_len(128).for_each(|(i, ((ai, di), si))| {
         if kind[i] != Kind::Fluid {
             *ai = DVec2::ZERO;
             *di = 0.0;
+            *si = DVec2::ZERO;
             return;
         }
         let (xi_, vi, rhoi, pi, hi) = (x[i], v_eval[i], rho_eval[i], p[i], h[i]);
@@ -64,6 +77,8 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool>(
         let mut acc_v = DVec2::ZERO;
         let mut d_div = 0.0;
         let mut d_dif = 0.0;
+        let mut grad_c = DVec2::ZERO;
+        let mut c_sum = if SHIFT { m[i] / rhoi * kernel.w0(hi) } else { 0.0 };
         for &j in nbrs.of(i) {
             let j = j as usize;
             let d = domain.delta(xi_, x[j]);
@@ -80,6 +95,10 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool>(
             if DIFF {
                 d_dif += diffusion_term(vol_j, rhoi, rhoj, r2, f_hj, hi);
             }
+            if SHIFT {
+                grad_c += grad_c_term(vol_j, f_hj) * d;
+                c_sum += vol_j * kernel.w(r, hj);
+            }
             acc_p += pressure_coeff(m[j], rhoi, rhoj, pi, p[j], f_hi, f_hj) * d;
             if VISC {
                 let c = viscous_coeff(m[j], nu, r2, f_hi, f_hj, rhoi, rhoj, hi, hj);
@@ -88,5 +107,6 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool>(
         }
         *di = d_div + if DIFF { xi * hi * c0 * d_dif } else { 0.0 };
         *ai = acc_p + acc_v + g;
+        *si = if SHIFT && c_sum >= sp.surface_c { -sp.a * hi * sp.u_ref * grad_c } else { DVec2::ZERO };
     });
 }
