@@ -121,6 +121,21 @@ impl Analytic {
         }
     }
 
+    /// Sums of the velocity error over the given fluid slots.
+    fn velocity_norms(&self, sim: &Simulation, fluid: &[usize]) -> VelocityNorms {
+        let p = &sim.parts;
+        let mut n = VelocityNorms::default();
+        for &i in fluid {
+            let ve = self.velocity(p.x[i], sim.time).unwrap_or_default();
+            let e = (p.v[i] - ve).length_squared();
+            n.err2 += e;
+            n.ref2 += ve.length_squared();
+            n.err_max = n.err_max.max(e.sqrt());
+            n.ref_max = n.ref_max.max(ve.length());
+        }
+        n
+    }
+
     /// The named error norms of the current state (see the README for each key).
     pub fn errors(&self, sim: &Simulation) -> BTreeMap<String, f64> {
         let p = &sim.parts;
@@ -130,36 +145,25 @@ impl Analytic {
         match *self {
             Analytic::TaylorGreen { u, l, nu, .. } => {
                 let amp = Self::tg_amplitude(u, l, nu, t);
-                let (mut e2, mut r2, mut emax, mut vs, mut ss) = (0.0, 0.0, 0.0f64, 0.0, 0.0);
+                let n = self.velocity_norms(sim, &fluid);
+                // Least-squares amplitude of the particle velocities on the exact mode.
+                let (mut vs, mut ss) = (0.0, 0.0);
                 for &i in &fluid {
-                    let ve = self.velocity(p.x[i], t).unwrap_or_default();
-                    let e = (p.v[i] - ve).length_squared();
-                    e2 += e;
-                    r2 += ve.length_squared();
-                    emax = emax.max(e.sqrt());
-                    let shape = ve / amp;
+                    let shape = self.velocity(p.x[i], t).unwrap_or_default() / amp;
                     vs += p.v[i].dot(shape);
                     ss += shape.length_squared();
                 }
-                out.insert("velocity_l2_rel".into(), (e2 / r2).sqrt());
-                out.insert("velocity_linf_rel".into(), emax / amp);
+                out.insert("velocity_l2_rel".into(), (n.err2 / n.ref2).sqrt());
+                out.insert("velocity_linf_rel".into(), n.err_max / amp);
                 out.insert("decay_rel".into(), (vs / ss / amp - 1.0).abs());
                 out.insert("amplitude".into(), vs / ss);
                 out.insert("amplitude_exact".into(), amp);
             }
             Analytic::Poiseuille { .. } => {
-                let (mut e2, mut r2, mut emax, mut vmax) = (0.0, 0.0, 0.0f64, 0.0f64);
-                for &i in &fluid {
-                    let ve = self.velocity(p.x[i], t).unwrap_or_default();
-                    let e = (p.v[i] - ve).length_squared();
-                    e2 += e;
-                    r2 += ve.length_squared();
-                    emax = emax.max(e.sqrt());
-                    vmax = vmax.max(ve.length());
-                }
-                if r2 > 0.0 {
-                    out.insert("velocity_l2_rel".into(), (e2 / r2).sqrt());
-                    out.insert("velocity_linf_rel".into(), emax / vmax);
+                let n = self.velocity_norms(sim, &fluid);
+                if n.ref2 > 0.0 {
+                    out.insert("velocity_l2_rel".into(), (n.err2 / n.ref2).sqrt());
+                    out.insert("velocity_linf_rel".into(), n.err_max / n.ref_max);
                 }
             }
             Analytic::Hydrostatic { y_top, g, rho0 } => {
@@ -181,6 +185,15 @@ impl Analytic {
         }
         out
     }
+}
+
+/// `sum |v - v_e|^2`, `sum |v_e|^2`, `max |v - v_e|`, `max |v_e|`.
+#[derive(Default)]
+struct VelocityNorms {
+    err2: f64,
+    ref2: f64,
+    err_max: f64,
+    ref_max: f64,
 }
 
 /// The Morris et al. (1997) start-up series `v_x(s, t)` for a channel of width `l`, body force
