@@ -74,6 +74,20 @@ pub struct Summary {
     pub errors: Option<BTreeMap<String, f64>>,
     /// Seconds spent in each stage.
     pub stage_secs: StageTimes,
+    /// Splitting and coalescing, when the scene refines.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refinement: Option<RefinementSummary>,
+}
+
+/// The `refinement` object of the summary.
+#[derive(Clone, Debug, Serialize)]
+pub struct RefinementSummary {
+    /// Mothers split over the run.
+    pub splits: u64,
+    /// Pairs merged over the run.
+    pub merges: u64,
+    /// Fluid particles per refinement level at the end (index = level).
+    pub particles_per_level: Vec<usize>,
 }
 
 /// The result of a run: the summary and the simulation in its final state.
@@ -237,6 +251,11 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
         error: error.map(|e| e.to_string()),
         errors: analytic.as_ref().filter(|_| stable).map(|a| a.errors(&sim)),
         stage_secs: sim.total_times,
+        refinement: sim.params.refine.as_ref().map(|_| RefinementSummary {
+            splits: sim.total_refine.splits,
+            merges: sim.total_refine.merges,
+            particles_per_level: sim.particles_per_level(),
+        }),
     };
     if let Some(p) = &opts.summary {
         let text = serde_json::to_string_pretty(&summary)?;

@@ -17,6 +17,9 @@ use crate::sim::domain::Domain;
 use crate::sim::eos::Tait;
 use crate::sim::kernel::{Kernel, SUPPORT};
 use crate::sim::particles::{Kind, NewParticle, Particles};
+use crate::sim::refinement::RefineParams;
+use crate::sim::refinement::split::SplitRule;
+use crate::sim::refinement::zones::{Zone, ZoneShape};
 use crate::sim::{SimParams, Simulation};
 use analytic::Analytic;
 use glam::DVec2;
@@ -262,6 +265,74 @@ impl SceneSource {
         for (k, w) in s.walls.iter().enumerate() {
             self.validate_wall(k, w, h)?;
         }
+        for (k, z) in s.zones.iter().enumerate() {
+            let key = format!("zone[{k}]");
+            let ok = match z.shape {
+                ZoneKind::Box => z.min.is_some() && z.max.is_some(),
+                ZoneKind::Circle => z.center.is_some() && z.radius.is_some_and(|r| r > 0.0),
+            };
+            if !ok {
+                return Err(self.error_at(
+                    &key,
+                    format!(
+                        "`{key}`: a box zone needs `min` and `max`, a circle zone `center` and a positive `radius`"
+                    ),
+                ));
+            }
+            if !(z.dx > 0.0 && z.dx <= 4.0 * dx) {
+                return Err(self.error_at(
+                    &format!("{key}.dx"),
+                    format!("`{key}.dx` = {}: expected a target spacing in (0, 4 dx] = (0, {}] m", z.dx, 4.0 * dx),
+                ));
+            }
+            if z.dx < dx / 64.0 {
+                return Err(self.error_at(
+                    &format!("{key}.dx"),
+                    format!("`{key}.dx` = {} asks for more than 64x refinement of dx = {dx}: too many particles", z.dx),
+                ));
+            }
+            if let Some(w) = z.attach
+                && w >= s.walls.len()
+            {
+                {
+                    return Err(self.error_at(
+                        &format!("{key}.attach"),
+                        format!("`{key}.attach` = {w}: the scene has {} walls", s.walls.len()),
+                    ));
+                }
+            }
+        }
+        if let Some(r) = &s.refinement {
+            if !(r.eps > 0.0 && r.eps <= 1.0) {
+                return Err(self
+                    .error_at("refinement.eps", format!("`refinement.eps` = {}: expected a value in (0, 1]", r.eps)));
+            }
+            if !(r.alpha >= 0.3 && r.alpha <= 1.5) {
+                return Err(self.error_at(
+                    "refinement.alpha",
+                    format!("`refinement.alpha` = {}: expected a value in [0.3, 1.5]", r.alpha),
+                ));
+            }
+            if !(r.r_merge > 0.0
+                && r.r_merge < 1.0
+                && r.r_merge_max.is_finite()
+                && r.r_merge_max - 2.0 * r.r_merge >= 0.0)
+            {
+                return Err(self.error_at(
+                    "refinement.r_merge",
+                    format!("`refinement.r_merge` = {} must lie in (0, 1) with r_merge_max >= 2 r_merge", r.r_merge),
+                ));
+            }
+            if let Some(rs) = r.r_split {
+                let rule = SplitRule::solve(&Kernel::new(s.resolution.kernel), r.pattern, r.eps, r.alpha);
+                if rs * rule.lambda_min() < r.r_merge {
+                    return Err(self.error_at("refinement.r_split", format!("`refinement.r_split` = {rs} lets the lightest daughter (mass fraction {:.4}) fall below `r_merge` = {}: daughters would merge straight back; use r_split >= {:.3}", rule.lambda_min(), r.r_merge, r.r_merge / rule.lambda_min())));
+                }
+            }
+            if r.every == 0 {
+                return Err(self.error_at("refinement.every", "`refinement.every` must be at least 1".into()));
+            }
+        }
         match &s.analytic {
             Some(AnalyticCfg::TaylorGreen { u }) => {
                 if !(s.domain.periodic[0] && s.domain.periodic[1]) {
@@ -395,7 +466,54 @@ impl Scene {
             },
             wall_moves: self.walls.iter().map(|w| w.moves).collect(),
             resort_every: 20,
+            wall_velocity: self.walls.iter().map(|w| DVec2::from(w.velocity)).collect(),
+            refine: self.refine_params(),
         }
+    }
+
+    /// The zones as the solver sees them.
+    pub fn sim_zones(&self) -> Vec<Zone> {
+        self.zones
+            .iter()
+            .map(|z| Zone {
+                shape: match z.shape {
+                    ZoneKind::Box => ZoneShape::Box { min: z.min.unwrap_or_default(), max: z.max.unwrap_or_default() },
+                    ZoneKind::Circle => {
+                        ZoneShape::Circle { center: z.center.unwrap_or_default(), radius: z.radius.unwrap_or(0.0) }
+                    }
+                },
+                dx: z.dx,
+                enabled: z.enabled,
+                attach: z.attach,
+            })
+            .collect()
+    }
+
+    /// The refinement settings in force (`None` when the scene has neither `[refinement]` nor
+    /// a zone). Solves the split's mass fractions for the scene's kernel.
+    pub fn refine_params(&self) -> Option<RefineParams> {
+        if self.refinement.is_none() && self.zones.is_empty() {
+            return None;
+        }
+        let c = self.refinement.clone().unwrap_or_default();
+        let kernel = Kernel::new(self.resolution.kernel);
+        let rule = SplitRule::solve(&kernel, c.pattern, c.eps, c.alpha);
+        let h = self.resolution.h_over_dx * self.resolution.dx;
+        Some(RefineParams {
+            r_split: c.r_split.unwrap_or(1.02 * c.r_merge / rule.lambda_min()),
+            rule,
+            split_h: c.split_h,
+            merge_h: c.merge_h,
+            merge_density: c.merge_density,
+            r_merge: c.r_merge,
+            r_merge_max: c.r_merge_max,
+            band: c.band.unwrap_or(4.0 * h),
+            base_dx: self.resolution.dx,
+            h_over_dx: self.resolution.h_over_dx,
+            rho0: self.fluid.rho0,
+            every: c.every,
+            zones: self.sim_zones(),
+        })
     }
 
     /// The equation of state of this scene.

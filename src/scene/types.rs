@@ -1,6 +1,8 @@
 //! The serde types of a scene file (`cases/*.toml`, `version = 1`). Unknown keys are refused.
 
 use crate::sim::kernel::KernelKind;
+use crate::sim::refinement::merge::{MergeDensity, MergeH};
+use crate::sim::refinement::split::{Pattern, SplitH};
 use serde::{Deserialize, Serialize};
 
 /// A complete scene: everything a run needs.
@@ -31,6 +33,12 @@ pub struct Scene {
     /// Walls of boundary particles.
     #[serde(default, rename = "wall")]
     pub walls: Vec<WallCfg>,
+    /// Splitting and coalescing settings (on when this table or any zone is present).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refinement: Option<RefinementCfg>,
+    /// Refinement zones.
+    #[serde(default, rename = "zone", skip_serializing_if = "Vec::is_empty")]
+    pub zones: Vec<ZoneCfg>,
     /// Analytic solution to compare with, when the case has one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub analytic: Option<AnalyticCfg>,
@@ -317,4 +325,119 @@ impl Default for OutputCfg {
     fn default() -> Self {
         OutputCfg { metrics_every: default_metrics_every() }
     }
+}
+
+/// `[refinement]`: how particles split and merge.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RefinementCfg {
+    /// Daughter pattern.
+    #[serde(default)]
+    pub pattern: Pattern,
+    /// Daughter distance over the mother's h.
+    #[serde(default = "default_eps")]
+    pub eps: f64,
+    /// Daughter h over mother h in the density-error functional (and for `split_h = "alpha"`).
+    #[serde(default = "default_alpha")]
+    pub alpha: f64,
+    /// Daughters' h: "spacing" (keep h/dx) or "alpha" (the paper).
+    #[serde(default)]
+    pub split_h: SplitH,
+    /// Merged h: "spacing" (keep h/dx) or "kernel" (kernel matching, the paper).
+    #[serde(default)]
+    pub merge_h: MergeH,
+    /// Merged density: "volume" or "mean".
+    #[serde(default)]
+    pub merge_density: MergeDensity,
+    /// Merge candidates have mass below this fraction of the target.
+    #[serde(default = "default_r_merge")]
+    pub r_merge: f64,
+    /// Split when the mass exceeds this multiple of the target (default: 1.02 r_merge / lambda_min).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub r_split: Option<f64>,
+    /// A merged particle's mass must stay below this multiple of the target.
+    #[serde(default = "default_r_merge_max")]
+    pub r_merge_max: f64,
+    /// Transition band (m) over which the target spacing doubles outside a zone (default 4 h).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub band: Option<f64>,
+    /// Steps between refinement passes.
+    #[serde(default = "default_every")]
+    pub every: u64,
+}
+
+fn default_eps() -> f64 {
+    0.4
+}
+fn default_alpha() -> f64 {
+    0.9
+}
+fn default_r_merge() -> f64 {
+    0.4
+}
+fn default_r_merge_max() -> f64 {
+    1.0
+}
+fn default_every() -> u64 {
+    1
+}
+
+impl Default for RefinementCfg {
+    fn default() -> Self {
+        RefinementCfg {
+            pattern: Pattern::default(),
+            eps: default_eps(),
+            alpha: default_alpha(),
+            split_h: SplitH::default(),
+            merge_h: MergeH::default(),
+            merge_density: MergeDensity::default(),
+            r_merge: default_r_merge(),
+            r_split: None,
+            r_merge_max: default_r_merge_max(),
+            band: None,
+            every: default_every(),
+        }
+    }
+}
+
+/// Zone shapes in scene files.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ZoneKind {
+    /// Rectangle `[min, max]`.
+    Box,
+    /// Disk of `radius` about `center`.
+    Circle,
+}
+
+/// `[[zone]]`: a refinement zone.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ZoneCfg {
+    /// Shape.
+    pub shape: ZoneKind,
+    /// Lower corner (box) (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<[f64; 2]>,
+    /// Upper corner (box) (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<[f64; 2]>,
+    /// Centre (circle) (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center: Option<[f64; 2]>,
+    /// Radius (circle) (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Target spacing inside (m).
+    pub dx: f64,
+    /// Whether the zone acts.
+    #[serde(default = "default_true")]
+    pub enabled: bool,
+    /// Index of a wall whose motion the zone follows.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub attach: Option<usize>,
+}
+
+fn default_true() -> bool {
+    true
 }

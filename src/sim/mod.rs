@@ -16,6 +16,7 @@ pub mod momentum;
 pub mod neighbors;
 pub mod particles;
 pub mod rates;
+pub mod refinement;
 pub mod shifting;
 
 use diagnostics::Diagnostics;
@@ -56,6 +57,10 @@ pub struct SimParams {
     pub wall_moves: Vec<bool>,
     /// Re-sort the particle store into cell order every this many steps (0: never).
     pub resort_every: u64,
+    /// Per wall group: its prescribed velocity (m/s), which attached zones follow.
+    pub wall_velocity: Vec<DVec2>,
+    /// Splitting and coalescing; `None`: off.
+    pub refine: Option<refinement::RefineParams>,
 }
 
 /// Wall-clock seconds spent in each stage.
@@ -71,17 +76,20 @@ pub struct StageTimes {
     pub integrate: f64,
     /// Stability check.
     pub check: f64,
+    /// Splitting and coalescing (tag, mutate, and the neighbour and rate rebuild it causes).
+    pub refine: f64,
 }
 
 impl StageTimes {
     /// Stage names and values, in step order.
-    pub fn entries(&self) -> [(&'static str, f64); 5] {
+    pub fn entries(&self) -> [(&'static str, f64); 6] {
         [
             ("integrate", self.integrate),
             ("neighbours", self.neighbours),
             ("boundary", self.boundary),
             ("rates", self.rates),
             ("check", self.check),
+            ("refine", self.refine),
         ]
     }
 
@@ -91,6 +99,7 @@ impl StageTimes {
         self.rates += o.rates;
         self.integrate += o.integrate;
         self.check += o.check;
+        self.refine += o.refine;
     }
 
     /// Sum of all stages (s).
@@ -145,6 +154,10 @@ pub struct Simulation {
     /// Pair interactions evaluated since the start (directed neighbour entries of fluid
     /// particles, summed over rate passes).
     pub interactions: u64,
+    /// What the last refinement pass did.
+    pub last_refine: refinement::RefineCounts,
+    /// Splits and merges since the start.
+    pub total_refine: refinement::RefineCounts,
     grid: CellGrid,
     nbrs: NeighborList,
     pool: Arc<rayon::ThreadPool>,
@@ -168,6 +181,8 @@ impl Simulation {
             last_times: StageTimes::default(),
             total_times: StageTimes::default(),
             interactions: 0,
+            last_refine: Default::default(),
+            total_refine: Default::default(),
             grid: CellGrid::default(),
             nbrs: NeighborList::default(),
             pool: Arc::new(pool),
@@ -256,6 +271,80 @@ impl Simulation {
         self.interactions += fluid_pairs as u64;
     }
 
+    fn move_attached_zones(&mut self, dt: f64) {
+        let Some(rp) = self.params.refine.as_mut() else { return };
+        for z in rp.zones.iter_mut() {
+            let Some(k) = z.attach else { continue };
+            if self.params.wall_moves.get(k).copied().unwrap_or(false) {
+                z.shape.translate(dt * self.params.wall_velocity.get(k).copied().unwrap_or_default());
+            }
+        }
+    }
+
+    /// One refinement pass (tag, mutate, rebuild), if refinement is on and due.
+    fn refine_pass(&mut self, t: &mut StageTimes) {
+        self.last_refine = refinement::RefineCounts::default();
+        let Some(rp) = self.params.refine.as_ref() else { return };
+        if rp.every == 0 || !self.steps.is_multiple_of(rp.every) {
+            return;
+        }
+        let t0 = Instant::now();
+        let c = refinement::refine(&mut self.parts, &self.nbrs, &self.params.domain, &self.params.kernel, rp);
+        if c.splits + c.merges > 0 {
+            let mut inner = StageTimes::default();
+            self.sort_and_find_neighbours(false, &mut inner);
+            self.evaluate_rates(&mut inner);
+        }
+        self.last_refine = c;
+        self.total_refine.splits += c.splits;
+        self.total_refine.merges += c.merges;
+        t.refine += t0.elapsed().as_secs_f64();
+    }
+
+    /// Runs a refinement pass now, outside a step (for example after a zone was edited), and
+    /// returns what it did.
+    pub fn refine_now(&mut self) -> refinement::RefineCounts {
+        let pool = self.pool.clone();
+        let mut t = StageTimes::default();
+        pool.install(|| {
+            let every = self.params.refine.as_ref().map_or(0, |r| r.every);
+            if let Some(r) = self.params.refine.as_mut() {
+                r.every = 1;
+            }
+            self.refine_pass(&mut t);
+            if let Some(r) = self.params.refine.as_mut() {
+                r.every = every;
+            }
+        });
+        self.total_times.add(&t);
+        self.last_refine
+    }
+
+    /// The refinement zones (empty when refinement is off).
+    pub fn zones(&self) -> &[refinement::zones::Zone] {
+        self.params.refine.as_ref().map_or(&[], |r| &r.zones)
+    }
+
+    /// Mutable access to the zones, to add, move, resize, enable or remove them between steps;
+    /// `None` when refinement is off.
+    pub fn zones_mut(&mut self) -> Option<&mut Vec<refinement::zones::Zone>> {
+        self.params.refine.as_mut().map(|r| &mut r.zones)
+    }
+
+    /// Fluid particles per refinement level (index = level).
+    pub fn particles_per_level(&self) -> Vec<usize> {
+        let mut out = Vec::new();
+        for (k, l) in self.parts.kind.iter().zip(&self.parts.level) {
+            if *k == Kind::Fluid {
+                if out.len() <= *l as usize {
+                    out.resize(*l as usize + 1, 0);
+                }
+                out[*l as usize] += 1;
+            }
+        }
+        out
+    }
+
     /// Advances one time step. On an unstable state returns the diagnostic and leaves the state
     /// as the failing step produced it (the caller may inspect it, change parameters or reset).
     pub fn step(&mut self) -> Result<(), SimError> {
@@ -292,6 +381,10 @@ impl Simulation {
             margin,
         );
         t.check += t2.elapsed().as_secs_f64();
+        if bad.is_none() {
+            self.move_attached_zones(dt);
+            self.refine_pass(&mut t);
+        }
         self.last_times = t;
         self.total_times.add(&t);
         match bad {

@@ -1,0 +1,219 @@
+//! Dynamic refinement: splitting where a zone asks for finer particles, coalescing where the
+//! target is coarser (method sections 3 to 5).
+//!
+//! Each refinement pass is *tag* (parallel and pure: every fluid particle compares its mass
+//! with the target mass `rho0 dx_t(x)^2` of its position and, for merge candidates, picks its
+//! closest candidate neighbour), then *mutate* (serial, through the particle store: daughters
+//! appended, merged particles written in place, the rest removed in one stable compaction),
+//! then the caller rebuilds the neighbour lists and re-evaluates the rates.
+//!
+//! With `R = m / m_target`: split when `R > r_split`, merge candidates when `R < r_merge`, and a
+//! pair merges only if its merged mass stays below `r_merge_max` times both targets and each is
+//! the other's closest candidate (so each particle merges at most once per pass). Hysteresis:
+//! a split's lightest daughter has `R >= lambda_min r_split`, which must be at least `r_merge`,
+//! or daughters would merge straight back; scene validation enforces it.
+
+pub mod merge;
+pub mod split;
+pub mod zones;
+
+use super::domain::Domain;
+use super::kernel::Kernel;
+use super::neighbors::NeighborList;
+use super::particles::{Kind, NewParticle, Particles};
+use glam::DVec2;
+use merge::{MergeDensity, MergeH, MergeInput};
+use rayon::prelude::*;
+use split::{SplitH, SplitRule};
+use zones::Zone;
+
+/// Refinement settings (the zones are live; the rest is fixed for a run).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefineParams {
+    /// The solved split.
+    pub rule: SplitRule,
+    /// Daughters' smoothing length.
+    pub split_h: SplitH,
+    /// Merged smoothing length.
+    pub merge_h: MergeH,
+    /// Merged density.
+    pub merge_density: MergeDensity,
+    /// Split when `m / m_target > r_split`.
+    pub r_split: f64,
+    /// Merge candidates: `m / m_target < r_merge`.
+    pub r_merge: f64,
+    /// Merged mass must stay below `r_merge_max m_target`.
+    pub r_merge_max: f64,
+    /// Transition band (m): the target spacing doubles over this distance outside a zone.
+    pub band: f64,
+    /// Base spacing (m).
+    pub base_dx: f64,
+    /// Smoothing length over spacing.
+    pub h_over_dx: f64,
+    /// Reference density (kg/m^3).
+    pub rho0: f64,
+    /// Run a pass every this many steps.
+    pub every: u64,
+    /// The zones.
+    pub zones: Vec<Zone>,
+}
+
+impl RefineParams {
+    /// Target mass (kg/m) at `x`.
+    pub fn target_mass(&self, x: DVec2) -> f64 {
+        let dx = zones::target_dx(&self.zones, self.base_dx, self.band, x);
+        self.rho0 * dx * dx
+    }
+
+    /// Refinement level of a particle of mass `m`: the number of splits that would give it,
+    /// `round(ln(m0/m) / ln(n))`, `n` the number of daughters.
+    pub fn level_of(&self, m: f64) -> u8 {
+        let m0 = self.rho0 * self.base_dx * self.base_dx;
+        let n = self.rule.lambda.iter().filter(|&&l| l > 0.0).count().max(2) as f64;
+        ((m0 / m).ln() / n.ln()).round().clamp(0.0, 255.0) as u8
+    }
+}
+
+/// What one pass did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct RefineCounts {
+    /// Mothers split.
+    pub splits: u64,
+    /// Pairs merged.
+    pub merges: u64,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Tag {
+    Keep,
+    Split,
+    Merge,
+}
+
+/// One refinement pass. Returns what it did; the particle set is changed in place.
+pub fn refine(
+    parts: &mut Particles,
+    nbrs: &NeighborList,
+    domain: &Domain,
+    kernel: &Kernel,
+    rp: &RefineParams,
+) -> RefineCounts {
+    let n = parts.len();
+    // Tag (parallel, pure).
+    let (targets, tags): (Vec<f64>, Vec<Tag>) = (0..n)
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|i| {
+            if parts.kind[i] != Kind::Fluid {
+                return (0.0, Tag::Keep);
+            }
+            let mt = rp.target_mass(parts.x[i]);
+            let r = parts.m[i] / mt;
+            (
+                mt,
+                if r > rp.r_split {
+                    Tag::Split
+                } else if r < rp.r_merge {
+                    Tag::Merge
+                } else {
+                    Tag::Keep
+                },
+            )
+        })
+        .unzip();
+    if tags.iter().all(|t| *t == Tag::Keep) {
+        return RefineCounts::default();
+    }
+    // Closest merge candidate of each candidate (parallel, pure). Ties: lower slot.
+    let best: Vec<Option<u32>> = (0..n)
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|a| {
+            if tags[a] != Tag::Merge {
+                return None;
+            }
+            let mut best: Option<(f64, u32)> = None;
+            for &b in nbrs.of(a) {
+                let bu = b as usize;
+                if tags[bu] != Tag::Merge || parts.kind[bu] != Kind::Fluid {
+                    continue;
+                }
+                if parts.m[a] + parts.m[bu] > rp.r_merge_max * targets[a].min(targets[bu]) {
+                    continue;
+                }
+                let r2 = domain.delta(parts.x[a], parts.x[bu]).length_squared();
+                if best.is_none_or(|(d, j)| r2 < d || (r2 == d && b < j)) {
+                    best = Some((r2, b));
+                }
+            }
+            best.map(|(_, j)| j)
+        })
+        .collect();
+
+    // Mutate (serial).
+    let mut remove = vec![false; n];
+    let mut counts = RefineCounts::default();
+    for a in 0..n {
+        let Some(b) = best[a] else { continue };
+        let b = b as usize;
+        if a >= b || best[b] != Some(a as u32) {
+            continue;
+        }
+        let xb = parts.x[a] - domain.delta(parts.x[a], parts.x[b]);
+        let ia = MergeInput { x: parts.x[a], v: parts.v[a], m: parts.m[a], h: parts.h[a], rho: parts.rho[a] };
+        let ib = MergeInput { x: xb, v: parts.v[b], m: parts.m[b], h: parts.h[b], rho: parts.rho[b] };
+        let mg = merge::merge(kernel, &ia, &ib, rp.h_over_dx, rp.merge_h, rp.merge_density);
+        let (wa, wb) = (ia.m / mg.m, ib.m / mg.m);
+        parts.a[a] = wa * parts.a[a] + wb * parts.a[b];
+        parts.drho[a] = wa * parts.drho[a] + wb * parts.drho[b];
+        parts.shift[a] = wa * parts.shift[a] + wb * parts.shift[b];
+        parts.x[a] = domain.wrap(mg.x);
+        parts.v[a] = mg.v;
+        parts.v_eval[a] = mg.v;
+        parts.m[a] = mg.m;
+        parts.h[a] = mg.h;
+        parts.rho[a] = mg.rho;
+        parts.rho_eval[a] = mg.rho;
+        parts.level[a] = rp.level_of(mg.m);
+        remove[b] = true;
+        counts.merges += 1;
+    }
+    for i in 0..n {
+        if tags[i] != Tag::Split {
+            continue;
+        }
+        let ds = split::daughters(
+            &rp.rule,
+            parts.x[i],
+            parts.v[i],
+            parts.m[i],
+            parts.h[i],
+            parts.rho[i],
+            rp.h_over_dx,
+            rp.split_h,
+        );
+        let (a, drho, shift, rho) = (parts.a[i], parts.drho[i], parts.shift[i], parts.rho[i]);
+        for d in ds {
+            let k = parts.push(NewParticle {
+                x: domain.wrap(d.x),
+                v: parts.v[i],
+                rho,
+                m: d.m,
+                h: d.h,
+                kind: Kind::Fluid,
+                level: rp.level_of(d.m),
+                group: 0,
+            });
+            parts.a[k] = a;
+            parts.drho[k] = drho;
+            parts.shift[k] = shift;
+            remove.push(false);
+        }
+        remove[i] = true;
+        counts.splits += 1;
+    }
+    if counts.splits + counts.merges > 0 {
+        parts.remove_marked(&remove);
+    }
+    counts
+}

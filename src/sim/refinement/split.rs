@@ -1,0 +1,252 @@
+//! Particle splitting (Vacondio et al. 2013, section 3; Feldman & Bonet 2007).
+//!
+//! A mother `(m, h, x, v, rho)` becomes daughters `k` at `x_k = x + eps h e_k` (`e_k` the unit
+//! vertices of a pattern, optionally plus a centre daughter), with `v_k = v`, `rho_k = rho`,
+//! `m_k = lambda_k m`. The `lambda_k` minimise the density error of the split,
+//!
+//! ```text
+//! E(lambda) = integral [ W(x - x_p, h) - sum_k lambda_k W(x - x_k, alpha h) ]^2 dx,  sum lambda_k = 1
+//! ```
+//!
+//! A Lagrange multiplier gives the linear system `A lambda + mu 1 = b`, `A_kl = int W_k W_l`,
+//! `b_k = int W_p W_k`, solved here once per (pattern, eps, alpha, kernel) by quadrature;
+//! `lambda >= 0` is enforced by dropping negative daughters and re-solving (active set).
+//! Daughters' smoothing length: `alpha h` (the paper) or from their own spacing,
+//! `h_k = (h/dx) sqrt(m_k / rho)` (keeps h/dx, and so the neighbour count, constant).
+
+use crate::sim::kernel::Kernel;
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+
+/// Daughter arrangements.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Pattern {
+    /// Six vertices of a hexagon plus a centre daughter (the authors' 2D choice).
+    #[default]
+    HexCentre,
+    /// Four vertices of a square plus a centre daughter.
+    SquareCentre,
+    /// Four vertices of a square.
+    Square,
+}
+
+impl Pattern {
+    /// Unit offsets of the daughters (centre last when present), before rotation.
+    pub fn offsets(self) -> Vec<DVec2> {
+        let ring = |n: usize, phase: f64| -> Vec<DVec2> {
+            (0..n)
+                .map(|k| {
+                    let t = phase + 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+                    DVec2::new(t.cos(), t.sin())
+                })
+                .collect()
+        };
+        match self {
+            Pattern::HexCentre => {
+                let mut v = ring(6, 0.0);
+                v.push(DVec2::ZERO);
+                v
+            }
+            Pattern::SquareCentre => {
+                let mut v = ring(4, std::f64::consts::FRAC_PI_4);
+                v.push(DVec2::ZERO);
+                v
+            }
+            Pattern::Square => ring(4, std::f64::consts::FRAC_PI_4),
+        }
+    }
+}
+
+/// How daughters get their smoothing length.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum SplitH {
+    /// `h_k = (h/dx) sqrt(m_k/rho)`: h/dx and the neighbour count stay constant.
+    #[default]
+    Spacing,
+    /// `h_k = alpha h` (the paper).
+    Alpha,
+}
+
+/// A solved split: offsets and mass fractions for one (pattern, eps, alpha, kernel).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SplitRule {
+    /// The pattern.
+    pub pattern: Pattern,
+    /// Daughter distance over the mother's h.
+    pub eps: f64,
+    /// Daughter h over mother h used in the error functional (and for `SplitH::Alpha`).
+    pub alpha: f64,
+    /// Unit offsets (centre last when present).
+    pub offsets: Vec<DVec2>,
+    /// Mass fractions, summing to 1.
+    pub lambda: Vec<f64>,
+    /// The minimised density error `E` divided by `int W_p^2` (dimensionless).
+    pub error_rel: f64,
+}
+
+/// Integrals of kernel products on a square grid (midpoint rule, `n` cells per mother h),
+/// for a mother of h = 1 at the origin and daughters of h = alpha at `centres`.
+fn products(k: &Kernel, centres: &[DVec2], alpha: f64, n: usize) -> (Vec<Vec<f64>>, Vec<f64>, f64) {
+    let ext = 2.0 + centres.iter().map(|c| c.length()).fold(0.0, f64::max);
+    let cells = (2.0 * ext * n as f64).ceil() as usize;
+    let d = 2.0 * ext / cells as f64;
+    let m = centres.len();
+    let mut a = vec![vec![0.0; m]; m];
+    let mut b = vec![0.0; m];
+    let mut pp = 0.0;
+    let mut w = vec![0.0; m];
+    for iy in 0..cells {
+        let y = -ext + (iy as f64 + 0.5) * d;
+        for ix in 0..cells {
+            let x = -ext + (ix as f64 + 0.5) * d;
+            let p = DVec2::new(x, y);
+            let wp = k.w(p.length(), 1.0);
+            let mut any = wp > 0.0;
+            for (wk, c) in w.iter_mut().zip(centres) {
+                *wk = k.w((p - *c).length(), alpha);
+                any |= *wk > 0.0;
+            }
+            if !any {
+                continue;
+            }
+            pp += wp * wp;
+            for i in 0..m {
+                b[i] += wp * w[i];
+                for j in i..m {
+                    a[i][j] += w[i] * w[j];
+                }
+            }
+        }
+    }
+    #[allow(clippy::needless_range_loop)]
+    for i in 0..m {
+        for j in 0..i {
+            a[i][j] = a[j][i];
+        }
+    }
+    let s = d * d;
+    (a.iter().map(|r| r.iter().map(|v| v * s).collect()).collect(), b.iter().map(|v| v * s).collect(), pp * s)
+}
+
+/// Solves a small dense system by Gaussian elimination with partial pivoting.
+#[allow(clippy::needless_range_loop)]
+fn solve(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Vec<f64> {
+    let n = r.len();
+    for c in 0..n {
+        let piv = (c..n).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs())).unwrap_or(c);
+        m.swap(c, piv);
+        r.swap(c, piv);
+        for i in c + 1..n {
+            let f = m[i][c] / m[c][c];
+            for j in c..n {
+                m[i][j] -= f * m[c][j];
+            }
+            r[i] -= f * r[c];
+        }
+    }
+    let mut x = vec![0.0; n];
+    for i in (0..n).rev() {
+        let s: f64 = (i + 1..n).map(|j| m[i][j] * x[j]).sum();
+        x[i] = (r[i] - s) / m[i][i];
+    }
+    x
+}
+
+impl SplitRule {
+    /// Solves the mass fractions for this pattern, eps, alpha and kernel. Two quadrature
+    /// resolutions (100 and 200 cells per h) are combined by Richardson extrapolation
+    /// (the midpoint rule's error is O(d^2)).
+    pub fn solve(kernel: &Kernel, pattern: Pattern, eps: f64, alpha: f64) -> SplitRule {
+        let offsets = pattern.offsets();
+        let centres: Vec<DVec2> = offsets.iter().map(|o| *o * eps).collect();
+        let (a1, b1, p1) = products(kernel, &centres, alpha, 100);
+        let (a2, b2, p2) = products(kernel, &centres, alpha, 200);
+        let rich = |c: f64, f: f64| (4.0 * f - c) / 3.0;
+        let n = centres.len();
+        let a: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| rich(a1[i][j], a2[i][j])).collect()).collect();
+        let b: Vec<f64> = (0..n).map(|i| rich(b1[i], b2[i])).collect();
+        let pp = rich(p1, p2);
+        // Active set: daughters whose weight would be negative are dropped.
+        let mut active: Vec<bool> = vec![true; n];
+        let lambda = loop {
+            let idx: Vec<usize> = (0..n).filter(|&i| active[i]).collect();
+            let k = idx.len();
+            let mut m = vec![vec![0.0; k + 1]; k + 1];
+            let mut r = vec![0.0; k + 1];
+            for (ii, &i) in idx.iter().enumerate() {
+                for (jj, &j) in idx.iter().enumerate() {
+                    m[ii][jj] = a[i][j];
+                }
+                m[ii][k] = 1.0;
+                m[k][ii] = 1.0;
+                r[ii] = b[i];
+            }
+            r[k] = 1.0;
+            let x = solve(m, r);
+            let mut lam = vec![0.0; n];
+            for (ii, &i) in idx.iter().enumerate() {
+                lam[i] = x[ii];
+            }
+            match (0..n).filter(|&i| active[i] && lam[i] < 0.0).min_by(|&i, &j| lam[i].total_cmp(&lam[j])) {
+                Some(worst) if k > 1 => active[worst] = false,
+                _ => break lam.into_iter().map(|l| l.max(0.0)).collect::<Vec<f64>>(),
+            }
+        };
+        // E = int Wp^2 - 2 lambda.b + lambda.A.lambda
+        let la: f64 = (0..n).map(|i| (0..n).map(|j| lambda[i] * a[i][j] * lambda[j]).sum::<f64>()).sum();
+        let lb: f64 = (0..n).map(|i| lambda[i] * b[i]).sum();
+        let error_rel = (pp - 2.0 * lb + la) / pp;
+        SplitRule { pattern, eps, alpha, offsets, lambda, error_rel }
+    }
+
+    /// The smallest mass fraction of a daughter (bounds the split's mass ratio).
+    pub fn lambda_min(&self) -> f64 {
+        self.lambda.iter().copied().filter(|&l| l > 0.0).fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// One daughter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Daughter {
+    /// Position (m).
+    pub x: DVec2,
+    /// Mass (kg/m).
+    pub m: f64,
+    /// Smoothing length (m).
+    pub h: f64,
+}
+
+/// Daughters of a mother at `x` with mass `m`, smoothing length `h`, density `rho` and velocity
+/// `v` (the pattern is turned to the velocity direction). Masses sum to `m` exactly (the last
+/// daughter takes the remainder) and, the pattern being symmetric, the centroid is `x`.
+#[allow(clippy::too_many_arguments)]
+pub fn daughters(
+    rule: &SplitRule,
+    x: DVec2,
+    v: DVec2,
+    m: f64,
+    h: f64,
+    rho: f64,
+    h_over_dx: f64,
+    mode: SplitH,
+) -> Vec<Daughter> {
+    let dir = if v.length_squared() > 0.0 { v.normalize() } else { DVec2::X };
+    let mut out: Vec<Daughter> = Vec::with_capacity(rule.offsets.len());
+    let mut used = 0.0;
+    let last = rule.lambda.iter().rposition(|&l| l > 0.0).unwrap_or(0);
+    for (k, (o, &l)) in rule.offsets.iter().zip(&rule.lambda).enumerate() {
+        if l <= 0.0 {
+            continue;
+        }
+        let mk = if k == last { m - used } else { l * m };
+        used += mk;
+        let hk = match mode {
+            SplitH::Alpha => rule.alpha * h,
+            SplitH::Spacing => h_over_dx * (mk / rho).sqrt(),
+        };
+        out.push(Daughter { x: x + rule.eps * h * dir.rotate(*o), m: mk, h: hk });
+    }
+    out
+}

@@ -1,0 +1,188 @@
+//! Splitting and coalescing: the published split weights, conservation, the merge rules, and
+//! repeated refine/coarsen cycles (method sections 3 to 5).
+
+mod common;
+use common::*;
+use glam::DVec2;
+use vrsph::sim::kernel::{Kernel, KernelKind};
+use vrsph::sim::refinement::merge::{MergeDensity, MergeH, MergeInput, merge};
+use vrsph::sim::refinement::split::{Pattern, SplitH, SplitRule, daughters};
+use vrsph::sim::refinement::zones::{Zone, ZoneShape};
+
+#[test]
+fn published_weights_cubic_hex_centre() {
+    let r = SplitRule::solve(&Kernel::new(KernelKind::CubicSpline), Pattern::HexCentre, 0.4, 0.9);
+    eprintln!("lambda = {:?}, E/int Wp^2 = {:.3e}", r.lambda, r.error_rel);
+    let (lv, lc) = (r.lambda[0], r.lambda[6]);
+    assert!((lv - 0.136882287617319).abs() < 1e-6, "vertex {lv}");
+    assert!((lc - 0.178705766141917).abs() < 1e-6, "centre {lc}");
+    assert!((r.lambda.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+    assert!(r.lambda[..6].iter().all(|l| (l - lv).abs() < 1e-9), "vertices equal by symmetry");
+    assert!(r.error_rel > 0.0 && r.error_rel < 0.05);
+}
+
+#[test]
+fn split_conserves_mass_centroid_momentum() {
+    for kind in [KernelKind::WendlandC2, KernelKind::CubicSpline] {
+        for pattern in [Pattern::HexCentre, Pattern::SquareCentre, Pattern::Square] {
+            let r = SplitRule::solve(&Kernel::new(kind), pattern, 0.4, 0.9);
+            assert!(r.lambda.iter().all(|&l| l >= 0.0));
+            let (x, v, m, h) = (DVec2::new(0.3, -1.7), DVec2::new(0.4, -0.9), 2.5e-3, 0.013);
+            for mode in [SplitH::Spacing, SplitH::Alpha] {
+                let ds = daughters(&r, x, v, m, h, 1000.0, 1.3, mode);
+                let mt: f64 = ds.iter().map(|d| d.m).sum();
+                let c: DVec2 = ds.iter().map(|d| d.m * d.x).sum::<DVec2>() / mt;
+                assert!((mt - m).abs() <= 1e-15 * m, "{pattern:?} mass {mt} vs {m}");
+                assert!((c - x).length() < 1e-15 * (1.0 + x.length()), "{pattern:?} centroid {c} vs {x}");
+                // Momentum: daughters take the mother's velocity, so sum m_k v = m v exactly
+                // as the masses sum exactly.
+                if mode == SplitH::Alpha {
+                    assert!(ds.iter().all(|d| (d.h - 0.9 * h).abs() < 1e-18));
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn merge_rules() {
+    let k = Kernel::new(KernelKind::WendlandC2);
+    // Coincident equal particles: h_M = h with kernel matching.
+    let a = MergeInput { x: DVec2::new(1.0, 2.0), v: DVec2::new(1.0, 0.0), m: 1.0, h: 0.1, rho: 1000.0 };
+    let mg = merge(&k, &a, &a, 1.3, MergeH::Kernel, MergeDensity::Volume);
+    assert!((mg.h - 0.1).abs() < 1e-15, "h_M {}", mg.h);
+    // Neighbouring pair at distance dx, h = 1.3 dx: kernel matching gives about 1.15 h.
+    let dx = 0.1 / 1.3;
+    let b = MergeInput { x: a.x + DVec2::new(dx, 0.0), v: DVec2::new(-0.5, 2.0), m: 0.6, h: 0.1, rho: 990.0 };
+    let mg = merge(&k, &a, &b, 1.3, MergeH::Kernel, MergeDensity::Volume);
+    assert!((mg.h / 0.1 - 1.152).abs() < 0.01 || mg.h > 0.1, "h_M/h = {}", mg.h / 0.1);
+    // Exact conservation.
+    assert!((mg.m - 1.6).abs() < 1e-15);
+    assert!((mg.m * mg.x - (a.m * a.x + b.m * b.x)).length() < 1e-14);
+    assert!((mg.m * mg.v - (a.m * a.v + b.m * b.v)).length() < 1e-14);
+    // Kinetic energy loss m_a m_b |dv|^2 / (2 m_M).
+    let ke = |m: f64, v: DVec2| 0.5 * m * v.length_squared();
+    let loss = ke(a.m, a.v) + ke(b.m, b.v) - ke(mg.m, mg.v);
+    let expect = a.m * b.m * (a.v - b.v).length_squared() / (2.0 * mg.m);
+    assert!((loss - expect).abs() < 1e-14 * expect, "{loss} vs {expect}");
+    // Volume conservation of the density.
+    assert!((mg.m / mg.rho - (a.m / a.rho + b.m / b.rho)).abs() < 1e-18);
+    // From the spacing: h/dx preserved.
+    let ms = merge(&k, &a, &b, 1.3, MergeH::Spacing, MergeDensity::Volume);
+    assert!((ms.h / (ms.m / ms.rho).sqrt() - 1.3).abs() < 1e-12);
+}
+
+fn zone_case() -> vrsph::scene::SceneSource {
+    scene(
+        r#"
+version = 1
+name = "cycles"
+[domain]
+min = [0.0, 0.0]
+max = [1.0, 1.0]
+periodic = [true, true]
+[fluid]
+rho0 = 1000.0
+u_max = 1.0
+[resolution]
+dx = 0.025
+[time]
+end = 1.0
+[physics.viscosity]
+nu = 0.01
+[[block]]
+min = [0.0, 0.0]
+max = [1.0, 1.0]
+initial = "taylor_green"
+[analytic]
+kind = "taylor_green"
+u = 1.0
+[refinement]
+"#,
+    )
+}
+
+#[test]
+fn zone_on_and_off_twenty_times() {
+    let src = zone_case();
+    let mut sim = src.scene.build(2);
+    let m0: f64 = sim.diagnostics().mass;
+    let n0 = sim.parts.fluid_count();
+    let zone =
+        Zone { shape: ZoneShape::Box { min: [0.3, 0.3], max: [0.7, 0.7] }, dx: 0.0125, enabled: true, attach: None };
+    sim.zones_mut().unwrap().push(zone);
+    let mut max_count = 0;
+    for cycle in 0..20 {
+        sim.zones_mut().unwrap()[0].enabled = true;
+        for _ in 0..3 {
+            sim.step().unwrap();
+        }
+        let n_on = sim.parts.fluid_count();
+        if cycle == 0 {
+            assert!(n_on > n0, "the zone must refine ({n_on} vs {n0})");
+        }
+        sim.zones_mut().unwrap()[0].enabled = false;
+        for _ in 0..3 {
+            sim.step().unwrap();
+        }
+        let n_off = sim.parts.fluid_count();
+        if cycle == 0 {
+            // Later cycles can settle in the hysteresis band (masses between r_merge and r_split
+            // times the target, a factor 1.02 / lambda_min = 8.9 wide for Wendland's hexagon):
+            // there nothing splits or merges by design (no flicker).
+            assert!(n_off < n_on, "removing the zone must coarsen ({n_off} vs {n_on})");
+        }
+        max_count = max_count.max(n_on);
+        let d = sim.diagnostics();
+        assert!(((d.mass - m0) / m0).abs() < 1e-12, "cycle {cycle}: mass {} vs {m0}", d.mass);
+        // Bounds: h/dx of every particle stays at the scene's 1.3 (h from the spacing), and the
+        // mass ratio between neighbours below 1/lambda_min (8.7, one split of the lightest
+        // daughter) times 2 (a merged pair): 18.
+        let p = &sim.parts;
+        let nb = sim.neighbours();
+        let mut worst_ratio: f64 = 1.0;
+        for i in 0..p.len() {
+            let hdx = p.h[i] / (p.m[i] / p.rho[i]).sqrt();
+            assert!((hdx - 1.3).abs() < 0.05, "cycle {cycle}: h/dx = {hdx}");
+            for &j in nb.of(i) {
+                worst_ratio = worst_ratio.max(p.m[i] / p.m[j as usize]);
+            }
+            assert!(nb.of(i).len() < 60, "cycle {cycle}: {} neighbours", nb.of(i).len());
+        }
+        assert!(worst_ratio < 18.0, "cycle {cycle}: neighbour mass ratio {worst_ratio}");
+    }
+    assert!(sim.total_refine.splits > 0 && sim.total_refine.merges > 0);
+    assert!(max_count < 4 * n0);
+}
+
+#[test]
+fn each_particle_merges_at_most_once_per_pass() {
+    // A zone asking for 4x coarser spacing makes every particle a merge candidate.
+    let mut src = zone_case();
+    src.scene.zones.push(vrsph::scene::ZoneCfg {
+        shape: vrsph::scene::ZoneKind::Box,
+        min: Some([0.0, 0.0]),
+        max: Some([1.0, 1.0]),
+        center: None,
+        radius: None,
+        dx: 0.1,
+        enabled: true,
+        attach: None,
+    });
+    let mut sim = src.scene.build(2);
+    let (n0, m0) = (sim.parts.fluid_count(), sim.diagnostics().mass);
+    let lo = sim.parts.m.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = sim.parts.m.iter().copied().fold(0.0, f64::max);
+    let c = sim.refine_now();
+    let n1 = sim.parts.fluid_count();
+    assert!(c.merges > 0 && c.splits == 0);
+    assert_eq!(n0 - n1, c.merges as usize);
+    assert!(2 * c.merges as usize <= n0);
+    // Nobody merged twice: every particle holds one or two of the original masses.
+    for &m in &sim.parts.m {
+        let one = m >= lo * (1.0 - 1e-12) && m <= hi * (1.0 + 1e-12);
+        let two = m >= 2.0 * lo * (1.0 - 1e-12) && m <= 2.0 * hi * (1.0 + 1e-12);
+        assert!(one || two, "mass {m} is neither one nor two originals [{lo}, {hi}]");
+    }
+    assert!(((sim.diagnostics().mass - m0) / m0).abs() < 1e-14);
+}
