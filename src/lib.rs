@@ -12,9 +12,17 @@
 //!   analytic solutions of the validation cases.
 //! - [`run`]: the headless runner behind `vrsph run` (summary, metrics).
 //!
-//! Feature flags: none yet. The desktop explorer (egui/eframe + wgpu) and rerun logging will
-//! come behind features; the solver, scenes and headless runner never depend on them.
+//! - [`app`], [`render`] (feature `gui`, default): the egui/eframe explorer and its wgpu
+//!   particle renderer.
+//!
+//! Feature flags: `gui` (default) builds the desktop explorer; without it
+//! (`--no-default-features`) only the solver, the scenes and the headless runner are built.
 
+#[cfg(feature = "gui")]
+pub mod app;
+pub mod colormap;
+#[cfg(feature = "gui")]
+pub mod render;
 pub mod run;
 pub mod scene;
 pub mod sim;

@@ -103,11 +103,32 @@ fn main() -> ExitCode {
     }
 }
 
-/// Opens the explorer. Until the explorer lands, the main job runs the case headless.
+/// Opens the explorer on a case (the default case when none is given).
+#[cfg(feature = "gui")]
 fn explore(case: Option<PathBuf>) -> ExitCode {
     let case = case.unwrap_or_else(|| PathBuf::from(DEFAULT_CASE));
-    eprintln!("vrsph: the desktop explorer is not built yet; running {} headless", case.display());
-    run_case(case, None, None, vec![], 0, None, None, false)
+    let src = match SceneSource::open(&case, &[]) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    // Leave a core to the UI: the solver gets all but one.
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get().saturating_sub(1).max(1));
+    match vrsph::app::run_explorer(src, threads) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+#[cfg(not(feature = "gui"))]
+fn explore(_case: Option<PathBuf>) -> ExitCode {
+    eprintln!("this vrsph was built without the explorer (feature `gui`); use `vrsph run CASE`");
+    ExitCode::from(2)
 }
 
 /// `vrsph run`: validates, runs, writes the summary and metrics, maps the outcome to an exit code.

@@ -441,3 +441,15 @@ pub struct ZoneCfg {
 fn default_true() -> bool {
     true
 }
+
+impl ZoneCfg {
+    /// The scene-file form of a solver zone.
+    pub fn from_zone(z: &crate::sim::refinement::zones::Zone) -> Self {
+        use crate::sim::refinement::zones::ZoneShape;
+        let (shape, min, max, center, radius) = match z.shape {
+            ZoneShape::Box { min, max } => (ZoneKind::Box, Some(min), Some(max), None, None),
+            ZoneShape::Circle { center, radius } => (ZoneKind::Circle, None, None, Some(center), Some(radius)),
+        };
+        ZoneCfg { shape, min, max, center, radius, dx: z.dx, enabled: z.enabled, attach: z.attach }
+    }
+}

@@ -1,0 +1,442 @@
+//! The solver side of the explorer: a [`SolverCore`] that owns the simulation, applies commands
+//! and publishes snapshots, run either on its own named thread ([`SolverThread`]) or inline,
+//! one tick per frame (tests and screenshots, deterministic).
+//!
+//! Commands go over a bounded channel; snapshots come back over a bounded channel with
+//! `try_send`, so neither side ever blocks the other. A blow-up pauses the run with its
+//! diagnostic in the snapshot; a panic inside a step is caught and reported the same way.
+
+use crate::render::Instance;
+use crate::run::RefinementSummary;
+use crate::scene::SceneSource;
+use crate::scene::analytic::Analytic;
+use crate::scene::params::{self, ParamValue};
+use crate::sim::Simulation;
+use crate::sim::diagnostics::Diagnostics;
+use crate::sim::fields;
+use crate::sim::particles::Kind;
+use crate::sim::refinement::zones::Zone;
+use glam::DVec2;
+use std::collections::BTreeMap;
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, sync_channel};
+use std::time::Instant;
+
+/// What the UI asks of the solver.
+#[derive(Clone, Debug)]
+pub enum Command {
+    /// Replace the scene and reset.
+    Load(Box<SceneSource>),
+    /// Rebuild from the current scene (restart parameters apply).
+    Reset,
+    /// Start or stop stepping.
+    SetRunning(bool),
+    /// Take this many steps, then pause.
+    Step(u32),
+    /// Set a declared parameter (live ones apply on the next step, restart ones on reset).
+    SetParam(String, ParamValue),
+    /// Colour by this field.
+    SetField(String),
+    /// Replace the refinement zones (add, move, resize, enable or remove).
+    SetZones(Vec<Zone>),
+    /// Steps between snapshots.
+    SetStepsPerSnapshot(u32),
+    /// Report the particle nearest to this point (m) in the next snapshots.
+    Probe(Option<[f64; 2]>),
+    /// End the solver thread.
+    Shutdown,
+}
+
+/// Everything about one particle, for the hover panel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParticleInfo {
+    /// Stable id.
+    pub id: u64,
+    /// Position (m).
+    pub x: [f64; 2],
+    /// Velocity (m/s).
+    pub v: [f64; 2],
+    /// Mass (kg/m).
+    pub m: f64,
+    /// Smoothing length (m).
+    pub h: f64,
+    /// Density (kg/m^3).
+    pub rho: f64,
+    /// Pressure (Pa).
+    pub p: f64,
+    /// Vorticity (1/s).
+    pub vorticity: f64,
+    /// Refinement level.
+    pub level: u8,
+    /// Fluid or wall.
+    pub wall: bool,
+}
+
+/// What the UI draws: a self-contained copy of the state, made once per publish.
+#[derive(Clone, Debug)]
+pub struct Snapshot {
+    /// Increases with every snapshot.
+    pub generation: u64,
+    /// The scene (as edited: parameters and zones included).
+    pub scene: Arc<SceneSource>,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Last time step (s).
+    pub dt: f64,
+    /// Solver steps per wall-clock second, measured over the last publish interval.
+    pub steps_per_sec: f64,
+    /// Splits and merges per wall-clock second over the last interval.
+    pub refine_per_sec: [f64; 2],
+    /// Instances for the renderer.
+    pub instances: Arc<Vec<Instance>>,
+    /// The colour field.
+    pub field: String,
+    /// Its range over the fluid particles (min, max).
+    pub range: [f32; 2],
+    /// Refinement zones.
+    pub zones: Vec<Zone>,
+    /// Whole-system figures.
+    pub diag: Diagnostics,
+    /// Fluid particles per level.
+    pub per_level: Vec<usize>,
+    /// Refinement totals.
+    pub refinement: Option<RefinementSummary>,
+    /// Per-stage milliseconds of the last step.
+    pub stage_ms: Vec<(&'static str, f64)>,
+    /// Analytic errors, when the case has them.
+    pub errors: Option<BTreeMap<String, f64>>,
+    /// The instability diagnostic, when the run stopped on one.
+    pub error: Option<String>,
+    /// Whether the solver is stepping.
+    pub running: bool,
+    /// The probed particle.
+    pub probe: Option<ParticleInfo>,
+    /// Notes for the user (restart parameters pending, ...).
+    pub notice: Option<String>,
+}
+
+/// The solver state machine, independent of threads.
+pub struct SolverCore {
+    src: Arc<SceneSource>,
+    sim: Simulation,
+    analytic: Option<Analytic>,
+    threads: usize,
+    running: bool,
+    steps_left: u32,
+    steps_per_snapshot: u32,
+    field: String,
+    probe: Option<[f64; 2]>,
+    error: Option<String>,
+    notice: Option<String>,
+    generation: u64,
+    last_publish: Instant,
+    steps_at_publish: u64,
+    refine_at_publish: [u64; 2],
+}
+
+impl SolverCore {
+    /// Builds the core for a validated scene.
+    pub fn new(src: SceneSource, threads: usize) -> Self {
+        let sim = src.scene.build(threads);
+        let analytic = src.scene.analytic();
+        SolverCore {
+            src: Arc::new(src),
+            sim,
+            analytic,
+            threads,
+            running: false,
+            steps_left: 0,
+            steps_per_snapshot: 5,
+            field: "speed".into(),
+            probe: None,
+            error: None,
+            notice: None,
+            generation: 0,
+            last_publish: Instant::now(),
+            steps_at_publish: 0,
+            refine_at_publish: [0, 0],
+        }
+    }
+
+    fn rebuild(&mut self) {
+        self.sim = self.src.scene.build(self.threads);
+        self.analytic = self.src.scene.analytic();
+        self.error = None;
+        self.notice = None;
+        self.steps_at_publish = 0;
+        self.refine_at_publish = [0, 0];
+    }
+
+    /// Applies one command. Returns false on `Shutdown`.
+    pub fn apply(&mut self, c: Command) -> bool {
+        match c {
+            Command::Load(src) => {
+                self.src = Arc::new(*src);
+                self.running = false;
+                self.rebuild();
+            }
+            Command::Reset => self.rebuild(),
+            Command::SetRunning(r) => self.running = r && self.error.is_none(),
+            Command::Step(n) => {
+                if self.error.is_none() {
+                    self.steps_left = n;
+                }
+            }
+            Command::SetParam(key, v) => self.set_param(&key, v),
+            Command::SetField(f) => {
+                if fields::field(&f).is_some() {
+                    self.field = f;
+                }
+            }
+            Command::SetZones(z) => {
+                let src = Arc::make_mut(&mut self.src);
+                src.scene.zones = z.iter().map(crate::scene::ZoneCfg::from_zone).collect();
+                if self.sim.params.refine.is_none() {
+                    // The scene had no refinement: switch it on with the defaults.
+                    self.sim.params.refine = src.scene.refine_params();
+                }
+                if let Some(zs) = self.sim.zones_mut() {
+                    *zs = z;
+                }
+                if self.error.is_none() {
+                    self.sim.refine_now();
+                }
+            }
+            Command::SetStepsPerSnapshot(n) => self.steps_per_snapshot = n.max(1),
+            Command::Probe(p) => self.probe = p,
+            Command::Shutdown => return false,
+        }
+        true
+    }
+
+    fn set_param(&mut self, key: &str, v: ParamValue) {
+        let Some(decl) = params::param(key) else { return };
+        if decl.check(&v).is_err() {
+            return;
+        }
+        let src = Arc::make_mut(&mut self.src);
+        (decl.set)(&mut src.scene, &v);
+        if decl.live {
+            let s = &src.scene;
+            let p = &mut self.sim.params;
+            p.nu = s.physics.viscosity.as_ref().map(|v| v.nu);
+            p.xi = s.physics.density_diffusion.as_ref().map(|d| d.xi);
+            p.body_force = s.physics.body_force.as_ref().map(|b| DVec2::new(b.x, b.y));
+            p.shift = s.sim_params().shift;
+            p.cfl = s.time.cfl;
+            p.density_bound = s.time.density_bound;
+        } else {
+            self.notice = Some(format!("`{key}` applies on reset"));
+        }
+    }
+
+    /// Advances as the state asks (running: `steps_per_snapshot` steps; single steps pending:
+    /// those) and returns whether anything changed.
+    pub fn tick(&mut self) -> bool {
+        let n = if self.running { self.steps_per_snapshot } else { self.steps_left };
+        if n == 0 || self.error.is_some() {
+            return false;
+        }
+        for _ in 0..n {
+            if self.sim.time >= self.src.scene.time.end && self.running {
+                self.running = false;
+                self.notice = Some(format!("reached time.end = {} s", self.src.scene.time.end));
+                break;
+            }
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.sim.step()));
+            match r {
+                Ok(Ok(())) => {}
+                Ok(Err(e)) => {
+                    self.error = Some(e.to_string());
+                    self.running = false;
+                    break;
+                }
+                Err(_) => {
+                    self.error = Some(format!("the solver panicked at step {}; reset to continue", self.sim.steps));
+                    self.running = false;
+                    break;
+                }
+            }
+        }
+        self.steps_left = 0;
+        true
+    }
+
+    /// Makes a snapshot of the current state.
+    pub fn snapshot(&mut self) -> Snapshot {
+        self.generation += 1;
+        let now = Instant::now();
+        let dt_wall = (now - self.last_publish).as_secs_f64().max(1e-9);
+        let steps_per_sec = (self.sim.steps.saturating_sub(self.steps_at_publish)) as f64 / dt_wall;
+        let tr = self.sim.total_refine;
+        let refine_per_sec = [
+            (tr.splits.saturating_sub(self.refine_at_publish[0])) as f64 / dt_wall,
+            (tr.merges.saturating_sub(self.refine_at_publish[1])) as f64 / dt_wall,
+        ];
+        self.last_publish = now;
+        self.steps_at_publish = self.sim.steps;
+        self.refine_at_publish = [tr.splits, tr.merges];
+        let p = &self.sim.parts;
+        let values = self.sim.field_values(&self.field).unwrap_or_else(|| vec![0.0; p.len()]);
+        let h_over_dx = self.src.scene.resolution.h_over_dx;
+        let mut lo = f32::INFINITY;
+        let mut hi = f32::NEG_INFINITY;
+        let instances: Vec<Instance> = (0..p.len())
+            .map(|i| {
+                let v = values[i] as f32;
+                let wall = p.kind[i] == Kind::Wall;
+                if !wall && v.is_finite() {
+                    lo = lo.min(v);
+                    hi = hi.max(v);
+                }
+                Instance {
+                    pos: [p.x[i].x as f32, p.x[i].y as f32],
+                    radius: (0.5 * p.h[i] / h_over_dx) as f32,
+                    value: v,
+                    kind: wall as u32,
+                }
+            })
+            .collect();
+        if !lo.is_finite() {
+            (lo, hi) = (0.0, 1.0);
+        }
+        let probe = self.probe.and_then(|q| self.probe_at(DVec2::from(q)));
+        Snapshot {
+            generation: self.generation,
+            scene: self.src.clone(),
+            time: self.sim.time,
+            steps: self.sim.steps,
+            dt: self.sim.last_dt.dt(),
+            steps_per_sec,
+            refine_per_sec,
+            instances: Arc::new(instances),
+            field: self.field.clone(),
+            range: [lo, hi],
+            zones: self.sim.zones().to_vec(),
+            diag: self.sim.diagnostics(),
+            per_level: self.sim.particles_per_level(),
+            refinement: self.sim.params.refine.as_ref().map(|_| RefinementSummary {
+                splits: tr.splits,
+                merges: tr.merges,
+                particles_per_level: self.sim.particles_per_level(),
+            }),
+            stage_ms: self.sim.last_times.entries().iter().map(|(n, s)| (*n, s * 1e3)).collect(),
+            errors: self.analytic.as_ref().filter(|_| self.error.is_none()).map(|a| a.errors(&self.sim)),
+            error: self.error.clone(),
+            running: self.running,
+            probe,
+            notice: self.notice.clone(),
+        }
+    }
+
+    fn probe_at(&self, q: DVec2) -> Option<ParticleInfo> {
+        let p = &self.sim.parts;
+        let dom = &self.sim.params.domain;
+        let (i, d2) =
+            (0..p.len()).map(|i| (i, dom.delta(p.x[i], q).length_squared())).min_by(|a, b| a.1.total_cmp(&b.1))?;
+        if d2.sqrt() > p.h[i] {
+            return None;
+        }
+        let eos = self.sim.params.eos;
+        let wall = p.kind[i] == Kind::Wall;
+        let vort = self.sim.vorticity();
+        Some(ParticleInfo {
+            id: p.id[i],
+            x: p.x[i].to_array(),
+            v: p.v[i].to_array(),
+            m: p.m[i],
+            h: p.h[i],
+            rho: p.rho[i],
+            p: if wall { p.p[i] } else { eos.pressure(p.rho[i]) },
+            vorticity: vort[i],
+            level: p.level[i],
+            wall,
+        })
+    }
+
+    /// Whether the solver wants to keep ticking without new commands.
+    pub fn busy(&self) -> bool {
+        (self.running || self.steps_left > 0) && self.error.is_none()
+    }
+}
+
+/// The solver on its own named thread.
+pub struct SolverThread {
+    tx: SyncSender<Command>,
+    rx: Receiver<Snapshot>,
+    handle: Option<std::thread::JoinHandle<()>>,
+}
+
+impl SolverThread {
+    /// Starts the thread. `repaint` is called after every snapshot.
+    pub fn spawn(src: SceneSource, threads: usize, repaint: impl Fn() + Send + 'static) -> Self {
+        let (tx, cmd_rx) = sync_channel::<Command>(64);
+        let (snap_tx, rx) = sync_channel::<Snapshot>(2);
+        let handle = std::thread::Builder::new()
+            .name("vrsph-solver".into())
+            .spawn(move || {
+                let mut core = SolverCore::new(src, threads);
+                let _ = snap_tx.try_send(core.snapshot());
+                repaint();
+                loop {
+                    // Paused: wait for a command; running: take what is there and step.
+                    let first = if core.busy() {
+                        match cmd_rx.try_recv() {
+                            Ok(c) => Some(c),
+                            Err(TryRecvError::Empty) => None,
+                            Err(TryRecvError::Disconnected) => return,
+                        }
+                    } else {
+                        match cmd_rx.recv() {
+                            Ok(c) => Some(c),
+                            Err(_) => return,
+                        }
+                    };
+                    let mut changed = first.is_some();
+                    if let Some(c) = first {
+                        if !core.apply(c) {
+                            return;
+                        }
+                        while let Ok(c) = cmd_rx.try_recv() {
+                            if !core.apply(c) {
+                                return;
+                            }
+                        }
+                    }
+                    changed |= core.tick();
+                    if changed {
+                        // A full channel means the UI has not drawn the last two yet: skip.
+                        let _ = snap_tx.try_send(core.snapshot());
+                        repaint();
+                    }
+                }
+            })
+            .expect("failed to start the solver thread");
+        SolverThread { tx, rx, handle: Some(handle) }
+    }
+
+    /// Sends a command without blocking (dropped if 64 are already queued).
+    pub fn send(&self, c: Command) {
+        let _ = self.tx.try_send(c);
+    }
+
+    /// The newest snapshot that arrived, if any.
+    pub fn latest(&self) -> Option<Snapshot> {
+        let mut last = None;
+        while let Ok(s) = self.rx.try_recv() {
+            last = Some(s);
+        }
+        last
+    }
+}
+
+impl Drop for SolverThread {
+    fn drop(&mut self) {
+        let _ = self.tx.try_send(Command::Shutdown);
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+    }
+}
