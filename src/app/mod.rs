@@ -126,7 +126,7 @@ impl ExplorerApp {
             fixed_range: [0.0, 1.0],
             steps_per_snapshot: 5,
             cases: list_cases(),
-            open_path: src.file.clone(),
+            open_path: relative_to_cwd(&src.file),
             save_path: "saved_scene.toml".into(),
             message: None,
             history: History::default(),
@@ -211,7 +211,7 @@ impl ExplorerApp {
     fn load(&mut self, path: &Path) {
         match SceneSource::open(path, &[]) {
             Ok(src) => {
-                self.open_path = path.display().to_string();
+                self.open_path = relative_to_cwd(&path.display().to_string());
                 self.message = None;
                 self.fit_pending = true;
                 self.history = History::default();
@@ -322,7 +322,8 @@ impl ExplorerApp {
                 self.load(&p);
             }
             ui.separator();
-            ui.add(egui::TextEdit::singleline(&mut self.save_path).desired_width(160.0));
+            let lbl = ui.label("save as");
+            ui.add(egui::TextEdit::singleline(&mut self.save_path).desired_width(160.0)).labelled_by(lbl.id);
             let save = ui
                 .button("Save scene")
                 .on_hover_text(
@@ -394,14 +395,18 @@ impl ExplorerApp {
             ui.label("by level");
             ui.label(s.per_level.iter().enumerate().map(|(l, n)| format!("L{l}: {n}")).collect::<Vec<_>>().join("  "));
             ui.end_row();
+            // Wall-clock figures are not shown for the inline driver (tests): its snapshots
+            // must not depend on the machine's speed.
+            let timed = matches!(self.driver, Driver::Thread(_));
+            let shown = |v: String| if timed { v } else { "-".to_string() };
             ui.label("steps/s");
-            ui.label(format!("{:.1}", s.steps_per_sec));
+            ui.label(shown(format!("{:.1}", s.steps_per_sec)));
             ui.end_row();
             ui.label("splits/merges per s");
-            ui.label(format!("{:.0} / {:.0}", s.refine_per_sec[0], s.refine_per_sec[1]));
+            ui.label(shown(format!("{:.0} / {:.0}", s.refine_per_sec[0], s.refine_per_sec[1])));
             ui.end_row();
             ui.label("frame");
-            ui.label(format!("{:.1} ms", self.frame_ms));
+            ui.label(shown(format!("{:.1} ms", self.frame_ms)));
             ui.end_row();
         });
         ui.separator();
@@ -425,6 +430,8 @@ impl ExplorerApp {
             self.fixed_range = self.range(&s);
         }
         self.legend(ui, &s);
+        ui.separator();
+        self.zone_panel(ui, &s);
         ui.separator();
         ui.heading("Parameters");
         for decl in PARAMS {
@@ -457,7 +464,8 @@ impl ExplorerApp {
                     }
                     (ParamKind::Choice(names), ParamValue::Choice(mut c)) => {
                         let before = c.clone();
-                        egui::ComboBox::from_id_salt(decl.key).selected_text(c.clone()).show_ui(ui, |ui| {
+                        let short = decl.key.rsplit('.').next().unwrap_or(decl.key);
+                        egui::ComboBox::new(decl.key, short).selected_text(c.clone()).show_ui(ui, |ui| {
                             for n in names {
                                 ui.selectable_value(&mut c, n.to_string(), *n);
                             }
@@ -473,13 +481,12 @@ impl ExplorerApp {
             });
         }
         ui.separator();
-        self.zone_panel(ui, &s);
-        ui.separator();
         ui.heading("Stage timings (last step)");
+        let timed = matches!(self.driver, Driver::Thread(_));
         egui::Grid::new("timings").num_columns(2).show(ui, |ui| {
             for (n, ms) in &s.stage_ms {
                 ui.label(*n);
-                ui.label(format!("{ms:.2} ms"));
+                ui.label(if timed { format!("{ms:.2} ms") } else { "-".into() });
                 ui.end_row();
             }
         });
@@ -912,4 +919,14 @@ pub fn unwrap_paragraphs(text: &str) -> String {
         .map(|p| p.split_whitespace().collect::<Vec<_>>().join(" "))
         .collect::<Vec<_>>()
         .join("\n\n")
+}
+
+/// `path` relative to the working directory when it lies below it (shorter to show, and the
+/// same on every checkout).
+pub fn relative_to_cwd(path: &str) -> String {
+    let p = Path::new(path);
+    std::env::current_dir()
+        .ok()
+        .and_then(|cwd| p.strip_prefix(&cwd).ok().map(|r| r.display().to_string()))
+        .unwrap_or_else(|| path.to_string())
 }

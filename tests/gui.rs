@@ -1,0 +1,113 @@
+//! The explorer, headless: egui_kittest with the wgpu renderer on lavapipe (Mesa's software
+//! Vulkan). Loads a case, steps it inline (deterministic), checks the controls, the rendered
+//! particles, the colour change with the field, a zone added and removed through the UI, and
+//! that a blow-up is shown without breaking the app.
+#![cfg(feature = "gui")]
+
+mod common;
+use eframe::egui;
+use egui_kittest::kittest::Queryable;
+use egui_kittest::{Harness, SnapshotOptions};
+use vrsph::app::ExplorerApp;
+use vrsph::app::solver::Command;
+use vrsph::scene::params::ParamValue;
+
+fn harness(app: ExplorerApp) -> Harness<'static, ExplorerApp> {
+    let rs = egui_kittest::wgpu::create_render_state(
+        egui_kittest::wgpu::default_wgpu_setup(),
+        egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    vrsph::render::install(&rs);
+    Harness::builder()
+        .with_size(egui::vec2(1200.0, 900.0))
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(rs))
+        .build_ui_state(|ui, app: &mut ExplorerApp| app.ui(ui), app)
+}
+
+/// Pixels of the canvas area (between the side panels) that are saturated colours, i.e. drawn
+/// particles rather than the dark background or grey walls.
+fn coloured_pixels(img: &image::RgbaImage) -> (usize, Vec<[u8; 3]>) {
+    let mut n = 0;
+    let mut samples = Vec::new();
+    for y in (60..img.height() - 20).step_by(3) {
+        for x in (340..img.width() - 320).step_by(3) {
+            let p = img.get_pixel(x, y).0;
+            let (mx, mn) = (p[0].max(p[1]).max(p[2]), p[0].min(p[1]).min(p[2]));
+            if mx as i32 - mn as i32 > 60 {
+                n += 1;
+            }
+            samples.push([p[0], p[1], p[2]]);
+        }
+    }
+    (n, samples)
+}
+
+fn tg() -> ExplorerApp {
+    let src = common::case("taylor_green.toml", &["resolution.dx=0.04"]);
+    ExplorerApp::inline(src)
+}
+
+#[test]
+fn controls_render_and_colour_by_field() {
+    let mut app = tg();
+    app.step_inline(20);
+    let mut h = harness(app);
+    h.run();
+    for label in ["Play", "Step", "Reset", "Fit", "Add zone", "Save scene", "Open"] {
+        h.get_by_label(label);
+    }
+    let img = h.render().expect("render");
+    let (n_speed, speed) = coloured_pixels(&img);
+    assert!(n_speed > 5000, "particles drawn: {n_speed} coloured pixels");
+    h.snapshot_options("explorer_taylor_green_speed", &SnapshotOptions::new().threshold(2.0).max_failed_pixels(2000));
+
+    h.state_mut().send(Command::SetField("vorticity".into()));
+    h.run();
+    let img = h.render().expect("render");
+    let (n_vort, vort) = coloured_pixels(&img);
+    assert!(n_vort > 3000, "vorticity drawn: {n_vort}");
+    let changed = speed
+        .iter()
+        .zip(&vort)
+        .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| (*x as i32 - *y as i32).abs() > 40))
+        .count();
+    assert!(changed > speed.len() / 5, "colours must change with the field: {changed} of {} samples", speed.len());
+    h.get_by_label("vorticity [1/s]");
+}
+
+#[test]
+fn a_zone_added_in_the_ui_refines_and_deleting_it_coarsens() {
+    let mut h = harness(tg());
+    h.run();
+    let n0 = h.state().snapshot().unwrap().diag.fluid_particles;
+    h.get_by_label("Add zone").click();
+    h.run();
+    let n1 = h.state().snapshot().unwrap().diag.fluid_particles;
+    assert!(n1 > n0, "adding a zone must split particles: {n0} -> {n1}");
+    assert_eq!(h.state().snapshot().unwrap().zones.len(), 1);
+    h.get_by_label("Delete").click();
+    h.run();
+    let n2 = h.state().snapshot().unwrap().diag.fluid_particles;
+    assert!(n2 < n1, "deleting the zone must merge particles: {n1} -> {n2}");
+    assert!(h.state().snapshot().unwrap().zones.is_empty());
+}
+
+#[test]
+fn a_blow_up_is_shown_and_reset_recovers() {
+    let mut app = tg();
+    app.send(Command::SetParam("time.density_bound".into(), ParamValue::Real(0.001)));
+    app.step_inline(50);
+    let mut h = harness(app);
+    h.run();
+    let snap = h.state().snapshot().unwrap();
+    assert!(snap.error.as_deref().is_some_and(|e| e.contains("unstable at step")), "{:?}", snap.error);
+    h.get_by_label_contains("Stopped: unstable at step");
+    // The app stays usable: relax the bound, reset, and step again.
+    h.state_mut().send(Command::SetParam("time.density_bound".into(), ParamValue::Real(0.5)));
+    h.get_by_label("Reset").click();
+    h.run();
+    h.state_mut().step_inline(5);
+    h.run();
+    let snap = h.state().snapshot().unwrap();
+    assert!(snap.error.is_none() && snap.steps == 5, "{:?} after {} steps", snap.error, snap.steps);
+}
