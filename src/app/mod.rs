@@ -476,8 +476,12 @@ impl ExplorerApp {
                     }
                     _ => {}
                 }
-                ui.label(format!("{} {}{}", decl.key.rsplit('.').next().unwrap_or(decl.key), decl.unit, tag))
-                    .on_hover_text(decl.help);
+                if matches!(decl.kind, ParamKind::Real { .. }) {
+                    let short = decl.key.rsplit('.').next().unwrap_or(decl.key);
+                    ui.label(format!("{short} {}{tag}", decl.unit)).on_hover_text(decl.help);
+                } else {
+                    ui.label(tag.trim()).on_hover_text(decl.help);
+                }
             });
         }
         ui.separator();
