@@ -21,6 +21,7 @@
 #[cfg(feature = "gui")]
 pub mod app;
 pub mod colormap;
+pub mod log;
 #[cfg(feature = "gui")]
 pub mod render;
 pub mod run;

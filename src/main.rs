@@ -22,6 +22,41 @@ struct Cli {
     command: Option<Command>,
 }
 
+/// rerun logging (feature `rerun`).
+#[derive(clap::Args, Clone, Debug, Default)]
+struct RerunArgs {
+    /// Save a rerun recording to this .rrd file.
+    #[arg(long, value_name = "FILE.rrd", conflicts_with_all = ["rerun_connect", "rerun_spawn"])]
+    rerun: Option<PathBuf>,
+    /// Stream to a running rerun viewer (default rerun+http://127.0.0.1:9876/proxy).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = vrsph::log::DEFAULT_VIEWER_URL, conflicts_with = "rerun_spawn")]
+    rerun_connect: Option<String>,
+    /// Start a rerun viewer (the `rerun` executable) and stream to it.
+    #[arg(long)]
+    rerun_spawn: bool,
+    /// Log one frame every N steps.
+    #[arg(long, default_value_t = 10, value_name = "N")]
+    rerun_every: u64,
+    /// The field that colours the logged particles.
+    #[arg(long, default_value = "speed", value_name = "FIELD")]
+    rerun_field: String,
+}
+
+impl RerunArgs {
+    fn target(&self) -> Option<vrsph::log::RerunTarget> {
+        use vrsph::log::RerunTarget;
+        if let Some(p) = &self.rerun {
+            Some(RerunTarget::File(p.clone()))
+        } else if let Some(u) = &self.rerun_connect {
+            Some(RerunTarget::Connect(u.clone()))
+        } else if self.rerun_spawn {
+            Some(RerunTarget::Spawn)
+        } else {
+            None
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a case headless and report its accuracy and cost.
@@ -49,6 +84,8 @@ enum Command {
         /// No progress bar and no summary on standard output.
         #[arg(long)]
         quiet: bool,
+        #[command(flatten)]
+        rerun: RerunArgs,
     },
     /// Check a scene file (and overrides) without running it.
     Check {
@@ -97,8 +134,12 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
-        Some(Command::Run { case, until, steps, sets, threads, summary, metrics, quiet }) => {
-            run_case(case, until, steps, sets, threads, summary, metrics, quiet)
+        Some(Command::Run { case, until, steps, sets, threads, summary, metrics, quiet, rerun }) => {
+            if rerun.target().is_some() && !cfg!(feature = "rerun") {
+                eprintln!("error: {}", vrsph::log::NOT_BUILT);
+                return ExitCode::from(2);
+            }
+            run_case(RunArgs { case, until, steps, sets, threads, summary, metrics, quiet, rerun })
         }
     }
 }
@@ -131,9 +172,8 @@ fn explore(_case: Option<PathBuf>) -> ExitCode {
     ExitCode::from(2)
 }
 
-/// `vrsph run`: validates, runs, writes the summary and metrics, maps the outcome to an exit code.
-#[allow(clippy::too_many_arguments)]
-fn run_case(
+/// The arguments of `vrsph run`.
+struct RunArgs {
     case: PathBuf,
     until: Option<f64>,
     steps: Option<u64>,
@@ -142,7 +182,12 @@ fn run_case(
     summary: Option<PathBuf>,
     metrics: Option<PathBuf>,
     quiet: bool,
-) -> ExitCode {
+    rerun: RerunArgs,
+}
+
+/// `vrsph run`: validates, runs, writes the summary and metrics, maps the outcome to an exit code.
+fn run_case(a: RunArgs) -> ExitCode {
+    let RunArgs { case, until, steps, sets, threads, summary, metrics, quiet, rerun } = a;
     let src = match SceneSource::open(&case, &sets) {
         Ok(s) => s,
         Err(e) => {
@@ -164,6 +209,9 @@ fn run_case(
         metrics,
         progress: !quiet && std::io::stderr().is_terminal(),
         stop: Some(stop),
+        rerun: rerun.target(),
+        rerun_every: rerun.rerun_every,
+        rerun_field: Some(rerun.rerun_field.clone()),
     };
     match run(&src, &opts) {
         Ok(out) => {

@@ -30,6 +30,12 @@ pub struct RunOptions {
     pub progress: bool,
     /// Set to stop the run early (Ctrl-C); the summary still gets written.
     pub stop: Option<Arc<AtomicBool>>,
+    /// Log to rerun (feature `rerun`).
+    pub rerun: Option<crate::log::RerunTarget>,
+    /// Log one rerun frame every this many steps (0 counts as 1).
+    pub rerun_every: u64,
+    /// The field that colours the logged particles (default `speed`).
+    pub rerun_field: Option<String>,
 }
 
 /// The JSON summary of a run (every key is documented in the README).
@@ -74,6 +80,9 @@ pub struct Summary {
     pub errors: Option<BTreeMap<String, f64>>,
     /// Seconds spent in each stage.
     pub stage_secs: StageTimes,
+    /// Frames logged to rerun, when logging.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rerun_frames: Option<u64>,
     /// Splitting and coalescing, when the scene refines.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub refinement: Option<RefinementSummary>,
@@ -183,6 +192,24 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
     };
 
     sim.interactions = 0;
+    #[cfg(feature = "rerun")]
+    let mut logger = match &opts.rerun {
+        Some(t) => {
+            let mut l = crate::log::rerun::RerunLogger::new(
+                t,
+                opts.rerun_every,
+                opts.rerun_field.as_deref().unwrap_or("speed"),
+            )?;
+            l.log_static(src, &sim)?;
+            l.log_frame(&sim, analytic.as_ref(), true)?;
+            Some(l)
+        }
+        None => None,
+    };
+    #[cfg(not(feature = "rerun"))]
+    if opts.rerun.is_some() {
+        anyhow::bail!(crate::log::NOT_BUILT);
+    }
     let start = Instant::now();
     let mut error: Option<SimError> = None;
     let mut interrupted = false;
@@ -206,6 +233,10 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
             error = Some(e);
             break;
         }
+        #[cfg(feature = "rerun")]
+        if let Some(l) = logger.as_mut() {
+            l.log_frame(&sim, analytic.as_ref(), false)?;
+        }
         if sim.time >= next_row - 1e-12 * end {
             metrics.row(&sim, analytic.as_ref())?;
             next_row = if every > 0.0 { (sim.time / every).floor() * every + every } else { sim.time };
@@ -225,6 +256,20 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
         b.finish_and_clear();
     }
     metrics.row(&sim, analytic.as_ref())?;
+    #[cfg(feature = "rerun")]
+    let rerun_frames = match logger {
+        Some(mut l) => {
+            if !sim.steps.is_multiple_of(opts.rerun_every.max(1)) {
+                l.log_frame(&sim, analytic.as_ref(), true)?;
+            }
+            let n = l.frames();
+            l.finish()?;
+            Some(n)
+        }
+        None => None,
+    };
+    #[cfg(not(feature = "rerun"))]
+    let rerun_frames: Option<u64> = None;
     if let Some(w) = metrics.out.as_mut() {
         w.flush()?;
     }
@@ -251,6 +296,7 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
         error: error.map(|e| e.to_string()),
         errors: analytic.as_ref().filter(|_| stable).map(|a| a.errors(&sim)),
         stage_secs: sim.total_times,
+        rerun_frames,
         refinement: sim.params.refine.as_ref().map(|_| RefinementSummary {
             splits: sim.total_refine.splits,
             merges: sim.total_refine.merges,

@@ -371,6 +371,17 @@ impl ExplorerApp {
         {
             self.send(Command::SetStepsPerSnapshot(self.steps_per_snapshot));
         }
+        let mut stream = s.logging;
+        let toggle = ui.checkbox(&mut stream, "stream to a rerun viewer");
+        let toggle = toggle.on_hover_text(if cfg!(feature = "rerun") {
+            "log every snapshot to a rerun viewer at rerun+http://127.0.0.1:9876/proxy (start `rerun` first)"
+        } else {
+            "this build has no rerun support (feature `rerun`)"
+        });
+        if toggle.changed() {
+            let target = stream.then(|| crate::log::RerunTarget::Connect(crate::log::DEFAULT_VIEWER_URL.into()));
+            self.send(Command::SetRerun(target));
+        }
         if let Some(e) = &s.error {
             ui.colored_label(Color32::from_rgb(230, 80, 80), format!("Stopped: {e}"));
             ui.label("Reset, or change parameters and reset.");

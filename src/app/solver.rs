@@ -43,6 +43,8 @@ pub enum Command {
     SetStepsPerSnapshot(u32),
     /// Report the particle nearest to this point (m) in the next snapshots.
     Probe(Option<[f64; 2]>),
+    /// Start (Some) or stop (None) logging to rerun (feature `rerun`).
+    SetRerun(Option<crate::log::RerunTarget>),
     /// End the solver thread.
     Shutdown,
 }
@@ -115,6 +117,8 @@ pub struct Snapshot {
     pub probe: Option<ParticleInfo>,
     /// Notes for the user (restart parameters pending, ...).
     pub notice: Option<String>,
+    /// Whether the run is being streamed to rerun.
+    pub logging: bool,
 }
 
 /// The solver state machine, independent of threads.
@@ -134,6 +138,8 @@ pub struct SolverCore {
     last_publish: Instant,
     steps_at_publish: u64,
     refine_at_publish: [u64; 2],
+    #[cfg(feature = "rerun")]
+    logger: Option<crate::log::rerun::RerunLogger>,
 }
 
 impl SolverCore {
@@ -157,6 +163,39 @@ impl SolverCore {
             last_publish: Instant::now(),
             steps_at_publish: 0,
             refine_at_publish: [0, 0],
+            #[cfg(feature = "rerun")]
+            logger: None,
+        }
+    }
+
+    /// Whether a rerun stream is open.
+    pub fn logging(&self) -> bool {
+        #[cfg(feature = "rerun")]
+        return self.logger.is_some();
+        #[cfg(not(feature = "rerun"))]
+        false
+    }
+
+    fn set_rerun(&mut self, t: Option<crate::log::RerunTarget>) {
+        #[cfg(feature = "rerun")]
+        {
+            if let Some(l) = self.logger.take() {
+                let _ = l.finish();
+            }
+            if let Some(t) = t {
+                let made = crate::log::rerun::RerunLogger::new(&t, 1, &self.field).and_then(|mut l| {
+                    l.log_static(&self.src, &self.sim)?;
+                    Ok(l)
+                });
+                match made {
+                    Ok(l) => self.logger = Some(l),
+                    Err(e) => self.notice = Some(format!("rerun: {e:#}")),
+                }
+            }
+        }
+        #[cfg(not(feature = "rerun"))]
+        if t.is_some() {
+            self.notice = Some(crate::log::NOT_BUILT.into());
         }
     }
 
@@ -206,6 +245,7 @@ impl SolverCore {
             }
             Command::SetStepsPerSnapshot(n) => self.steps_per_snapshot = n.max(1),
             Command::Probe(p) => self.probe = p,
+            Command::SetRerun(t) => self.set_rerun(t),
             Command::Shutdown => return false,
         }
         true
@@ -261,6 +301,13 @@ impl SolverCore {
             }
         }
         self.steps_left = 0;
+        #[cfg(feature = "rerun")]
+        if let Some(l) = self.logger.as_mut()
+            && let Err(e) = l.log_frame(&self.sim, self.analytic.as_ref(), true)
+        {
+            self.notice = Some(format!("rerun: {e:#}"));
+            self.logger = None;
+        }
         true
     }
 
@@ -328,6 +375,7 @@ impl SolverCore {
             running: self.running,
             probe,
             notice: self.notice.clone(),
+            logging: self.logging(),
         }
     }
 
