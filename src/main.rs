@@ -103,14 +103,17 @@ enum Command {
     Explore {
         /// The scene file to open.
         case: Option<PathBuf>,
+        /// The field that colours the particles at start (see `vrsph fields`).
+        #[arg(long, default_value = "speed")]
+        field: String,
     },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        None => explore(None),
-        Some(Command::Explore { case }) => explore(case),
+        None => explore(None, "speed".into()),
+        Some(Command::Explore { case, field }) => explore(case, field),
         Some(Command::Params) => {
             for p in PARAMS {
                 println!("{}", p.describe());
@@ -146,7 +149,7 @@ fn main() -> ExitCode {
 
 /// Opens the explorer on a case (the default case when none is given).
 #[cfg(feature = "gui")]
-fn explore(case: Option<PathBuf>) -> ExitCode {
+fn explore(case: Option<PathBuf>, field: String) -> ExitCode {
     let case = case.unwrap_or_else(|| PathBuf::from(DEFAULT_CASE));
     let src = match SceneSource::open(&case, &[]) {
         Ok(s) => s,
@@ -157,7 +160,11 @@ fn explore(case: Option<PathBuf>) -> ExitCode {
     };
     // Leave a core to the UI: the solver gets all but one.
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get().saturating_sub(1).max(1));
-    match vrsph::app::run_explorer(src, threads) {
+    if vrsph::sim::fields::field(&field).is_none() {
+        eprintln!("error: unknown field `{field}`; see `vrsph fields`");
+        return ExitCode::from(2);
+    }
+    match vrsph::app::run_explorer(src, threads, &field) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
@@ -167,7 +174,7 @@ fn explore(case: Option<PathBuf>) -> ExitCode {
 }
 
 #[cfg(not(feature = "gui"))]
-fn explore(_case: Option<PathBuf>) -> ExitCode {
+fn explore(_case: Option<PathBuf>, _field: String) -> ExitCode {
     eprintln!("this vrsph was built without the explorer (feature `gui`); use `vrsph run CASE`");
     ExitCode::from(2)
 }

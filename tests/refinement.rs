@@ -73,8 +73,12 @@ fn merge_rules() {
 }
 
 fn zone_case() -> vrsph::scene::SceneSource {
+    zone_case_with("")
+}
+
+fn zone_case_with(extra: &str) -> vrsph::scene::SceneSource {
     scene(
-        r#"
+        &(r#"
 version = 1
 name = "cycles"
 [domain]
@@ -98,13 +102,22 @@ initial = "taylor_green"
 kind = "taylor_green"
 u = 1.0
 [refinement]
-"#,
+"#
+        .to_string()
+            + extra),
     )
 }
 
 #[test]
 fn zone_on_and_off_twenty_times() {
-    let src = zone_case();
+    // Daughters' h from the spacing: h/dx stays 1.3 and the neighbour count near 21.
+    cycles(zone_case_with("split_h = \"spacing\"\n"), 1.25, 1.35, 60);
+    // The paper's h = alpha h_mother: h/dx up to 0.9 x 1.3 / sqrt(lambda_min) = 3.46 and
+    // ~120 neighbours after a split.
+    cycles(zone_case_with("split_h = \"alpha\"\n"), 1.0, 3.5, 160);
+}
+
+fn cycles(src: vrsph::scene::SceneSource, hdx_lo: f64, hdx_hi: f64, max_neighbours: usize) {
     let mut sim = src.scene.build(2);
     let m0: f64 = sim.diagnostics().mass;
     let n0 = sim.parts.fluid_count();
@@ -135,19 +148,19 @@ fn zone_on_and_off_twenty_times() {
         max_count = max_count.max(n_on);
         let d = sim.diagnostics();
         assert!(((d.mass - m0) / m0).abs() < 1e-12, "cycle {cycle}: mass {} vs {m0}", d.mass);
-        // Bounds: h/dx of every particle stays at the scene's 1.3 (h from the spacing), and the
-        // mass ratio between neighbours below 1/lambda_min (8.7, one split of the lightest
-        // daughter) times 2 (a merged pair): 18.
+        // Bounds: h/dx and neighbour counts as stated by the caller, and the mass ratio
+        // between neighbours below 1/lambda_min (8.7, one split of the lightest daughter)
+        // times 2 (a merged pair): 18.
         let p = &sim.parts;
         let nb = sim.neighbours();
         let mut worst_ratio: f64 = 1.0;
         for i in 0..p.len() {
             let hdx = p.h[i] / (p.m[i] / p.rho[i]).sqrt();
-            assert!((hdx - 1.3).abs() < 0.05, "cycle {cycle}: h/dx = {hdx}");
+            assert!(hdx > hdx_lo && hdx < hdx_hi, "cycle {cycle}: h/dx = {hdx}");
             for &j in nb.of(i) {
                 worst_ratio = worst_ratio.max(p.m[i] / p.m[j as usize]);
             }
-            assert!(nb.of(i).len() < 60, "cycle {cycle}: {} neighbours", nb.of(i).len());
+            assert!(nb.of(i).len() < max_neighbours, "cycle {cycle}: {} neighbours", nb.of(i).len());
         }
         assert!(worst_ratio < 18.0, "cycle {cycle}: neighbour mass ratio {worst_ratio}");
     }

@@ -873,7 +873,8 @@ impl eframe::App for ExplorerApp {
 }
 
 /// Opens the explorer window on a scene (blocks until it is closed).
-pub fn run_explorer(src: SceneSource, threads: usize) -> anyhow::Result<()> {
+pub fn run_explorer(src: SceneSource, threads: usize, field: &str) -> anyhow::Result<()> {
+    let field = field.to_string();
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default().with_inner_size([1400.0, 860.0]).with_title("vrsph explorer"),
         renderer: eframe::Renderer::Wgpu,
@@ -889,6 +890,7 @@ pub fn run_explorer(src: SceneSource, threads: usize) -> anyhow::Result<()> {
                 cc.wgpu_render_state.as_ref().ok_or_else(|| anyhow::anyhow!("the wgpu renderer is not available"))?;
             crate::render::install(rs);
             let app = ExplorerApp::threaded(src, threads, &cc.egui_ctx);
+            app.driver_send(Command::SetField(field));
             if autoplay {
                 app.driver_send(Command::SetRunning(true));
             }

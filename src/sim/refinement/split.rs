@@ -62,11 +62,15 @@ impl Pattern {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum SplitH {
-    /// `h_k = (h/dx) sqrt(m_k/rho)`: h/dx and the neighbour count stay constant.
+    /// `h_k = alpha h` (the paper). The default: the split weights are solved for this h, and
+    /// the summation density of the daughters matches the mother's to 0.1% (measured,
+    /// `cargo bench --bench refinement_study`); the price is h/dx of 3.3 and ~120 neighbours.
     #[default]
-    Spacing,
-    /// `h_k = alpha h` (the paper).
     Alpha,
+    /// `h_k = (h/dx) sqrt(m_k/rho)`: h/dx and the neighbour count stay constant, but the
+    /// daughters' kernels are narrower than the ones the weights were solved for: 10-18%
+    /// summation-density error after a split.
+    Spacing,
 }
 
 /// A solved split: offsets and mass fractions for one (pattern, eps, alpha, kernel).
