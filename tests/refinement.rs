@@ -111,10 +111,11 @@ u = 1.0
 #[test]
 fn zone_on_and_off_twenty_times() {
     // Daughters' h from the spacing: h/dx stays 1.3 and the neighbour count near 21.
-    cycles(zone_case_with("split_h = \"spacing\"\n"), 1.25, 1.35, 60);
-    // The paper's h = alpha h_mother: h/dx up to 0.9 x 1.3 / sqrt(lambda_min) = 3.46 and
-    // ~120 neighbours after a split.
-    cycles(zone_case_with("split_h = \"alpha\"\n"), 1.0, 3.5, 160);
+    cycles(zone_case_with("split_h = \"spacing\"\nmerge_h = \"spacing\"\n"), 1.25, 1.35, 60);
+    // The paper's h = alpha h_mother and kernel-matched merges: h/dx 0.9 x 1.3 /
+    // sqrt(lambda_min) = 3.46 after a split; over twenty cycles it levels off at 3.70 with at
+    // most 134 neighbours (measured). Bounds 4.0 and 160.
+    cycles(zone_case_with("split_h = \"alpha\"\nmerge_h = \"kernel\"\n"), 1.0, 4.0, 160);
 }
 
 fn cycles(src: vrsph::scene::SceneSource, hdx_lo: f64, hdx_hi: f64, max_neighbours: usize) {
@@ -154,6 +155,9 @@ fn cycles(src: vrsph::scene::SceneSource, hdx_lo: f64, hdx_hi: f64, max_neighbou
         let p = &sim.parts;
         let nb = sim.neighbours();
         let mut worst_ratio: f64 = 1.0;
+        let hmax = (0..p.len()).map(|i| p.h[i] / (p.m[i] / p.rho[i]).sqrt()).fold(0.0, f64::max);
+        let nmax = (0..p.len()).map(|i| nb.of(i).len()).max().unwrap_or(0);
+        eprintln!("cycle {cycle}: max h/dx {hmax:.2}, max neighbours {nmax}, particles {}", p.len());
         for i in 0..p.len() {
             let hdx = p.h[i] / (p.m[i] / p.rho[i]).sqrt();
             assert!(hdx > hdx_lo && hdx < hdx_hi, "cycle {cycle}: h/dx = {hdx}");

@@ -80,8 +80,8 @@ fn hydrostatic_column_pressure() {
 #[test]
 fn taylor_green_with_a_refinement_zone() {
     // Base 50 x 50, a zone asking for dx/2 over the central quarter. Regression bound, not the
-    // goal: measured velocity L2 error 1.7% at t = 0.05 (uniform 50^2: 0.67%, 100^2: 0.62%);
-    // the splitting still adds more error than it removes (see the README). Tolerance 2.5%.
+    // goal: measured velocity L2 error 1.27% at t = 0.05 (uniform 50^2: 0.67%, 100^2: 0.62%);
+    // the splitting still adds more error than it removes (see the README). Tolerance 2%.
     let src = case("taylor_green_refined.toml", &[]);
     let out = run(&src, &RunOptions { until: Some(0.05), threads: 2, ..Default::default() }).expect("run");
     let s = &out.summary;
@@ -90,6 +90,6 @@ fn taylor_green_with_a_refinement_zone() {
     let r = s.refinement.as_ref().expect("refinement summary");
     assert!(r.splits > 500 && r.particles_per_level.len() == 2, "{r:?}");
     let e = s.errors.as_ref().unwrap();
-    assert!(e["velocity_l2_rel"] < 0.025, "L2 {}", e["velocity_l2_rel"]);
+    assert!(e["velocity_l2_rel"] < 0.02, "L2 {}", e["velocity_l2_rel"]);
     assert!(e["decay_rel"] < 5e-3, "decay {}", e["decay_rel"]);
 }

@@ -327,7 +327,6 @@ impl SolverCore {
         self.refine_at_publish = [tr.splits, tr.merges];
         let p = &self.sim.parts;
         let values = self.sim.field_values(&self.field).unwrap_or_else(|| vec![0.0; p.len()]);
-        let h_over_dx = self.src.scene.resolution.h_over_dx;
         let mut lo = f32::INFINITY;
         let mut hi = f32::NEG_INFINITY;
         let instances: Vec<Instance> = (0..p.len())
@@ -340,7 +339,9 @@ impl SolverCore {
                 }
                 Instance {
                     pos: [p.x[i].x as f32, p.x[i].y as f32],
-                    radius: (0.5 * p.h[i] / h_over_dx) as f32,
+                    // Half the particle's own spacing sqrt(m/rho): discs tile the fluid
+                    // whatever h/dx a split or merge left.
+                    radius: (0.5 * (p.m[i] / p.rho[i]).sqrt()) as f32,
                     value: v,
                     kind: wall as u32,
                 }

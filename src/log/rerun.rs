@@ -1,7 +1,7 @@
 //! The rerun logger. Timelines `step` (sequence) and `sim_time` (seconds). Entities:
 //!
 //! - `particles`: fluid particles as Points2D, coloured by the chosen field with the explorer's
-//!   colour map, radii half the particle spacing, with the fields `h`, `pressure`, `vorticity`,
+//!   colour map, radii half the particle spacing sqrt(m/rho), with the fields `h`, `pressure`, `vorticity`,
 //!   `speed`, `density`, `level`, `mass` attached per particle;
 //! - `walls`: wall particles (static unless a wall moves), `domain` (line strip, static),
 //!   `zones` (Boxes2D and LineStrips2D for circles, logged when they change);
@@ -123,7 +123,6 @@ impl RerunLogger {
         rec.set_duration_secs("sim_time", sim.time);
         let p = &sim.parts;
         let fluid: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).collect();
-        let h_over_dx = self.h_over_dx;
         let mut vals: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
         for f in ATTACHED {
             let all = sim.field_values(f).unwrap_or_default();
@@ -147,7 +146,7 @@ impl RerunLogger {
         let cm = if diverging { ColorMap::Diverging } else { ColorMap::Viridis };
         let colors: Vec<[u8; 4]> = colour.iter().map(|&v| cm.rgba8(((v - lo) / (hi - lo)) as f32)).collect();
         let pts: Vec<[f32; 2]> = fluid.iter().map(|&i| [p.x[i].x as f32, p.x[i].y as f32]).collect();
-        let radii: Vec<f32> = fluid.iter().map(|&i| (0.5 * p.h[i] / h_over_dx) as f32).collect();
+        let radii: Vec<f32> = fluid.iter().map(|&i| (0.5 * (p.m[i] / p.rho[i]).sqrt()) as f32).collect();
         rec.log("particles", &rerun::Points2D::new(pts).with_colors(colors).with_radii(radii))?;
         let mut any = rerun::AnyValues::default();
         for (k, v) in &vals {

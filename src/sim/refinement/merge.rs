@@ -21,11 +21,14 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum MergeH {
-    /// `h_M = (h/dx) sqrt(m_M/rho_M)`: h/dx stays constant.
+    /// Kernel matching at the merged position (the paper): about 1.1 h for neighbours. The
+    /// default: paired with the paper's split h it keeps the merged particle's h close to its
+    /// neighbours' (Taylor-Green refined: L2 error 1.27% against 1.73% with `Spacing`, and a
+    /// time step twice as long, since the smallest h sets it).
     #[default]
-    Spacing,
-    /// Kernel matching at the merged position (the paper): about 1.1 h for neighbours.
     Kernel,
+    /// `h_M = (h/dx) sqrt(m_M/rho_M)`: h/dx stays constant.
+    Spacing,
 }
 
 /// How the merged particle gets its density.
