@@ -95,7 +95,7 @@ pub struct Snapshot {
     pub instances: Arc<Vec<Instance>>,
     /// The colour field.
     pub field: String,
-    /// Its range over the fluid particles (min, max).
+    /// Its range over the fluid particles (1st and 99th percentiles).
     pub range: [f32; 2],
     /// Refinement zones.
     pub zones: Vec<Zone>,
@@ -327,15 +327,13 @@ impl SolverCore {
         self.refine_at_publish = [tr.splits, tr.merges];
         let p = &self.sim.parts;
         let values = self.sim.field_values(&self.field).unwrap_or_else(|| vec![0.0; p.len()]);
-        let mut lo = f32::INFINITY;
-        let mut hi = f32::NEG_INFINITY;
+        let mut fluid_vals: Vec<f32> = Vec::with_capacity(p.len());
         let instances: Vec<Instance> = (0..p.len())
             .map(|i| {
                 let v = values[i] as f32;
                 let wall = p.kind[i] == Kind::Wall;
                 if !wall && v.is_finite() {
-                    lo = lo.min(v);
-                    hi = hi.max(v);
+                    fluid_vals.push(v);
                 }
                 Instance {
                     pos: [p.x[i].x as f32, p.x[i].y as f32],
@@ -347,9 +345,9 @@ impl SolverCore {
                 }
             })
             .collect();
-        if !lo.is_finite() {
-            (lo, hi) = (0.0, 1.0);
-        }
+        // Auto range: the 1st to 99th percentile, so a few outliers (a merged particle's h,
+        // a pressure spike) do not wash out the rest.
+        let (lo, hi) = robust_range(&mut fluid_vals);
         let probe = self.probe.and_then(|q| self.probe_at(DVec2::from(q)));
         Snapshot {
             generation: self.generation,
@@ -488,4 +486,16 @@ impl Drop for SolverThread {
             let _ = h.join();
         }
     }
+}
+
+/// The 1st and 99th percentiles of `v` (reordered in place); (0, 1) when empty.
+pub fn robust_range(v: &mut [f32]) -> (f32, f32) {
+    if v.is_empty() {
+        return (0.0, 1.0);
+    }
+    let n = v.len();
+    let (a, b) = ((n - 1) / 100, (n - 1) - (n - 1) / 100);
+    let lo = *v.select_nth_unstable_by(a, |x, y| x.total_cmp(y)).1;
+    let hi = *v.select_nth_unstable_by(b, |x, y| x.total_cmp(y)).1;
+    (lo, hi)
 }
