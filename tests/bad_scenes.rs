@@ -91,3 +91,34 @@ fn bad_overrides_name_the_key() {
     let e = s.validate().unwrap_err().to_string();
     assert!(e.starts_with("--set:") && e.contains("at least 5 u_max"), "{e}");
 }
+
+#[test]
+fn saved_scenes_round_trip() {
+    // What the explorer's "Save scene" writes (Scene::to_toml) must load and validate again,
+    // and describe the same scene, zones and edited parameters included.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases");
+    let mut n = 0;
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_none_or(|x| x != "toml") {
+            continue;
+        }
+        let mut src = SceneSource::open(&p, &["physics.viscosity.nu=0.02".into()]).unwrap();
+        src.scene.zones.push(vrsph::scene::ZoneCfg {
+            shape: vrsph::scene::ZoneKind::Circle,
+            min: None,
+            max: None,
+            center: Some([0.1, 0.1]),
+            radius: Some(0.05),
+            dx: src.scene.resolution.dx / 2.0,
+            enabled: false,
+            attach: None,
+        });
+        let text = src.scene.to_toml();
+        let back = SceneSource::parse(&text, "saved.toml").unwrap_or_else(|e| panic!("{}: {e}\n{text}", p.display()));
+        back.validate().unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert_eq!(back.scene, src.scene, "{}", p.display());
+        n += 1;
+    }
+    assert!(n >= 5);
+}
