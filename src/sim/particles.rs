@@ -134,6 +134,16 @@ impl Particles {
     pub fn push(&mut self, p: NewParticle) -> usize {
         self.push_defaults();
         let i = self.len() - 1;
+        self.overwrite(i, p);
+        self.id[i] = self.next_id;
+        self.next_id += 1;
+        debug_assert!(self.check_lengths());
+        i
+    }
+
+    /// Gives slot `i` a new state (a merge writes the merged particle into the survivor's
+    /// slot); its id stays, the evaluation state starts at the new velocity and density.
+    pub fn overwrite(&mut self, i: usize, p: NewParticle) {
         self.x[i] = p.x;
         self.v[i] = p.v;
         self.v_eval[i] = p.v;
@@ -144,10 +154,6 @@ impl Particles {
         self.kind[i] = p.kind;
         self.level[i] = p.level;
         self.group[i] = p.group;
-        self.id[i] = self.next_id;
-        self.next_id += 1;
-        debug_assert!(self.check_lengths());
-        i
     }
 
     /// Number of fluid particles.

@@ -167,14 +167,19 @@ pub fn refine(
         parts.a[a] = wa * parts.a[a] + wb * parts.a[b];
         parts.drho[a] = wa * parts.drho[a] + wb * parts.drho[b];
         parts.shift[a] = wa * parts.shift[a] + wb * parts.shift[b];
-        parts.x[a] = domain.wrap(mg.x);
-        parts.v[a] = mg.v;
-        parts.v_eval[a] = mg.v;
-        parts.m[a] = mg.m;
-        parts.h[a] = mg.h;
-        parts.rho[a] = mg.rho;
-        parts.rho_eval[a] = mg.rho;
-        parts.level[a] = rp.level_of(mg.m);
+        parts.overwrite(
+            a,
+            NewParticle {
+                x: domain.wrap(mg.x),
+                v: mg.v,
+                rho: mg.rho,
+                m: mg.m,
+                h: mg.h,
+                kind: Kind::Fluid,
+                level: rp.level_of(mg.m),
+                group: 0,
+            },
+        );
         remove[b] = true;
         counts.merges += 1;
     }
