@@ -2,13 +2,8 @@
 //! header and rows, refuses bad input with exit code 2, and stops an unstable run with exit
 //! code 3 and `stable: false`.
 
-use std::process::Command;
-
-fn vrsph() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_vrsph"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR"));
-    c
-}
+mod common;
+use common::vrsph;
 
 #[test]
 fn run_writes_summary_and_metrics() {

@@ -4,13 +4,9 @@
 #![cfg(feature = "rrd-read")]
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::process::Command;
 
-fn vrsph() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_vrsph"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR"));
-    c
-}
+mod common;
+use common::vrsph;
 
 #[test]
 fn recording_reads_back() {

@@ -349,6 +349,7 @@ impl SolverCore {
         // a pressure spike) do not wash out the rest.
         let (lo, hi) = robust_range(&mut fluid_vals);
         let probe = self.probe.and_then(|q| self.probe_at(DVec2::from(q)));
+        let per_level = self.sim.particles_per_level();
         Snapshot {
             generation: self.generation,
             scene: self.src.clone(),
@@ -362,12 +363,12 @@ impl SolverCore {
             range: [lo, hi],
             zones: self.sim.zones().to_vec(),
             diag: self.sim.diagnostics(),
-            per_level: self.sim.particles_per_level(),
             refinement: self.sim.params.refine.as_ref().map(|_| RefinementSummary {
                 splits: tr.splits,
                 merges: tr.merges,
-                particles_per_level: self.sim.particles_per_level(),
+                particles_per_level: per_level.clone(),
             }),
+            per_level,
             stage_ms: self.sim.last_times.entries().iter().map(|(n, s)| (*n, s * 1e3)).collect(),
             errors: self.analytic.as_ref().filter(|_| self.error.is_none()).map(|a| a.errors(&self.sim)),
             error: self.error.clone(),
@@ -388,7 +389,6 @@ impl SolverCore {
         }
         let eos = self.sim.params.eos;
         let wall = p.kind[i] == Kind::Wall;
-        let vort = self.sim.vorticity();
         Some(ParticleInfo {
             id: p.id[i],
             x: p.x[i].to_array(),
@@ -397,7 +397,7 @@ impl SolverCore {
             h: p.h[i],
             rho: p.rho[i],
             p: if wall { p.p[i] } else { eos.pressure(p.rho[i]) },
-            vorticity: vort[i],
+            vorticity: self.sim.vorticity_of(i),
             level: p.level[i],
             wall,
         })

@@ -65,28 +65,27 @@ impl Simulation {
     /// Vorticity (1/s) of every slot: `omega_i = sum_j V_j gradW(x_ij, h_i) x (v_j - v_i)`
     /// (2D cross product `a x b = a_x b_y - a_y b_x`), fluid neighbours only; 0 on walls.
     pub fn vorticity(&self) -> Vec<f64> {
+        (0..self.parts.len()).into_par_iter().with_min_len(256).map(|i| self.vorticity_of(i)).collect()
+    }
+
+    /// Vorticity (1/s) of one slot (see [`Simulation::vorticity`]).
+    pub fn vorticity_of(&self, i: usize) -> f64 {
         let p = &self.parts;
         let (dom, k) = (&self.params.domain, &self.params.kernel);
-        (0..p.len())
-            .into_par_iter()
-            .with_min_len(256)
-            .map(|i| {
-                if p.kind[i] != Kind::Fluid {
-                    return 0.0;
-                }
-                let mut w = 0.0;
-                for &j in self.nbrs.of(i) {
-                    let j = j as usize;
-                    if p.kind[j] != Kind::Fluid {
-                        continue;
-                    }
-                    let d = dom.delta(p.x[i], p.x[j]);
-                    let g = d * k.f(d.length(), p.h[i]);
-                    let dv = p.v[j] - p.v[i];
-                    w += p.m[j] / p.rho[j] * (g.x * dv.y - g.y * dv.x);
-                }
-                w
-            })
-            .collect()
+        if p.kind[i] != Kind::Fluid {
+            return 0.0;
+        }
+        let mut w = 0.0;
+        for &j in self.nbrs.of(i) {
+            let j = j as usize;
+            if p.kind[j] != Kind::Fluid {
+                continue;
+            }
+            let d = dom.delta(p.x[i], p.x[j]);
+            let g = d * k.f(d.length(), p.h[i]);
+            let dv = p.v[j] - p.v[i];
+            w += p.m[j] / p.rho[j] * (g.x * dv.y - g.y * dv.x);
+        }
+        w
     }
 }

@@ -60,3 +60,10 @@ pub fn case(name: &str, sets: &[&str]) -> SceneSource {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     SceneSource::open(&path, &sets).unwrap_or_else(|e| panic!("{e}"))
 }
+
+/// The `vrsph` binary, run from the package root.
+pub fn vrsph() -> std::process::Command {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_vrsph"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
