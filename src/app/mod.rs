@@ -79,7 +79,6 @@ pub struct ExplorerApp {
     last_frame: Option<Instant>,
     frame_ms: f64,
     hover_world: Option<DVec2>,
-    show_help: bool,
 }
 
 /// Lists `cases/*.toml` beside the working directory (or the source tree).
@@ -133,7 +132,6 @@ impl ExplorerApp {
             last_frame: None,
             frame_ms: 0.0,
             hover_world: None,
-            show_help: false,
         };
         if let Driver::Inline(core) = &mut app.driver {
             app.snap = Some(core.snapshot());
@@ -665,7 +663,6 @@ impl ExplorerApp {
         ui.collapsing("Help", |ui| {
             ui.label("space: play / pause\ns: single step\nr: reset\nf: fit the domain\nwheel: zoom, right or middle drag: pan\nleft drag: move a zone (Select), or draw one (Draw box / circle)\nhover: inspect a particle");
         });
-        let _ = self.show_help;
     }
 
     fn canvas(&mut self, ui: &mut egui::Ui) {
@@ -889,23 +886,15 @@ pub fn run_explorer(src: SceneSource, threads: usize, field: &str) -> anyhow::Re
             let rs =
                 cc.wgpu_render_state.as_ref().ok_or_else(|| anyhow::anyhow!("the wgpu renderer is not available"))?;
             crate::render::install(rs);
-            let app = ExplorerApp::threaded(src, threads, &cc.egui_ctx);
-            app.driver_send(Command::SetField(field));
+            let mut app = ExplorerApp::threaded(src, threads, &cc.egui_ctx);
+            app.send(Command::SetField(field));
             if autoplay {
-                app.driver_send(Command::SetRunning(true));
+                app.send(Command::SetRunning(true));
             }
             Ok(Box::new(TimedApp { app, start: Instant::now(), exit_after }))
         }),
     )
     .map_err(|e| anyhow::anyhow!("the explorer failed: {e}"))
-}
-
-impl ExplorerApp {
-    fn driver_send(&self, c: Command) {
-        if let Driver::Thread(t) = &self.driver {
-            t.send(c);
-        }
-    }
 }
 
 /// Wraps the app with an optional timed exit (`VRSPH_EXIT_AFTER_SECS`, for smoke tests and

@@ -33,7 +33,6 @@ pub struct RerunLogger {
     mass0: f64,
     walls_move: bool,
     frames: u64,
-    h_over_dx: f64,
 }
 
 impl RerunLogger {
@@ -61,7 +60,6 @@ impl RerunLogger {
             mass0: 0.0,
             walls_move: false,
             frames: 0,
-            h_over_dx: 1.3,
         })
     }
 
@@ -73,7 +71,6 @@ impl RerunLogger {
     /// Logs what does not change: the scene text, the parameters, the domain, static walls.
     pub fn log_static(&mut self, src: &SceneSource, sim: &Simulation) -> anyhow::Result<()> {
         self.mass0 = sim.diagnostics().mass;
-        self.h_over_dx = src.scene.resolution.h_over_dx;
         self.walls_move = sim.params.wall_moves.iter().any(|&m| m);
         self.rec.log_static("scene/toml", &rerun::TextDocument::new(src.scene.to_toml()))?;
         let mut params = String::from("| key | value | unit |\n|---|---|---|\n");
@@ -95,14 +92,14 @@ impl RerunLogger {
 
     fn log_walls(&self, sim: &Simulation, stat: bool) -> anyhow::Result<()> {
         let p = &sim.parts;
-        let h_over_dx = self.h_over_dx;
-        let pts: Vec<[f32; 2]> =
-            (0..p.len()).filter(|&i| p.kind[i] == Kind::Wall).map(|i| [p.x[i].x as f32, p.x[i].y as f32]).collect();
-        if pts.is_empty() {
+        let walls: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Wall).collect();
+        if walls.is_empty() {
             return Ok(());
         }
-        let r = (0.5 * p.h_max() / h_over_dx) as f32;
-        let arch = rerun::Points2D::new(pts).with_radii([r]).with_colors([[115, 115, 122, 255]]);
+        let pts: Vec<[f32; 2]> = walls.iter().map(|&i| [p.x[i].x as f32, p.x[i].y as f32]).collect();
+        // Half the particle's own spacing, as for the fluid.
+        let radii: Vec<f32> = walls.iter().map(|&i| (0.5 * (p.m[i] / p.rho[i]).sqrt()) as f32).collect();
+        let arch = rerun::Points2D::new(pts).with_radii(radii).with_colors([[115, 115, 122, 255]]);
         if stat {
             self.rec.log_static("walls", &arch)?
         } else {
