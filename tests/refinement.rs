@@ -49,12 +49,12 @@ fn merge_rules() {
     let k = Kernel::new(KernelKind::WendlandC2);
     // Coincident equal particles: h_M = h with kernel matching.
     let a = MergeInput { x: DVec2::new(1.0, 2.0), v: DVec2::new(1.0, 0.0), m: 1.0, h: 0.1, rho: 1000.0 };
-    let mg = merge(&k, &a, &a, 1.3, MergeH::Kernel, MergeDensity::Volume);
+    let mg = merge(&k, &a, &a, 1.3, MergeH::Kernel, MergeDensity::Volume, None);
     assert!((mg.h - 0.1).abs() < 1e-15, "h_M {}", mg.h);
     // Neighbouring pair at distance dx, h = 1.3 dx: kernel matching gives about 1.15 h.
     let dx = 0.1 / 1.3;
     let b = MergeInput { x: a.x + DVec2::new(dx, 0.0), v: DVec2::new(-0.5, 2.0), m: 0.6, h: 0.1, rho: 990.0 };
-    let mg = merge(&k, &a, &b, 1.3, MergeH::Kernel, MergeDensity::Volume);
+    let mg = merge(&k, &a, &b, 1.3, MergeH::Kernel, MergeDensity::Volume, None);
     assert!((mg.h / 0.1 - 1.152).abs() < 0.01 || mg.h > 0.1, "h_M/h = {}", mg.h / 0.1);
     // Exact conservation.
     assert!((mg.m - 1.6).abs() < 1e-15);
@@ -68,7 +68,7 @@ fn merge_rules() {
     // Volume conservation of the density.
     assert!((mg.m / mg.rho - (a.m / a.rho + b.m / b.rho)).abs() < 1e-18);
     // From the spacing: h/dx preserved.
-    let ms = merge(&k, &a, &b, 1.3, MergeH::Spacing, MergeDensity::Volume);
+    let ms = merge(&k, &a, &b, 1.3, MergeH::Spacing, MergeDensity::Volume, None);
     assert!((ms.h / (ms.m / ms.rho).sqrt() - 1.3).abs() < 1e-12);
 }
 
@@ -201,5 +201,44 @@ fn each_particle_merges_at_most_once_per_pass() {
         let two = m >= 2.0 * lo * (1.0 - 1e-12) && m <= 2.0 * hi * (1.0 + 1e-12);
         assert!(one || two, "mass {m} is neither one nor two originals [{lo}, {hi}]");
     }
+    assert!(((sim.diagnostics().mass - m0) / m0).abs() < 1e-14);
+}
+
+#[test]
+fn merged_density_by_resummation() {
+    // Every particle a merge candidate (zone 4x coarser), carried density 1000 (1 + 0.02 x):
+    // the Shepard re-summation gives each merged particle the kernel average of the carried
+    // densities around it, so it tracks the local value to O(h^2 grad^2 rho) and has no lattice
+    // bias, where a raw summation (Wendland C2, h/dx 1.3) would be 1% off.
+    let mut src = zone_case_with("merge_density = \"summation\"\n");
+    src.scene.zones.push(vrsph::scene::ZoneCfg {
+        shape: vrsph::scene::ZoneKind::Box,
+        min: Some([0.0, 0.0]),
+        max: Some([1.0, 1.0]),
+        center: None,
+        radius: None,
+        dx: 0.1,
+        enabled: true,
+        attach: None,
+    });
+    let mut sim = src.scene.build(2);
+    let rho_of = |x: DVec2| 1000.0 * (1.0 + 0.02 * x.x);
+    for i in 0..sim.parts.len() {
+        sim.parts.rho[i] = rho_of(sim.parts.x[i]);
+    }
+    let m0 = sim.diagnostics().mass;
+    let c = sim.refine_now();
+    assert!(c.merges > 100);
+    let p = &sim.parts;
+    let m1 = 1000.0 * 0.025 * 0.025;
+    let mut worst: f64 = 0.0;
+    for i in 0..p.len() {
+        // Merged particles away from the periodic seam in x (where the gradient jumps).
+        if p.m[i] > 1.5 * m1 && p.x[i].x > 0.1 && p.x[i].x < 0.9 {
+            worst = worst.max((p.rho[i] / rho_of(p.x[i]) - 1.0).abs());
+        }
+    }
+    eprintln!("re-summed merged density: worst relative deviation from the local carried density {worst:.2e}");
+    assert!(worst < 2e-4, "{worst}");
     assert!(((sim.diagnostics().mass - m0) / m0).abs() < 1e-14);
 }

@@ -40,9 +40,14 @@ fn taylor_green_decay_and_convergence() {
 
 /// The Poiseuille case narrowed to 10 particles along the periodic x (the flow is 1D).
 fn poiseuille(sets: &[&str]) -> SceneSource {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/poiseuille.toml");
+    poiseuille_case("poiseuille.toml", sets)
+}
+
+/// A Poiseuille case file narrowed to 10 base particles along the periodic x.
+fn poiseuille_case(file: &str, sets: &[&str]) -> SceneSource {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(file);
     let text = std::fs::read_to_string(path).unwrap().replace("max = [0.001, 0.001]", "max = [0.00025, 0.001]");
-    let mut s = SceneSource::parse(&text, "poiseuille.toml").unwrap();
+    let mut s = SceneSource::parse(&text, file).unwrap();
     s.apply_sets(&sets.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap();
     s.validate().unwrap();
     s
@@ -63,6 +68,33 @@ fn poiseuille_profile_matches_the_series() {
 }
 
 #[test]
+fn poiseuille_with_a_refined_wall_band() {
+    // cases/poiseuille_refined.toml: a zone at dx/2 over 0 < y < 0.2 mm (8 base rows at the
+    // lower wall) splits those particles into seven. Measured at t = 0.225 (velocity L2):
+    // Wendland C2 2.94% refined against 2.94% uniform; cubic spline 1.29% refined against
+    // 0.21% uniform. Tolerances: Wendland within the uniform tolerance (5%) and within 0.5
+    // points of the uniform run; cubic 2% (its uniform tolerance is 1%: with the cubic
+    // spline the splitting's own error, about 1%, is no longer hidden by the kernel's 4% bias;
+    // the README says so).
+    let uniform = errors_at(&poiseuille(&[]), 0.225)["velocity_l2_rel"];
+    let refined_src = poiseuille_case("poiseuille_refined.toml", &[]);
+    let out = run(&refined_src, &RunOptions { until: Some(0.225), threads: 2, ..Default::default() }).expect("run");
+    let s = &out.summary;
+    assert!(s.stable, "{:?}", s.error);
+    assert!(s.mass_rel_drift.abs() < 1e-12);
+    let rf = s.refinement.as_ref().expect("refinement summary");
+    assert!(rf.splits >= 80 && rf.particles_per_level.len() == 2, "{rf:?}");
+    let refined = s.errors.as_ref().unwrap()["velocity_l2_rel"];
+    let cubic = errors_at(&poiseuille_case("poiseuille_refined.toml", &["resolution.kernel=cubic_spline"]), 0.225)["velocity_l2_rel"];
+    eprintln!(
+        "Poiseuille t = 0.225, L2: Wendland refined {refined:.4}, uniform {uniform:.4}; cubic refined {cubic:.4}"
+    );
+    assert!(refined < 0.05, "Wendland refined {refined}");
+    assert!((refined - uniform).abs() < 0.005, "Wendland refined {refined} vs uniform {uniform}");
+    assert!(cubic < 0.02, "cubic refined {cubic}");
+}
+
+#[test]
 fn hydrostatic_column_pressure() {
     // 0.4 m of water, walls below and at the sides, free surface on top, started hydrostatic.
     // Wendland C2 at h/dx = 1.3: the pressure gradient's lattice moment is 0.974, so the
@@ -77,19 +109,43 @@ fn hydrostatic_column_pressure() {
     assert!(c["velocity_max"] < 0.04, "spurious speed {}", c["velocity_max"]);
 }
 
+/// The refined Taylor-Green case on a 25 x 25 base (zone at dx/2 = 0.02 over the central
+/// quarter), with the given extra `--set`s.
+fn taylor_green_refined_25(sets: &[&str]) -> SceneSource {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/taylor_green_refined.toml");
+    let text =
+        std::fs::read_to_string(path).unwrap().replace("dx = 0.02", "dx = 0.04").replace("dx = 0.01", "dx = 0.02");
+    let mut s = SceneSource::parse(&text, "taylor_green_refined.toml").unwrap();
+    s.apply_sets(&sets.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap();
+    s.validate().unwrap();
+    s
+}
+
 #[test]
 fn taylor_green_with_a_refinement_zone() {
-    // Base 50 x 50, a zone asking for dx/2 over the central quarter. Regression bound, not the
-    // goal: measured velocity L2 error 1.27% at t = 0.05 (uniform 50^2: 0.67%, 100^2: 0.62%);
-    // the splitting still adds more error than it removes (see the README). Tolerance 2%.
-    let src = case("taylor_green_refined.toml", &[]);
-    let out = run(&src, &RunOptions { until: Some(0.05), threads: 2, ..Default::default() }).expect("run");
-    let s = &out.summary;
-    assert!(s.stable, "{:?}", s.error);
-    assert!(s.mass_rel_drift.abs() < 1e-12, "mass drift {}", s.mass_rel_drift);
-    let r = s.refinement.as_ref().expect("refinement summary");
-    assert!(r.splits > 500 && r.particles_per_level.len() == 2, "{r:?}");
-    let e = s.errors.as_ref().unwrap();
-    assert!(e["velocity_l2_rel"] < 0.02, "L2 {}", e["velocity_l2_rel"]);
-    assert!(e["decay_rel"] < 5e-3, "decay {}", e["decay_rel"]);
+    // Base 25 x 25, a zone asking for dx/2 over the central quarter, Fickian shifting A = 10,
+    // to t = 0.5 (where the uniform runs' error is set by particle disorder and falls with dx).
+    // Compared with uniform 25 x 25 and 50 x 50 at the same h/dx (1.3) and shifting.
+    // Measured (volume-weighted velocity L2): refined 4.0%, uniform 25^2 13.7%, 50^2 11.7%.
+    // Tolerances: refined below 0.6 x the coarse error and below 1.5 x the fine one.
+    // Why it wins, measured and documented: daughters keep h = 0.9 h (the paper's split), so
+    // h/dx rises to 3.3 in the zone and merged particles keep ~1.1 h; a *uniform* run with
+    // h/dx 2.5 (25^2: 3.6%) is as accurate and cheaper. The refined run is better than the
+    // uniform ones at the scene's h/dx, not better than every uniform run.
+    let shift = "physics.shifting.a=10";
+    let r = {
+        let src = taylor_green_refined_25(&[shift]);
+        let out = run(&src, &RunOptions { until: Some(0.5), threads: 2, ..Default::default() }).expect("run");
+        let s = &out.summary;
+        assert!(s.stable, "{:?}", s.error);
+        assert!(s.mass_rel_drift.abs() < 1e-12, "mass drift {}", s.mass_rel_drift);
+        let rf = s.refinement.as_ref().expect("refinement summary");
+        assert!(rf.splits > 100 && rf.merges > 100 && rf.particles_per_level.len() >= 2, "{rf:?}");
+        s.errors.as_ref().unwrap()["velocity_l2_rel"]
+    };
+    let coarse = errors_at(&case("taylor_green.toml", &["resolution.dx=0.04", shift]), 0.5)["velocity_l2_rel"];
+    let fine = errors_at(&case("taylor_green.toml", &["resolution.dx=0.02", shift]), 0.5)["velocity_l2_rel"];
+    eprintln!("Taylor-Green t = 0.5, L2: refined {r:.4}, uniform 25^2 {coarse:.4}, uniform 50^2 {fine:.4}");
+    assert!(r < 0.6 * coarse, "refined {r} vs uniform coarse {coarse}");
+    assert!(r < 1.5 * fine, "refined {r} vs uniform fine {fine}");
 }

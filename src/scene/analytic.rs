@@ -121,15 +121,17 @@ impl Analytic {
         }
     }
 
-    /// Sums of the velocity error over the given fluid slots.
+    /// Volume-weighted sums of the velocity error over the given fluid slots (`V_i = m_i/rho_i`,
+    /// so that with mixed particle sizes the norm is the integral one, not a particle count).
     fn velocity_norms(&self, sim: &Simulation, fluid: &[usize]) -> VelocityNorms {
         let p = &sim.parts;
         let mut n = VelocityNorms::default();
         for &i in fluid {
             let ve = self.velocity(p.x[i], sim.time).unwrap_or_default();
             let e = (p.v[i] - ve).length_squared();
-            n.err2 += e;
-            n.ref2 += ve.length_squared();
+            let vol = p.m[i] / p.rho[i];
+            n.err2 += vol * e;
+            n.ref2 += vol * ve.length_squared();
             n.err_max = n.err_max.max(e.sqrt());
             n.ref_max = n.ref_max.max(ve.length());
         }
@@ -172,8 +174,9 @@ impl Analytic {
                 for &i in &fluid {
                     let pe = self.pressure(p.x[i], t).unwrap_or(0.0);
                     let pn = eos.pressure(p.rho[i]) - eos.p_background;
-                    e2 += (pn - pe) * (pn - pe);
-                    r2 += pe * pe;
+                    let vol = p.m[i] / p.rho[i];
+                    e2 += vol * (pn - pe) * (pn - pe);
+                    r2 += vol * pe * pe;
                     emax = emax.max((pn - pe).abs());
                 }
                 let depth = fluid.iter().map(|&i| y_top - p.x[i].y).fold(0.0, f64::max);
@@ -187,7 +190,7 @@ impl Analytic {
     }
 }
 
-/// `sum |v - v_e|^2`, `sum |v_e|^2`, `max |v - v_e|`, `max |v_e|`.
+/// `sum V |v - v_e|^2`, `sum V |v_e|^2`, `max |v - v_e|`, `max |v_e|`.
 #[derive(Default)]
 struct VelocityNorms {
     err2: f64,

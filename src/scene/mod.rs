@@ -453,7 +453,9 @@ impl Scene {
             body_force: self.physics.body_force.as_ref().map(|b| DVec2::new(b.x, b.y)),
             xi: self.physics.density_diffusion.as_ref().map(|d| d.xi),
             shift: self.physics.shifting.as_ref().map(|c| crate::sim::shifting::ShiftParams {
+                model: c.model,
                 a: c.a,
+                beta: c.beta,
                 u_ref: self.fluid.u_max,
                 surface_c: crate::sim::shifting::SURFACE_C,
             }),

@@ -257,16 +257,37 @@ pub const PARAMS: &[ParamDecl] = &[
         set: |s, v| s.physics.density_diffusion = Some(DiffusionCfg { xi: real(v) }),
     },
     ParamDecl {
+        key: "physics.shifting.model",
+        unit: "1",
+        kind: ParamKind::Choice(ShiftModel::NAMES),
+        help: "shifting model: fickian (delta = -A h u_max grad C) or xu (delta = beta u_max sum V_j x_ij/r^3)",
+        live: true,
+        get: |s| s.physics.shifting.as_ref().map(|d| ParamValue::Choice(d.model.name().into())),
+        set: |s, v| {
+            if let ParamValue::Choice(name) = v
+                && let Some(m) = ShiftModel::from_name(name)
+            {
+                s.physics.shifting.get_or_insert_with(ShiftingCfg::default).model = m;
+            }
+        },
+    },
+    ParamDecl {
         key: "physics.shifting.a",
         unit: "1",
         kind: r(0.0, 10.0),
         help: "Fickian shifting coefficient A (Lind 2012: 1-6); delta = -A h u_max grad C",
         live: true,
         get: |s| s.physics.shifting.as_ref().map(|d| ParamValue::Real(d.a)),
-        set: |s, v| {
-            let model = s.physics.shifting.as_ref().map_or(ShiftModel::Fickian, |c| c.model);
-            s.physics.shifting = Some(ShiftingCfg { model, a: real(v) })
-        },
+        set: |s, v| s.physics.shifting.get_or_insert_with(ShiftingCfg::default).a = real(v),
+    },
+    ParamDecl {
+        key: "physics.shifting.beta",
+        unit: "1",
+        kind: r(0.0, 2.0),
+        help: "Xu shifting coefficient beta (0.1-1); delta = beta u_max sum_j V_j x_ij / r^3",
+        live: true,
+        get: |s| s.physics.shifting.as_ref().map(|d| ParamValue::Real(d.beta)),
+        set: |s, v| s.physics.shifting.get_or_insert_with(ShiftingCfg::default).beta = real(v),
     },
     ParamDecl {
         key: "physics.body_force.x",

@@ -147,14 +147,7 @@ pub struct PhysicsCfg {
     pub shifting: Option<ShiftingCfg>,
 }
 
-/// Shifting models.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum ShiftModel {
-    /// Lind et al. (2012): `delta = -A h u_ref grad C`, volume-weighted (consistent for mixed sizes).
-    #[default]
-    Fickian,
-}
+pub use crate::sim::shifting::ShiftModel;
 
 /// `[physics.shifting]`.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -164,7 +157,25 @@ pub struct ShiftingCfg {
     #[serde(default)]
     pub model: ShiftModel,
     /// Fickian coefficient A (dimensionless).
+    #[serde(default = "default_shift_a")]
     pub a: f64,
+    /// Xu coefficient beta (dimensionless).
+    #[serde(default = "default_shift_beta")]
+    pub beta: f64,
+}
+
+fn default_shift_a() -> f64 {
+    crate::sim::shifting::A_DEFAULT
+}
+
+fn default_shift_beta() -> f64 {
+    crate::sim::shifting::BETA_DEFAULT
+}
+
+impl Default for ShiftingCfg {
+    fn default() -> Self {
+        ShiftingCfg { model: ShiftModel::Fickian, a: default_shift_a(), beta: default_shift_beta() }
+    }
 }
 
 /// `[physics.viscosity]`.

@@ -15,7 +15,7 @@ use super::kernel::Kernel;
 use super::momentum::{pressure_coeff, viscous_coeff};
 use super::neighbors::NeighborList;
 use super::particles::{Kind, Particles};
-use super::shifting::{ShiftParams, grad_c_term};
+use super::shifting::{ShiftModel, ShiftParams};
 use glam::DVec2;
 use rayon::prelude::*;
 
@@ -63,7 +63,9 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
     let nu = rp.nu.unwrap_or(0.0);
     let xi = rp.xi.unwrap_or(0.0);
     let (c0, g) = (rp.c0, rp.g);
-    let sp = rp.shift.unwrap_or(ShiftParams { a: 0.0, u_ref: 0.0, surface_c: 0.0 });
+    let sp =
+        rp.shift.unwrap_or(ShiftParams { model: ShiftModel::Fickian, a: 0.0, beta: 0.0, u_ref: 0.0, surface_c: 0.0 });
+    let xu = sp.model == ShiftModel::Xu;
     let out = a.par_iter_mut().zip(drho.par_iter_mut()).zip(shift.par_iter_mut());
     out.enumerate().with_min_len(128).for_each(|(i, ((ai, di), si))| {
         if kind[i] != Kind::Fluid {
@@ -96,8 +98,15 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
                 d_dif += diffusion_term(vol_j, rhoi, rhoj, r2, f_hj, hi);
             }
             if SHIFT {
-                grad_c += grad_c_term(vol_j, f_hj) * d;
-                c_sum += vol_j * kernel.w(r, hj);
+                // Mean-h pair kernel (see shifting.rs); the same as h_i for equal sizes.
+                let hb = 0.5 * (hi + hj);
+                c_sum += vol_j * kernel.w(r, hb);
+                if xu {
+                    grad_c += vol_j / (r2 * r) * d;
+                } else {
+                    let f_hb = if hj == hi { f_hi } else { kernel.f(r, hb) };
+                    grad_c += vol_j * f_hb * d;
+                }
             }
             acc_p += pressure_coeff(m[j], rhoi, rhoj, pi, p[j], f_hi, f_hj) * d;
             if VISC {
@@ -107,6 +116,12 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         }
         *di = d_div + if DIFF { xi * hi * c0 * d_dif } else { 0.0 };
         *ai = acc_p + acc_v + g;
-        *si = if SHIFT && c_sum >= sp.surface_c { -sp.a * hi * sp.u_ref * grad_c } else { DVec2::ZERO };
+        *si = if !SHIFT || c_sum < sp.surface_c {
+            DVec2::ZERO
+        } else if xu {
+            sp.beta * sp.u_ref * grad_c
+        } else {
+            -sp.a * hi * sp.u_ref * grad_c
+        };
     });
 }

@@ -8,6 +8,7 @@
 //!     i.e.  h_M = sqrt( sigma m_M / (m_a W_a + m_b W_b) )         (kernel matching, the paper)
 //! or  h_M = (h/dx) sqrt(m_M / rho_M)                               (from the spacing)
 //! rho_M = m_M / (V_a + V_b)                                        (volume conservation, default)
+//! or  rho_M = sum m_j W_j(x_M) / sum V_j W_j(x_M)                      (re-summation, Shepard)
 //! ```
 //!
 //! Mass, centroid and momentum are exact; the kinetic energy drops by
@@ -40,6 +41,12 @@ pub enum MergeDensity {
     Volume,
     /// Mass-weighted mean of the two densities, `(m_a rho_a + m_b rho_b)/m_M`.
     Mean,
+    /// Re-summation at the merged position, Shepard-normalised:
+    /// `rho_M = sum_j m_j W(x_M - x_j, h_j) / sum_j V_j W(x_M - x_j, h_j)` over the pair and
+    /// their neighbours before the merge (`V_j = m_j / rho_j`). The normalisation removes the
+    /// kernel's lattice-sum bias (Wendland C2 at h/dx 1.3 sums to 0.99), which would otherwise
+    /// put a 1% density jump, a pressure jump of `0.01 rho0 c0^2`, on every merged particle.
+    Summation,
 }
 
 /// One side of a merge.
@@ -72,14 +79,25 @@ pub struct Merged {
     pub rho: f64,
 }
 
-/// Merges two particles.
-pub fn merge(kernel: &Kernel, a: &MergeInput, b: &MergeInput, h_over_dx: f64, hm: MergeH, dm: MergeDensity) -> Merged {
+/// Merges two particles. `resummed` is the Shepard re-summed density at the merged position,
+/// used when `dm` is [`MergeDensity::Summation`] (the caller sums over the neighbours; see
+/// [`merged_position`]); otherwise ignored.
+pub fn merge(
+    kernel: &Kernel,
+    a: &MergeInput,
+    b: &MergeInput,
+    h_over_dx: f64,
+    hm: MergeH,
+    dm: MergeDensity,
+    resummed: Option<f64>,
+) -> Merged {
     let m = a.m + b.m;
-    let x = (a.m * a.x + b.m * b.x) / m;
+    let x = merged_position(a, b);
     let v = (a.m * a.v + b.m * b.v) / m;
     let rho = match dm {
         MergeDensity::Volume => m / (a.m / a.rho + b.m / b.rho),
         MergeDensity::Mean => (a.m * a.rho + b.m * b.rho) / m,
+        MergeDensity::Summation => resummed.unwrap_or(m / (a.m / a.rho + b.m / b.rho)),
     };
     let h = match hm {
         MergeH::Kernel => {
@@ -89,4 +107,9 @@ pub fn merge(kernel: &Kernel, a: &MergeInput, b: &MergeInput, h_over_dx: f64, hm
         MergeH::Spacing => h_over_dx * (m / rho).sqrt(),
     };
     Merged { x, v, m, h, rho }
+}
+
+/// The merged particle's position (m): the centre of mass of the pair.
+pub fn merged_position(a: &MergeInput, b: &MergeInput) -> DVec2 {
+    (a.m * a.x + b.m * b.x) / (a.m + b.m)
 }

@@ -150,20 +150,48 @@ pub fn refine(
         })
         .collect();
 
+    // Pairs: mutual closest candidates, the lower slot keeps the result.
+    let pairs: Vec<(usize, usize)> = (0..n)
+        .filter_map(|a| {
+            let b = best[a]? as usize;
+            (a < b && best[b] == Some(a as u32)).then_some((a, b))
+        })
+        .collect();
+    // Merged particles, computed from the state before any mutation (parallel, pure).
+    let input = |i: usize, near: DVec2| MergeInput {
+        x: near - domain.delta(near, parts.x[i]),
+        v: parts.v[i],
+        m: parts.m[i],
+        h: parts.h[i],
+        rho: parts.rho[i],
+    };
+    let merged: Vec<merge::Merged> = pairs
+        .par_iter()
+        .map(|&(a, b)| {
+            let ia = input(a, parts.x[a]);
+            let ib = input(b, parts.x[a]);
+            let resummed = (rp.merge_density == MergeDensity::Summation).then(|| {
+                let xm = merge::merged_position(&ia, &ib);
+                let (mut num, mut den) = (0.0, 0.0);
+                for j in nbrs.of(a).iter().map(|&j| j as usize).chain(std::iter::once(a)) {
+                    if parts.kind[j] != Kind::Fluid {
+                        continue;
+                    }
+                    let w = kernel.w(domain.delta(xm, parts.x[j]).length(), parts.h[j]);
+                    num += parts.m[j] * w;
+                    den += parts.m[j] / parts.rho[j] * w;
+                }
+                num / den
+            });
+            merge::merge(kernel, &ia, &ib, rp.h_over_dx, rp.merge_h, rp.merge_density, resummed)
+        })
+        .collect();
+
     // Mutate (serial).
     let mut remove = vec![false; n];
     let mut counts = RefineCounts::default();
-    for a in 0..n {
-        let Some(b) = best[a] else { continue };
-        let b = b as usize;
-        if a >= b || best[b] != Some(a as u32) {
-            continue;
-        }
-        let xb = parts.x[a] - domain.delta(parts.x[a], parts.x[b]);
-        let ia = MergeInput { x: parts.x[a], v: parts.v[a], m: parts.m[a], h: parts.h[a], rho: parts.rho[a] };
-        let ib = MergeInput { x: xb, v: parts.v[b], m: parts.m[b], h: parts.h[b], rho: parts.rho[b] };
-        let mg = merge::merge(kernel, &ia, &ib, rp.h_over_dx, rp.merge_h, rp.merge_density);
-        let (wa, wb) = (ia.m / mg.m, ib.m / mg.m);
+    for (&(a, b), mg) in pairs.iter().zip(&merged) {
+        let (wa, wb) = (parts.m[a] / mg.m, parts.m[b] / mg.m);
         parts.a[a] = wa * parts.a[a] + wb * parts.a[b];
         parts.drho[a] = wa * parts.drho[a] + wb * parts.drho[b];
         parts.shift[a] = wa * parts.shift[a] + wb * parts.shift[b];
