@@ -53,11 +53,12 @@ fn main() {
     for pattern in [Pattern::HexCentre, Pattern::SquareCentre, Pattern::Square] {
         for split_h in [SplitH::Alpha, SplitH::Spacing] {
             let cfg = RefinementCfg { pattern, split_h, ..RefinementCfg::default() };
-            let rule = SplitRule::solve(
+            let rule = SplitRule::solve_for(
                 &vrsph::sim::kernel::Kernel::new(tg.scene.resolution.kernel),
                 pattern,
                 cfg.eps,
                 cfg.alpha,
+                split_h,
             );
             // A zone over the whole domain at a quarter of the spacing: every particle splits once.
             let mut s = tg.clone();

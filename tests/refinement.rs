@@ -6,7 +6,7 @@ use common::*;
 use glam::DVec2;
 use vrsph::sim::kernel::{Kernel, KernelKind};
 use vrsph::sim::refinement::merge::{MergeDensity, MergeH, MergeInput, merge};
-use vrsph::sim::refinement::split::{Pattern, SplitH, SplitRule, daughters};
+use vrsph::sim::refinement::split::{Orient, Pattern, SplitH, SplitRule, daughters};
 use vrsph::sim::refinement::zones::{Zone, ZoneShape};
 
 #[test]
@@ -29,7 +29,7 @@ fn split_conserves_mass_centroid_momentum() {
             assert!(r.lambda.iter().all(|&l| l >= 0.0));
             let (x, v, m, h) = (DVec2::new(0.3, -1.7), DVec2::new(0.4, -0.9), 2.5e-3, 0.013);
             for mode in [SplitH::Spacing, SplitH::Alpha] {
-                let ds = daughters(&r, x, v, m, h, 1000.0, 1.3, mode);
+                let ds = daughters(&r, x, v, m, h, 1000.0, 1.3, mode, Orient::Velocity);
                 let mt: f64 = ds.iter().map(|d| d.m).sum();
                 let c: DVec2 = ds.iter().map(|d| d.m * d.x).sum::<DVec2>() / mt;
                 assert!((mt - m).abs() <= 1e-15 * m, "{pattern:?} mass {mt} vs {m}");

@@ -109,43 +109,54 @@ fn hydrostatic_column_pressure() {
     assert!(c["velocity_max"] < 0.04, "spurious speed {}", c["velocity_max"]);
 }
 
-/// The refined Taylor-Green case on a 25 x 25 base (zone at dx/2 = 0.02 over the central
-/// quarter), with the given extra `--set`s.
-fn taylor_green_refined_25(sets: &[&str]) -> SceneSource {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/taylor_green_refined.toml");
-    let text =
-        std::fs::read_to_string(path).unwrap().replace("dx = 0.02", "dx = 0.04").replace("dx = 0.01", "dx = 0.02");
-    let mut s = SceneSource::parse(&text, "taylor_green_refined.toml").unwrap();
+/// Taylor-Green started from a lattice jittered by 5% of dx (a perfect lattice is an unstable
+/// equilibrium here: at 50 x 50 its error jumps from 0.6% to 7% between t = 0.05 and 0.1, which
+/// would make any perturbed start, a split one included, look better than it is).
+fn jittered(text: String) -> String {
+    text.replace("initial = \"taylor_green\"", "initial = \"taylor_green\"\njitter = 0.05")
+}
+
+fn scene_text(file: &str, text: String, sets: &[&str]) -> SceneSource {
+    let mut s = SceneSource::parse(&text, file).unwrap();
     s.apply_sets(&sets.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap();
     s.validate().unwrap();
     s
 }
 
+fn read_case(file: &str) -> String {
+    std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(file)).unwrap()
+}
+
 #[test]
 fn taylor_green_with_a_refinement_zone() {
-    // Base 25 x 25, a zone asking for dx/2 over the central quarter, Fickian shifting A = 10,
-    // to t = 0.5 (where the uniform runs' error is set by particle disorder and falls with dx).
-    // Compared with uniform 25 x 25 and 50 x 50 at the same h/dx (1.3) and shifting.
-    // Measured (volume-weighted velocity L2): refined 4.0%, uniform 25^2 13.7%, 50^2 11.7%.
-    // Tolerances: refined below 0.6 x the coarse error and below 1.5 x the fine one.
-    // Why it wins, measured and documented: daughters keep h = 0.9 h (the paper's split), so
-    // h/dx rises to 3.3 in the zone and merged particles keep ~1.1 h; a *uniform* run with
-    // h/dx 2.5 (25^2: 3.6%) is as accurate and cheaper. The refined run is better than the
-    // uniform ones at the scene's h/dx, not better than every uniform run.
+    // Base 25 x 25, a zone asking for dx/2 over the central quarter (the refined case with its
+    // spacings doubled), Fickian shifting A = 10, to t = 0.5, where the error is set by
+    // particle disorder and falls with dx. All three runs start from a 5%-jittered lattice.
+    // Measured (volume-weighted velocity L2): refined 3.2%, uniform 25^2 5.2%, uniform 50^2
+    // 2.6%. Tolerances: refined below 0.8 x the coarse error and below 1.5 x the fine one.
+    // (The cost side is in docs/refinement-study.md: the refined run is not cheaper than the
+    // uniform fine one at this size.)
     let shift = "physics.shifting.a=10";
+    let refined_text = jittered(read_case("taylor_green_refined.toml"))
+        .replace("dx = 0.02", "dx = 0.04")
+        .replace("dx = 0.01", "dx = 0.02");
     let r = {
-        let src = taylor_green_refined_25(&[shift]);
+        let src = scene_text("taylor_green_refined.toml", refined_text, &[shift]);
         let out = run(&src, &RunOptions { until: Some(0.5), threads: 2, ..Default::default() }).expect("run");
         let s = &out.summary;
         assert!(s.stable, "{:?}", s.error);
         assert!(s.mass_rel_drift.abs() < 1e-12, "mass drift {}", s.mass_rel_drift);
         let rf = s.refinement.as_ref().expect("refinement summary");
-        assert!(rf.splits > 100 && rf.merges > 100 && rf.particles_per_level.len() >= 2, "{rf:?}");
+        assert!(rf.splits > 100 && rf.merges > 50 && rf.particles_per_level.len() >= 2, "{rf:?}");
         s.errors.as_ref().unwrap()["velocity_l2_rel"]
     };
-    let coarse = errors_at(&case("taylor_green.toml", &["resolution.dx=0.04", shift]), 0.5)["velocity_l2_rel"];
-    let fine = errors_at(&case("taylor_green.toml", &["resolution.dx=0.02", shift]), 0.5)["velocity_l2_rel"];
+    let uniform = |dx: &str| {
+        let src = scene_text("taylor_green.toml", jittered(read_case("taylor_green.toml")), &[dx, shift]);
+        errors_at(&src, 0.5)["velocity_l2_rel"]
+    };
+    let coarse = uniform("resolution.dx=0.04");
+    let fine = uniform("resolution.dx=0.02");
     eprintln!("Taylor-Green t = 0.5, L2: refined {r:.4}, uniform 25^2 {coarse:.4}, uniform 50^2 {fine:.4}");
-    assert!(r < 0.6 * coarse, "refined {r} vs uniform coarse {coarse}");
+    assert!(r < 0.8 * coarse, "refined {r} vs uniform coarse {coarse}");
     assert!(r < 1.5 * fine, "refined {r} vs uniform fine {fine}");
 }

@@ -117,3 +117,18 @@ pub fn block_points(min: [f64; 2], max: [f64; 2], dx: f64) -> Vec<DVec2> {
     }
     out
 }
+
+/// A deterministic offset in `[-1, 1]^2` for point `k` of block `block` (splitmix64 of the
+/// pair), so that a jittered lattice is the same on every run and with any thread count.
+pub fn jitter_offset(block: usize, k: usize) -> DVec2 {
+    let mut z = (block as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (k as u64).wrapping_add(0x632B_E59B_D9B4_E019);
+    let mut next = || {
+        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut x = z;
+        x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        x ^= x >> 31;
+        (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    DVec2::new(next(), next())
+}

@@ -248,6 +248,12 @@ impl SceneSource {
                     ));
                 }
             }
+            if !(b.jitter >= 0.0 && b.jitter < 0.5) {
+                return Err(self.error_at(
+                    &format!("{key}.jitter"),
+                    format!("`{key}.jitter` = {}: expected a fraction of dx in [0, 0.5)", b.jitter),
+                ));
+            }
             if matches!(b.initial, Initial::Hydrostatic) && s.physics.body_force.is_none() {
                 return Err(self.error_at(
                     &format!("{key}.initial"),
@@ -324,7 +330,8 @@ impl SceneSource {
                 ));
             }
             if let Some(rs) = r.r_split {
-                let rule = SplitRule::solve(&Kernel::new(s.resolution.kernel), r.pattern, r.eps, r.alpha);
+                let rule =
+                    SplitRule::solve_for(&Kernel::new(s.resolution.kernel), r.pattern, r.eps, r.alpha, r.split_h);
                 if rs * rule.lambda_min() < r.r_merge {
                     return Err(self.error_at("refinement.r_split", format!("`refinement.r_split` = {rs} lets the lightest daughter (mass fraction {:.4}) fall below `r_merge` = {}: daughters would merge straight back; use r_split >= {:.3}", rule.lambda_min(), r.r_merge, r.r_merge / rule.lambda_min())));
                 }
@@ -499,12 +506,13 @@ impl Scene {
         }
         let c = self.refinement.clone().unwrap_or_default();
         let kernel = Kernel::new(self.resolution.kernel);
-        let rule = SplitRule::solve(&kernel, c.pattern, c.eps, c.alpha);
+        let rule = SplitRule::solve_for(&kernel, c.pattern, c.eps, c.alpha, c.split_h);
         let h = self.resolution.h_over_dx * self.resolution.dx;
         Some(RefineParams {
             r_split: c.r_split.unwrap_or(1.02 * c.r_merge / rule.lambda_min()),
             rule,
             split_h: c.split_h,
+            orient: c.orient,
             merge_h: c.merge_h,
             merge_density: c.merge_density,
             r_merge: c.r_merge,
@@ -537,8 +545,9 @@ impl Scene {
         let g = self.physics.body_force.as_ref().map_or(0.0, |b| DVec2::new(b.x, b.y).length());
         let mut parts = Particles::new();
         let mut seen = Vec::new();
-        for b in &self.blocks {
-            for x in geometry::block_points(b.min, b.max, dx) {
+        for (bi, b) in self.blocks.iter().enumerate() {
+            for (k, x) in geometry::block_points(b.min, b.max, dx).into_iter().enumerate() {
+                let x = if b.jitter > 0.0 { x + b.jitter * dx * geometry::jitter_offset(bi, k) } else { x };
                 if self.walls.iter().any(|w| geometry::inside_solid(w, x)) {
                     continue;
                 }

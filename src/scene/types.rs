@@ -2,7 +2,7 @@
 
 use crate::sim::kernel::KernelKind;
 use crate::sim::refinement::merge::{MergeDensity, MergeH};
-use crate::sim::refinement::split::{Pattern, SplitH};
+use crate::sim::refinement::split::{Orient, Pattern, SplitH};
 use serde::{Deserialize, Serialize};
 
 /// A complete scene: everything a run needs.
@@ -233,6 +233,16 @@ pub struct BlockCfg {
     /// Initial velocity added to the initial state (m/s).
     #[serde(default)]
     pub velocity: [f64; 2],
+    /// Random displacement of each lattice point, up to this fraction of dx on each axis
+    /// (deterministic: a hash of the point's index). 0 (the default): a perfect lattice.
+    /// A perfect lattice is an unstable equilibrium in some flows (Taylor-Green: the error
+    /// jumps from 0.6% to 7% between t = 0.05 and 0.1 at 50 x 50); a small jitter avoids it.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub jitter: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// Wall shapes.
@@ -354,6 +364,9 @@ pub struct RefinementCfg {
     /// Daughters' h: "spacing" (keep h/dx) or "alpha" (the paper).
     #[serde(default)]
     pub split_h: SplitH,
+    /// Pattern orientation: "velocity" (the paper) or "axes".
+    #[serde(default)]
+    pub orient: Orient,
     /// Merged h: "spacing" (keep h/dx) or "kernel" (kernel matching, the paper).
     #[serde(default)]
     pub merge_h: MergeH,
@@ -400,6 +413,7 @@ impl Default for RefinementCfg {
             eps: default_eps(),
             alpha: default_alpha(),
             split_h: SplitH::default(),
+            orient: Orient::default(),
             merge_h: MergeH::default(),
             merge_density: MergeDensity::default(),
             r_merge: default_r_merge(),

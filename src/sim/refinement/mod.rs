@@ -34,6 +34,8 @@ pub struct RefineParams {
     pub rule: SplitRule,
     /// Daughters' smoothing length.
     pub split_h: SplitH,
+    /// How the split pattern is turned.
+    pub orient: split::Orient,
     /// Merged smoothing length.
     pub merge_h: MergeH,
     /// Merged density.
@@ -224,6 +226,7 @@ pub fn refine(
             parts.rho[i],
             rp.h_over_dx,
             rp.split_h,
+            rp.orient,
         );
         let (a, drho, shift, rho) = (parts.a[i], parts.drho[i], parts.shift[i], parts.rho[i]);
         for d in ds {

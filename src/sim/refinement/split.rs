@@ -67,10 +67,21 @@ pub enum SplitH {
     /// `cargo bench --bench refinement_study`); the price is h/dx of 3.3 and ~120 neighbours.
     #[default]
     Alpha,
-    /// `h_k = (h/dx) sqrt(m_k/rho)`: h/dx and the neighbour count stay constant, but the
-    /// daughters' kernels are narrower than the ones the weights were solved for: 10-18%
-    /// summation-density error after a split.
+    /// `h_k = (h/dx) sqrt(m_k/rho)`: h/dx and the neighbour count stay constant; the weights
+    /// are solved for these narrower daughters ([`SplitRule::solve_for`]).
     Spacing,
+}
+
+/// How a split pattern is turned.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Orient {
+    /// Turned to the mother's velocity direction (the authors' hexagon; x when at rest).
+    #[default]
+    Velocity,
+    /// Fixed to the coordinate axes: a square split of a lattice then gives the lattice of
+    /// half the spacing exactly.
+    Axes,
 }
 
 /// A solved split: offsets and mass fractions for one (pattern, eps, alpha, kernel).
@@ -80,7 +91,7 @@ pub struct SplitRule {
     pub pattern: Pattern,
     /// Daughter distance over the mother's h.
     pub eps: f64,
-    /// Daughter h over mother h used in the error functional (and for `SplitH::Alpha`).
+    /// Daughter h over mother h for `SplitH::Alpha` (the scene's `refinement.alpha`).
     pub alpha: f64,
     /// Unit offsets (centre last when present).
     pub offsets: Vec<DVec2>,
@@ -91,8 +102,8 @@ pub struct SplitRule {
 }
 
 /// Integrals of kernel products on a square grid (midpoint rule, `n` cells per mother h),
-/// for a mother of h = 1 at the origin and daughters of h = alpha at `centres`.
-fn products(k: &Kernel, centres: &[DVec2], alpha: f64, n: usize) -> (Vec<Vec<f64>>, Vec<f64>, f64) {
+/// for a mother of h = 1 at the origin and daughters of h = `alphas[k]` at `centres[k]`.
+fn products(k: &Kernel, centres: &[DVec2], alphas: &[f64], n: usize) -> (Vec<Vec<f64>>, Vec<f64>, f64) {
     let ext = 2.0 + centres.iter().map(|c| c.length()).fold(0.0, f64::max);
     let cells = (2.0 * ext * n as f64).ceil() as usize;
     let d = 2.0 * ext / cells as f64;
@@ -108,7 +119,7 @@ fn products(k: &Kernel, centres: &[DVec2], alpha: f64, n: usize) -> (Vec<Vec<f64
             let p = DVec2::new(x, y);
             let wp = k.w(p.length(), 1.0);
             let mut any = wp > 0.0;
-            for (wk, c) in w.iter_mut().zip(centres) {
+            for ((wk, c), &alpha) in w.iter_mut().zip(centres).zip(alphas) {
                 *wk = k.w((p - *c).length(), alpha);
                 any |= *wk > 0.0;
             }
@@ -159,14 +170,50 @@ fn solve(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Vec<f64> {
 }
 
 impl SplitRule {
-    /// Solves the mass fractions for this pattern, eps, alpha and kernel. Two quadrature
-    /// resolutions (100 and 200 cells per h) are combined by Richardson extrapolation
-    /// (the midpoint rule's error is O(d^2)).
+    /// Solves the mass fractions for this pattern, eps, alpha and kernel, for daughters of
+    /// `h_k = alpha h` (the paper). Two quadrature resolutions (100 and 200 cells per h) are
+    /// combined by Richardson extrapolation (the midpoint rule's error is O(d^2)).
     pub fn solve(kernel: &Kernel, pattern: Pattern, eps: f64, alpha: f64) -> SplitRule {
+        let n = pattern.offsets().len();
+        Self::solve_with(kernel, pattern, eps, alpha, &vec![alpha; n], 100, None)
+    }
+
+    /// Solves the mass fractions for the daughters' h chosen by `mode`. For
+    /// [`SplitH::Alpha`] this is [`SplitRule::solve`]. For [`SplitH::Spacing`] the daughters
+    /// have equal masses (`lambda_k = 1/n`) and `h_k = (h/dx) sqrt(m_k/rho)`, that is
+    /// `sqrt(1/n)` times the mother's h; `alpha` is not used, and `E` is reported for those
+    /// widths. Why not minimise E here too: for daughters this narrow the single-mother
+    /// functional has no useful optimum (a fixed-point iteration on lambda, the widths following
+    /// the masses, runs to degenerate splits that put the mass on two or three daughters, with
+    /// E of 0.1 to 0.4, measured), while equal masses on a lattice-filling pattern (a square at
+    /// `eps h = dx sqrt(2)/4`) turn a lattice into the lattice of half the spacing exactly.
+    pub fn solve_for(kernel: &Kernel, pattern: Pattern, eps: f64, alpha: f64, mode: SplitH) -> SplitRule {
+        match mode {
+            SplitH::Alpha => Self::solve(kernel, pattern, eps, alpha),
+            SplitH::Spacing => {
+                let n = pattern.offsets().len();
+                let lambda = vec![1.0 / n as f64; n];
+                let alphas = vec![(1.0 / n as f64).sqrt(); n];
+                Self::solve_with(kernel, pattern, eps, alpha, &alphas, 100, Some(lambda))
+            }
+        }
+    }
+
+    /// Minimises E for daughters of widths `alphas` (or, with `fixed`, evaluates E for the
+    /// given mass fractions).
+    fn solve_with(
+        kernel: &Kernel,
+        pattern: Pattern,
+        eps: f64,
+        alpha: f64,
+        alphas: &[f64],
+        cells: usize,
+        fixed: Option<Vec<f64>>,
+    ) -> SplitRule {
         let offsets = pattern.offsets();
         let centres: Vec<DVec2> = offsets.iter().map(|o| *o * eps).collect();
-        let (a1, b1, p1) = products(kernel, &centres, alpha, 100);
-        let (a2, b2, p2) = products(kernel, &centres, alpha, 200);
+        let (a1, b1, p1) = products(kernel, &centres, alphas, cells);
+        let (a2, b2, p2) = products(kernel, &centres, alphas, 2 * cells);
         let rich = |c: f64, f: f64| (4.0 * f - c) / 3.0;
         let n = centres.len();
         let a: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| rich(a1[i][j], a2[i][j])).collect()).collect();
@@ -174,28 +221,32 @@ impl SplitRule {
         let pp = rich(p1, p2);
         // Active set: daughters whose weight would be negative are dropped.
         let mut active: Vec<bool> = vec![true; n];
-        let lambda = loop {
-            let idx: Vec<usize> = (0..n).filter(|&i| active[i]).collect();
-            let k = idx.len();
-            let mut m = vec![vec![0.0; k + 1]; k + 1];
-            let mut r = vec![0.0; k + 1];
-            for (ii, &i) in idx.iter().enumerate() {
-                for (jj, &j) in idx.iter().enumerate() {
-                    m[ii][jj] = a[i][j];
+        let lambda = if let Some(l) = fixed {
+            l
+        } else {
+            loop {
+                let idx: Vec<usize> = (0..n).filter(|&i| active[i]).collect();
+                let k = idx.len();
+                let mut m = vec![vec![0.0; k + 1]; k + 1];
+                let mut r = vec![0.0; k + 1];
+                for (ii, &i) in idx.iter().enumerate() {
+                    for (jj, &j) in idx.iter().enumerate() {
+                        m[ii][jj] = a[i][j];
+                    }
+                    m[ii][k] = 1.0;
+                    m[k][ii] = 1.0;
+                    r[ii] = b[i];
                 }
-                m[ii][k] = 1.0;
-                m[k][ii] = 1.0;
-                r[ii] = b[i];
-            }
-            r[k] = 1.0;
-            let x = solve(m, r);
-            let mut lam = vec![0.0; n];
-            for (ii, &i) in idx.iter().enumerate() {
-                lam[i] = x[ii];
-            }
-            match (0..n).filter(|&i| active[i] && lam[i] < 0.0).min_by(|&i, &j| lam[i].total_cmp(&lam[j])) {
-                Some(worst) if k > 1 => active[worst] = false,
-                _ => break lam.into_iter().map(|l| l.max(0.0)).collect::<Vec<f64>>(),
+                r[k] = 1.0;
+                let x = solve(m, r);
+                let mut lam = vec![0.0; n];
+                for (ii, &i) in idx.iter().enumerate() {
+                    lam[i] = x[ii];
+                }
+                match (0..n).filter(|&i| active[i] && lam[i] < 0.0).min_by(|&i, &j| lam[i].total_cmp(&lam[j])) {
+                    Some(worst) if k > 1 => active[worst] = false,
+                    _ => break lam.into_iter().map(|l| l.max(0.0)).collect::<Vec<f64>>(),
+                }
             }
         };
         // E = int Wp^2 - 2 lambda.b + lambda.A.lambda
@@ -223,7 +274,7 @@ pub struct Daughter {
 }
 
 /// Daughters of a mother at `x` with mass `m`, smoothing length `h`, density `rho` and velocity
-/// `v` (the pattern is turned to the velocity direction). Masses sum to `m` exactly (the last
+/// `v` (the pattern is turned to the velocity direction, or not, by `orient`). Masses sum to `m` exactly (the last
 /// daughter takes the remainder) and, the pattern being symmetric, the centroid is `x`.
 #[allow(clippy::too_many_arguments)]
 pub fn daughters(
@@ -235,8 +286,9 @@ pub fn daughters(
     rho: f64,
     h_over_dx: f64,
     mode: SplitH,
+    orient: Orient,
 ) -> Vec<Daughter> {
-    let dir = if v.length_squared() > 0.0 { v.normalize() } else { DVec2::X };
+    let dir = if orient == Orient::Velocity && v.length_squared() > 0.0 { v.normalize() } else { DVec2::X };
     let mut out: Vec<Daughter> = Vec::with_capacity(rule.offsets.len());
     let mut used = 0.0;
     let last = rule.lambda.iter().rposition(|&l| l > 0.0).unwrap_or(0);
