@@ -110,12 +110,14 @@ u = 1.0
 
 #[test]
 fn zone_on_and_off_twenty_times() {
-    // Daughters' h from the spacing: h/dx stays 1.3 and the neighbour count near 21.
-    cycles(zone_case_with("split_h = \"spacing\"\nmerge_h = \"spacing\"\n"), 1.25, 1.35, 60);
+    // The defaults (square, daughters' and merged h from the spacing): h/dx stays 1.3 and the
+    // neighbour count near 21 (measured: at most 37 with the coarse neighbours of fine ones).
+    cycles(zone_case_with(""), 1.25, 1.35, 60);
     // The paper's h = alpha h_mother and kernel-matched merges: h/dx 0.9 x 1.3 /
     // sqrt(lambda_min) = 3.46 after a split; over twenty cycles it levels off at 3.70 with at
     // most 134 neighbours (measured). Bounds 4.0 and 160.
-    cycles(zone_case_with("split_h = \"alpha\"\nmerge_h = \"kernel\"\n"), 1.0, 4.0, 160);
+    let paper = "pattern = \"hex_centre\"\neps = 0.4\nsplit_h = \"alpha\"\nmerge_h = \"kernel\"\nr_merge = 0.4\nr_merge_max = 1.0\n";
+    cycles(zone_case_with(paper), 1.0, 4.0, 160);
 }
 
 fn cycles(src: vrsph::scene::SceneSource, hdx_lo: f64, hdx_hi: f64, max_neighbours: usize) {

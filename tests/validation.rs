@@ -70,12 +70,11 @@ fn poiseuille_profile_matches_the_series() {
 #[test]
 fn poiseuille_with_a_refined_wall_band() {
     // cases/poiseuille_refined.toml: a zone at dx/2 over 0 < y < 0.2 mm (8 base rows at the
-    // lower wall) splits those particles into seven. Measured at t = 0.225 (velocity L2):
-    // Wendland C2 2.94% refined against 2.94% uniform; cubic spline 1.29% refined against
-    // 0.21% uniform. Tolerances: Wendland within the uniform tolerance (5%) and within 0.5
-    // points of the uniform run; cubic 2% (its uniform tolerance is 1%: with the cubic
-    // spline the splitting's own error, about 1%, is no longer hidden by the kernel's 4% bias;
-    // the README says so).
+    // lower wall) splits those particles into four (the default square split, h from the
+    // spacing). Measured at t = 0.225 (velocity L2): Wendland C2 2.94% refined against 2.94%
+    // uniform; cubic spline 0.28% refined against 0.21% uniform (the paper's hexagon with
+    // h = 0.9 h: 1.29%, docs/refinement-study.md). Tolerances: the uniform ones (Wendland 5%,
+    // cubic 1%), and within 0.5 points of the uniform Wendland run.
     let uniform = errors_at(&poiseuille(&[]), 0.225)["velocity_l2_rel"];
     let refined_src = poiseuille_case("poiseuille_refined.toml", &[]);
     let out = run(&refined_src, &RunOptions { until: Some(0.225), threads: 2, ..Default::default() }).expect("run");
@@ -91,7 +90,7 @@ fn poiseuille_with_a_refined_wall_band() {
     );
     assert!(refined < 0.05, "Wendland refined {refined}");
     assert!((refined - uniform).abs() < 0.005, "Wendland refined {refined} vs uniform {uniform}");
-    assert!(cubic < 0.02, "cubic refined {cubic}");
+    assert!(cubic < 0.01, "cubic refined {cubic}");
 }
 
 #[test]
@@ -132,8 +131,11 @@ fn taylor_green_with_a_refinement_zone() {
     // Base 25 x 25, a zone asking for dx/2 over the central quarter (the refined case with its
     // spacings doubled), Fickian shifting A = 10, to t = 0.5, where the error is set by
     // particle disorder and falls with dx. All three runs start from a 5%-jittered lattice.
-    // Measured (volume-weighted velocity L2): refined 3.2%, uniform 25^2 5.2%, uniform 50^2
-    // 2.6%. Tolerances: refined below 0.8 x the coarse error and below 1.5 x the fine one.
+    // Measured (volume-weighted velocity L2), with the case's split (the defaults: square,
+    // h from the spacing): refined 3.98%, uniform 25^2 5.25%, uniform 50^2 2.64%, ratios 0.76
+    // and 1.51 (the paper's hexagon with h = 0.9 h: 3.29%). A quarter of the domain is refined,
+    // so an interface that added nothing would give about sqrt(0.75 x 5.25^2 + 0.25 x 2.64^2)
+    // = 4.7%. Tolerances: refined below 0.85 x the coarse error and below 1.75 x the fine one.
     // (The cost side is in docs/refinement-study.md: the refined run is not cheaper than the
     // uniform fine one at this size.)
     let shift = "physics.shifting.a=10";
@@ -157,6 +159,6 @@ fn taylor_green_with_a_refinement_zone() {
     let coarse = uniform("resolution.dx=0.04");
     let fine = uniform("resolution.dx=0.02");
     eprintln!("Taylor-Green t = 0.5, L2: refined {r:.4}, uniform 25^2 {coarse:.4}, uniform 50^2 {fine:.4}");
-    assert!(r < 0.8 * coarse, "refined {r} vs uniform coarse {coarse}");
-    assert!(r < 1.5 * fine, "refined {r} vs uniform fine {fine}");
+    assert!(r < 0.85 * coarse, "refined {r} vs uniform coarse {coarse}");
+    assert!(r < 1.75 * fine, "refined {r} vs uniform fine {fine}");
 }

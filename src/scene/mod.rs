@@ -309,9 +309,11 @@ impl SceneSource {
             }
         }
         if let Some(r) = &s.refinement {
-            if !(r.eps > 0.0 && r.eps <= 1.0) {
-                return Err(self
-                    .error_at("refinement.eps", format!("`refinement.eps` = {}: expected a value in (0, 1]", r.eps)));
+            let eps = r.eps_for(s.resolution.h_over_dx);
+            if !(eps > 0.0 && eps <= 1.0) {
+                return Err(
+                    self.error_at("refinement.eps", format!("`refinement.eps` = {eps}: expected a value in (0, 1]"))
+                );
             }
             if !(r.alpha >= 0.3 && r.alpha <= 1.5) {
                 return Err(self.error_at(
@@ -330,8 +332,7 @@ impl SceneSource {
                 ));
             }
             if let Some(rs) = r.r_split {
-                let rule =
-                    SplitRule::solve_for(&Kernel::new(s.resolution.kernel), r.pattern, r.eps, r.alpha, r.split_h);
+                let rule = SplitRule::solve_for(&Kernel::new(s.resolution.kernel), r.pattern, eps, r.alpha, r.split_h);
                 if rs * rule.lambda_min() < r.r_merge {
                     return Err(self.error_at("refinement.r_split", format!("`refinement.r_split` = {rs} lets the lightest daughter (mass fraction {:.4}) fall below `r_merge` = {}: daughters would merge straight back; use r_split >= {:.3}", rule.lambda_min(), r.r_merge, r.r_merge / rule.lambda_min())));
                 }
@@ -506,7 +507,7 @@ impl Scene {
         }
         let c = self.refinement.clone().unwrap_or_default();
         let kernel = Kernel::new(self.resolution.kernel);
-        let rule = SplitRule::solve_for(&kernel, c.pattern, c.eps, c.alpha, c.split_h);
+        let rule = SplitRule::solve_for(&kernel, c.pattern, c.eps_for(self.resolution.h_over_dx), c.alpha, c.split_h);
         let h = self.resolution.h_over_dx * self.resolution.dx;
         Some(RefineParams {
             r_split: c.r_split.unwrap_or(1.02 * c.r_merge / rule.lambda_min()),

@@ -355,9 +355,9 @@ pub struct RefinementCfg {
     /// Daughter pattern.
     #[serde(default)]
     pub pattern: Pattern,
-    /// Daughter distance over the mother's h.
-    #[serde(default = "default_eps")]
-    pub eps: f64,
+    /// Daughter distance over the mother's h (default: [`Pattern::default_eps`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eps: Option<f64>,
     /// Daughter h over mother h in the density-error functional (and for `split_h = "alpha"`).
     #[serde(default = "default_alpha")]
     pub alpha: f64,
@@ -390,27 +390,31 @@ pub struct RefinementCfg {
     pub every: u64,
 }
 
-fn default_eps() -> f64 {
-    0.4
-}
 fn default_alpha() -> f64 {
     0.9
 }
 fn default_r_merge() -> f64 {
-    0.4
+    0.6
 }
 fn default_r_merge_max() -> f64 {
-    1.0
+    1.2
 }
 fn default_every() -> u64 {
     1
+}
+
+impl RefinementCfg {
+    /// `eps`, or its default for the pattern, the daughters' h and `h_over_dx`.
+    pub fn eps_for(&self, h_over_dx: f64) -> f64 {
+        self.eps.unwrap_or_else(|| self.pattern.default_eps(self.split_h, h_over_dx))
+    }
 }
 
 impl Default for RefinementCfg {
     fn default() -> Self {
         RefinementCfg {
             pattern: Pattern::default(),
-            eps: default_eps(),
+            eps: None,
             alpha: default_alpha(),
             split_h: SplitH::default(),
             orient: Orient::default(),

@@ -22,13 +22,12 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum MergeH {
-    /// Kernel matching at the merged position (the paper): about 1.1 h for neighbours. The
-    /// default: paired with the paper's split h it keeps the merged particle's h close to its
-    /// neighbours' (Taylor-Green refined: L2 error 1.27% against 1.73% with `Spacing`, and a
-    /// time step twice as long, since the smallest h sets it).
-    #[default]
+    /// Kernel matching at the merged position (the paper): about 1.1 h for neighbours. Paired
+    /// with the paper's split h it keeps the merged particle's h close to its neighbours'.
     Kernel,
-    /// `h_M = (h/dx) sqrt(m_M/rho_M)`: h/dx stays constant.
+    /// `h_M = (h/dx) sqrt(m_M/rho_M)`: h/dx stays constant. The default, paired with the
+    /// default split (daughters' h from the spacing).
+    #[default]
     Spacing,
 }
 

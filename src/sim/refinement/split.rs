@@ -22,13 +22,28 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Pattern {
-    /// Six vertices of a hexagon plus a centre daughter (the authors' 2D choice).
-    #[default]
+    /// Six vertices of a hexagon plus a centre daughter (the authors' 2D choice, the reference).
     HexCentre,
     /// Four vertices of a square plus a centre daughter.
     SquareCentre,
-    /// Four vertices of a square.
+    /// Four vertices of a square. The default (with daughters' h from the spacing): at
+    /// `eps h = dx sqrt(2)/4` it turns a lattice into the lattice of half the spacing exactly;
+    /// the refinement study (docs/refinement-study.md) found it the only configuration whose
+    /// added error on Poiseuille flow is negligible, at half the cost of the paper's hexagon.
+    #[default]
     Square,
+}
+
+impl Pattern {
+    /// The default `eps` for this pattern and choice of the daughters' h: for a square with
+    /// h from the spacing, the lattice-filling `sqrt(2)/4 / (h/dx)` (0.272 at h/dx 1.3);
+    /// otherwise the authors' 0.4.
+    pub fn default_eps(self, split_h: SplitH, h_over_dx: f64) -> f64 {
+        match (self, split_h) {
+            (Pattern::Square, SplitH::Spacing) => std::f64::consts::SQRT_2 / 4.0 / h_over_dx,
+            _ => 0.4,
+        }
+    }
 }
 
 impl Pattern {
@@ -62,13 +77,13 @@ impl Pattern {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum SplitH {
-    /// `h_k = alpha h` (the paper). The default: the split weights are solved for this h, and
-    /// the summation density of the daughters matches the mother's to 0.1% (measured,
-    /// `cargo bench --bench refinement_study`); the price is h/dx of 3.3 and ~120 neighbours.
-    #[default]
+    /// `h_k = alpha h` (the paper): the split weights are solved for this h, and the summation
+    /// density of a single split matches the mother's (E ~ 1e-4); the price is h/dx of 3.3
+    /// and ~120 neighbours after a hexagonal split.
     Alpha,
     /// `h_k = (h/dx) sqrt(m_k/rho)`: h/dx and the neighbour count stay constant; the weights
-    /// are solved for these narrower daughters ([`SplitRule::solve_for`]).
+    /// take equal masses ([`SplitRule::solve_for`]). The default.
+    #[default]
     Spacing,
 }
 
