@@ -174,11 +174,9 @@ fn cycles(src: vrsph::scene::SceneSource, hdx_lo: f64, hdx_hi: f64, max_neighbou
     assert!(max_count < 4 * n0);
 }
 
-#[test]
-fn each_particle_merges_at_most_once_per_pass() {
-    // A zone asking for 4x coarser spacing makes every particle a merge candidate.
-    let mut src = zone_case();
-    src.scene.zones.push(vrsph::scene::ZoneCfg {
+/// A zone over everything asking for 4x coarser spacing: every particle a merge candidate.
+fn coarsening_zone() -> vrsph::scene::ZoneCfg {
+    vrsph::scene::ZoneCfg {
         shape: vrsph::scene::ZoneKind::Box,
         min: Some([0.0, 0.0]),
         max: Some([1.0, 1.0]),
@@ -187,7 +185,14 @@ fn each_particle_merges_at_most_once_per_pass() {
         dx: 0.1,
         enabled: true,
         attach: None,
-    });
+    }
+}
+
+#[test]
+fn each_particle_merges_at_most_once_per_pass() {
+    // A zone asking for 4x coarser spacing makes every particle a merge candidate.
+    let mut src = zone_case();
+    src.scene.zones.push(coarsening_zone());
     let mut sim = src.scene.build(2);
     let (n0, m0) = (sim.parts.fluid_count(), sim.diagnostics().mass);
     let lo = sim.parts.m.iter().copied().fold(f64::INFINITY, f64::min);
@@ -213,16 +218,7 @@ fn merged_density_by_resummation() {
     // densities around it, so it tracks the local value to O(h^2 grad^2 rho) and has no lattice
     // bias, where a raw summation (Wendland C2, h/dx 1.3) would be 1% off.
     let mut src = zone_case_with("merge_density = \"summation\"\n");
-    src.scene.zones.push(vrsph::scene::ZoneCfg {
-        shape: vrsph::scene::ZoneKind::Box,
-        min: Some([0.0, 0.0]),
-        max: Some([1.0, 1.0]),
-        center: None,
-        radius: None,
-        dx: 0.1,
-        enabled: true,
-        attach: None,
-    });
+    src.scene.zones.push(coarsening_zone());
     let mut sim = src.scene.build(2);
     let rho_of = |x: DVec2| 1000.0 * (1.0 + 0.02 * x.x);
     for i in 0..sim.parts.len() {

@@ -120,6 +120,23 @@ fn disorder_scale(model: ShiftModel) -> f64 {
     (0..p.len()).map(|i| p.shift[i].length()).sum::<f64>() / p.len() as f64
 }
 
+/// Shifts the two-resolution lattice with the given h ratio under each model; checks that the
+/// bulk does not move and that the interface push stays below `bound` times the model's
+/// 10%-disorder push.
+fn check_two_resolution(h_ratio: f64, bounds: [(ShiftModel, f64); 2]) {
+    for (model, bound) in bounds {
+        let (mut p, d) = two_resolution_lattice(h_ratio);
+        shift_velocities(&mut p, &d, model);
+        let (bulk, interface) = bulk_and_interface(&p);
+        let scale = disorder_scale(model);
+        eprintln!(
+            "{model:?}, h ratio {h_ratio}: bulk {bulk:.3e}, interface {interface:.3e}, 10% disorder {scale:.3e} (u_ref = 1)"
+        );
+        assert!(bulk < 1e-12, "{model:?}: bulk of a regular lattice must not move: {bulk}");
+        assert!(interface < bound * scale, "{model:?}: interface {interface} against disorder scale {scale}");
+    }
+}
+
 #[test]
 fn two_resolution_lattice_at_rest_stays_put() {
     // The mass jumps by 4 across the interface. The smoothing length jumps by 0.9, as after the
@@ -128,36 +145,16 @@ fn two_resolution_lattice_at_rest_stays_put() {
     // push at the interface is below what a 10% disorder of the lattice produces with the same
     // model: a fifth of it for the Fickian model (measured: 0.086), all of it for the Xu model
     // (measured: 0.82; its 1/r^2 pair term is dominated by the nearest, unequal neighbours).
-    for (model, bound) in [(ShiftModel::Fickian, 0.2), (ShiftModel::Xu, 1.0)] {
-        let (mut p, d) = two_resolution_lattice(0.9);
-        shift_velocities(&mut p, &d, model);
-        let (bulk, interface) = bulk_and_interface(&p);
-        let scale = disorder_scale(model);
-        eprintln!(
-            "{model:?}, h ratio 0.9: bulk {bulk:.3e}, interface {interface:.3e}, 10% disorder {scale:.3e} (u_ref = 1)"
-        );
-        assert!(bulk < 1e-12, "{model:?}: bulk of a regular lattice must not move: {bulk}");
-        assert!(interface < bound * scale, "{model:?}: interface {interface} against disorder scale {scale}");
-    }
+    check_two_resolution(0.9, [(ShiftModel::Fickian, 0.2), (ShiftModel::Xu, 1.0)]);
 }
 
 #[test]
 fn two_resolution_lattice_with_an_h_jump_is_reported() {
-    // With h from the spacing (h ratio 0.5 here) the pair kernels change width across the jump
-    // and neither model keeps the interface put. Recorded, not hidden: this test holds the
-    // measured figures (interface over 10%-disorder push: Fickian 1.32, Xu 3.8) to what we
-    // document, so that a change that makes them worse fails.
-    for (model, bound) in [(ShiftModel::Fickian, 1.6), (ShiftModel::Xu, 4.5)] {
-        let (mut p, d) = two_resolution_lattice(0.5);
-        shift_velocities(&mut p, &d, model);
-        let (bulk, interface) = bulk_and_interface(&p);
-        let scale = disorder_scale(model);
-        eprintln!(
-            "{model:?}, h ratio 0.5: bulk {bulk:.3e}, interface {interface:.3e}, 10% disorder {scale:.3e} (u_ref = 1)"
-        );
-        assert!(bulk < 1e-12, "{model:?}: bulk {bulk}");
-        assert!(interface < bound * scale, "{model:?}: interface {interface} against disorder scale {scale}");
-    }
+    // With h from the spacing (h ratio 0.5 here, the default split) the pair kernels change
+    // width across the jump and neither model keeps the interface put. Recorded, not hidden:
+    // this test holds the measured figures (interface over 10%-disorder push: Fickian 1.32,
+    // Xu 3.8) to what we document, so that a change that makes them worse fails.
+    check_two_resolution(0.5, [(ShiftModel::Fickian, 1.6), (ShiftModel::Xu, 4.5)]);
 }
 
 #[test]
