@@ -23,17 +23,15 @@ use vrsph::sim::refinement::split::{Pattern, SplitH, SplitRule};
 fn lattice_metrics(sim: &Simulation) -> (f64, f64, f64) {
     let p = &sim.parts;
     let k = sim.params.kernel;
-    let nb = sim.neighbours();
     let (mut hdx, mut nn, mut e2, mut n) = (0.0, 0.0, 0.0, 0.0);
     for i in 0..p.len() {
         if p.kind[i] != Kind::Fluid {
             continue;
         }
         hdx += p.h[i] / (p.m[i] / p.rho[i]).sqrt();
-        nn += nb.of(i).len() as f64;
+        nn += sim.neighbours_in_support(i).count() as f64;
         let mut rho = p.m[i] * k.w0(p.h[i]);
-        for &j in nb.of(i) {
-            let j = j as usize;
+        for j in sim.neighbours_in_support(i) {
             let r = sim.params.domain.delta(p.x[i], p.x[j]).length();
             rho += p.m[j] * k.w(r, p.h[j]);
         }

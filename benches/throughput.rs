@@ -2,7 +2,9 @@
 //! particles with 1 and 2 threads. Reports particle-steps and pair interactions per second
 //! (median of repeated runs measured in one process) and the 1 -> 2 thread speed-up.
 //!
-//! `cargo bench --bench throughput` (add `-- --quick` for fewer repetitions).
+//! `cargo bench --bench throughput` (add `-- --quick` for fewer repetitions, `-- --skin X` to
+//! set the neighbour lists' Verlet skin in units of h_min; the scene default is 0.3, 0 rebuilds
+//! the lists every step).
 
 use std::path::Path;
 use std::time::Instant;
@@ -16,8 +18,14 @@ fn median(mut v: Vec<f64>) -> f64 {
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let reps = if quick { 3 } else { 5 };
+    let args: Vec<String> = std::env::args().collect();
+    let skin: Option<f64> =
+        args.iter().position(|a| a == "--skin").and_then(|k| args.get(k + 1)).and_then(|v| v.parse().ok());
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/taylor_green.toml");
-    println!("# Taylor-Green, Wendland C2, h/dx 1.3; median of {reps} runs each");
+    println!(
+        "# Taylor-Green, Wendland C2, h/dx 1.3; median of {reps} runs each; skin {}",
+        skin.map_or("0.3 (default)".to_string(), |s| s.to_string())
+    );
     println!(
         "{:>8} {:>7} {:>6} {:>14} {:>16} {:>10} {:>12}",
         "N", "threads", "steps", "Mpart-steps/s", "Minteractions/s", "us/step", "nbr share"
@@ -33,6 +41,9 @@ fn main() {
             let mut n = 0;
             for _ in 0..reps {
                 let mut sim = src.scene.build(threads);
+                if let Some(s) = skin {
+                    sim.params.skin = s;
+                }
                 sim.step().expect("warm-up step");
                 n = sim.parts.fluid_count();
                 let i0 = sim.interactions;

@@ -55,7 +55,8 @@ pub struct Summary {
     pub wall_secs: f64,
     /// Fluid particle-steps per wall-clock second.
     pub particle_steps_per_sec: f64,
-    /// Pair interactions (directed fluid neighbour entries) evaluated per wall-clock second.
+    /// Directed fluid neighbour-list entries visited per wall-clock second by the rate pass
+    /// (the lists include the Verlet skin).
     pub interactions_per_sec: f64,
     /// Solver threads.
     pub threads: usize,

@@ -89,3 +89,27 @@ fn exactly_at_support_radius_is_excluded() {
     assert_eq!(fast(&q, &d), brute_force(&q, &d));
     assert_eq!(fast(&q, &d)[0], vec![2]);
 }
+
+#[test]
+fn skin_lists_stay_complete_between_rebuilds() {
+    // The solver rebuilds its lists only when a particle has moved half the Verlet skin. After
+    // every step, the pairs within the support that the (possibly old) lists hold must be
+    // exactly the brute-force pairs of the current positions: the dam break (walls, a free
+    // surface, fast motion) and the refined Taylor-Green case (mixed h, splits and merges).
+    for (name, steps) in [("dam_break.toml", 45), ("taylor_green_refined.toml", 30)] {
+        let mut sim = case(name, &["resolution.dx=0.04"]).scene.build(2);
+        let builds0 = sim.neighbour_builds;
+        for step in 0..steps {
+            sim.step().unwrap();
+            let oracle = brute_force(&sim.parts, &sim.params.domain);
+            for (i, want) in oracle.iter().enumerate() {
+                let mut got: Vec<u32> = sim.neighbours_in_support(i).map(|j| j as u32).collect();
+                got.sort();
+                assert_eq!(&got, want, "{name}, step {step}, particle {i}");
+            }
+        }
+        let builds = sim.neighbour_builds - builds0;
+        eprintln!("{name}: {builds} neighbour builds in {steps} steps");
+        assert!(builds < steps as u64, "{name}: the skin should spare some rebuilds ({builds} in {steps})");
+    }
+}

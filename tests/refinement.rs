@@ -155,18 +155,19 @@ fn cycles(src: vrsph::scene::SceneSource, hdx_lo: f64, hdx_hi: f64, max_neighbou
         // between neighbours below 1/lambda_min (8.7, one split of the lightest daughter)
         // times 2 (a merged pair): 18.
         let p = &sim.parts;
-        let nb = sim.neighbours();
         let mut worst_ratio: f64 = 1.0;
         let hmax = (0..p.len()).map(|i| p.h[i] / (p.m[i] / p.rho[i]).sqrt()).fold(0.0, f64::max);
-        let nmax = (0..p.len()).map(|i| nb.of(i).len()).max().unwrap_or(0);
+        let nmax = (0..p.len()).map(|i| sim.neighbours_in_support(i).count()).max().unwrap_or(0);
         eprintln!("cycle {cycle}: max h/dx {hmax:.2}, max neighbours {nmax}, particles {}", p.len());
         for i in 0..p.len() {
             let hdx = p.h[i] / (p.m[i] / p.rho[i]).sqrt();
             assert!(hdx > hdx_lo && hdx < hdx_hi, "cycle {cycle}: h/dx = {hdx}");
-            for &j in nb.of(i) {
-                worst_ratio = worst_ratio.max(p.m[i] / p.m[j as usize]);
+            let mut count = 0;
+            for j in sim.neighbours_in_support(i) {
+                worst_ratio = worst_ratio.max(p.m[i] / p.m[j]);
+                count += 1;
             }
-            assert!(nb.of(i).len() < max_neighbours, "cycle {cycle}: {} neighbours", nb.of(i).len());
+            assert!(count < max_neighbours, "cycle {cycle}: {count} neighbours");
         }
         assert!(worst_ratio < 18.0, "cycle {cycle}: neighbour mass ratio {worst_ratio}");
     }

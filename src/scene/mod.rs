@@ -476,6 +476,7 @@ impl Scene {
             },
             wall_moves: self.walls.iter().map(|w| w.moves).collect(),
             resort_every: 20,
+            skin: 0.3,
             wall_velocity: self.walls.iter().map(|w| DVec2::from(w.velocity)).collect(),
             refine: self.refine_params(),
         }

@@ -57,6 +57,10 @@ pub struct SimParams {
     pub wall_moves: Vec<bool>,
     /// Re-sort the particle store into cell order every this many steps (0: never).
     pub resort_every: u64,
+    /// Verlet skin of the neighbour lists, as a fraction of the smallest h: lists hold pairs
+    /// within `2 max(h_i, h_j) + skin h_min` and are rebuilt only when a particle has moved more
+    /// than half the skin since the last build (or the particle set changed). 0: every step.
+    pub skin: f64,
     /// Per wall group: its prescribed velocity (m/s), which attached zones follow.
     pub wall_velocity: Vec<DVec2>,
     /// Splitting and coalescing; `None`: off.
@@ -151,8 +155,8 @@ pub struct Simulation {
     pub last_times: StageTimes,
     /// Time spent in each stage since the start.
     pub total_times: StageTimes,
-    /// Pair interactions evaluated since the start (directed neighbour entries of fluid
-    /// particles, summed over rate passes).
+    /// Neighbour-list entries visited since the start (directed entries of fluid particles,
+    /// summed over rate passes; with the Verlet skin about 1.3x the interacting pairs).
     pub interactions: u64,
     /// What the last refinement pass did.
     pub last_refine: refinement::RefineCounts,
@@ -160,6 +164,11 @@ pub struct Simulation {
     pub total_refine: refinement::RefineCounts,
     grid: CellGrid,
     nbrs: NeighborList,
+    /// Positions at the last neighbour build, and the margin used then (m).
+    x_built: Vec<DVec2>,
+    margin_built: f64,
+    /// Neighbour builds since the start.
+    pub neighbour_builds: u64,
     pool: Arc<rayon::ThreadPool>,
 }
 
@@ -185,6 +194,9 @@ impl Simulation {
             total_refine: Default::default(),
             grid: CellGrid::default(),
             nbrs: NeighborList::default(),
+            x_built: Vec::new(),
+            margin_built: 0.0,
+            neighbour_builds: 0,
             pool: Arc::new(pool),
         };
         for i in 0..sim.parts.len() {
@@ -205,9 +217,24 @@ impl Simulation {
         self.pool.current_num_threads()
     }
 
-    /// The neighbour lists of the last evaluation.
+    /// The neighbour lists of the last evaluation. With a skin they also hold pairs up to
+    /// `skin h_min` beyond the support; [`Simulation::neighbours_in_support`] filters them.
     pub fn neighbours(&self) -> &NeighborList {
         &self.nbrs
+    }
+
+    /// Neighbours of `i` within the support `2 max(h_i, h_j)`, in list order.
+    pub fn neighbours_in_support(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
+        let (x, h, d) = (&self.parts.x, &self.parts.h, &self.params.domain);
+        self.nbrs.of(i).iter().map(|&j| j as usize).filter(move |&j| {
+            let rad = kernel::SUPPORT * h[i].max(h[j]);
+            d.delta(x[i], x[j]).length_squared() < rad * rad
+        })
+    }
+
+    /// Forces a neighbour rebuild at the next evaluation (after moving particles by hand).
+    pub fn invalidate_neighbours(&mut self) {
+        self.x_built.clear();
     }
 
     /// Whole-system diagnostics now.
@@ -228,14 +255,33 @@ impl Simulation {
 
     fn sort_and_find_neighbours(&mut self, resort: bool, t: &mut StageTimes) {
         let t0 = Instant::now();
-        let width = kernel::SUPPORT * self.parts.h_max();
-        self.grid.build(&self.parts, &self.params.domain, width);
-        if resort {
-            let perm = self.grid.cell_order().to_vec();
-            self.parts.permute(&perm);
+        let stale = resort || self.x_built.len() != self.parts.len() || {
+            use rayon::prelude::*;
+            let d = &self.params.domain;
+            let moved = self
+                .parts
+                .x
+                .par_iter()
+                .zip(self.x_built.par_iter())
+                .with_min_len(4096)
+                .map(|(x, x0)| d.delta(*x, *x0).length_squared())
+                .reduce(|| 0.0, f64::max);
+            4.0 * moved >= self.margin_built * self.margin_built
+        };
+        if stale {
+            let margin = self.params.skin * self.parts.h_min();
+            let width = kernel::SUPPORT * self.parts.h_max() + margin;
             self.grid.build(&self.parts, &self.params.domain, width);
+            if resort {
+                let perm = self.grid.cell_order().to_vec();
+                self.parts.permute(&perm);
+                self.grid.build(&self.parts, &self.params.domain, width);
+            }
+            self.nbrs.build_with_margin(&self.grid, &self.parts, &self.params.domain, margin);
+            self.x_built.clone_from(&self.parts.x);
+            self.margin_built = margin;
+            self.neighbour_builds += 1;
         }
-        self.nbrs.build(&self.grid, &self.parts, &self.params.domain);
         t.neighbours += t0.elapsed().as_secs_f64();
     }
 
@@ -292,6 +338,7 @@ impl Simulation {
         let c = refinement::refine(&mut self.parts, &self.nbrs, &self.params.domain, &self.params.kernel, rp);
         if c.splits + c.merges > 0 {
             let mut inner = StageTimes::default();
+            self.x_built.clear();
             self.sort_and_find_neighbours(false, &mut inner);
             self.evaluate_rates(&mut inner);
         }

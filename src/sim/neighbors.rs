@@ -11,6 +11,10 @@
 //! on the thread count and each list is filled in a fixed cell order, so the lists, and everything
 //! computed from them, are identical with 1 or N threads.
 //!
+//! With a margin (a Verlet skin, [`NeighborList::build_with_margin`]) the lists also hold pairs
+//! a little beyond the support and stay complete for several steps; users skip pairs outside
+//! the support (`r >= 2 max(h_i, h_j)`), where every kernel term is zero anyway.
+//!
 //! [`brute_force`] is the O(N^2) oracle the tests compare against.
 
 use super::domain::Domain;
@@ -156,8 +160,16 @@ pub struct NeighborList {
 }
 
 impl NeighborList {
-    /// Rebuilds the lists from a grid built over the same particles.
+    /// Rebuilds the lists from a grid built over the same particles (pairs within either
+    /// support, no margin).
     pub fn build(&mut self, grid: &CellGrid, parts: &Particles, domain: &Domain) {
+        self.build_with_margin(grid, parts, domain, 0.0);
+    }
+
+    /// Rebuilds the lists with pairs within `2 max(h_i, h_j) + margin` (m): a Verlet skin, so
+    /// that the lists stay complete while no particle has moved more than `margin / 2` since.
+    /// The grid's cells must be at least `2 h_max + margin` wide.
+    pub fn build_with_margin(&mut self, grid: &CellGrid, parts: &Particles, domain: &Domain, margin: f64) {
         let n = parts.len();
         self.len = n;
         let n_chunks = n.div_ceil(CHUNK);
@@ -176,7 +188,7 @@ impl NeighborList {
                         return;
                     }
                     let d = domain.delta(xi, x[ju]);
-                    let rad = SUPPORT * hi.max(h[ju]);
+                    let rad = SUPPORT * hi.max(h[ju]) + margin;
                     if d.length_squared() < rad * rad {
                         chunk.idx.push(j);
                     }

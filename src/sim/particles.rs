@@ -166,6 +166,12 @@ impl Particles {
         self.h.iter().copied().fold(0.0, f64::max)
     }
 
+    /// Smallest smoothing length present (m), 0 when empty.
+    pub fn h_min(&self) -> f64 {
+        let m = self.h.iter().copied().fold(f64::INFINITY, f64::min);
+        if m.is_finite() { m } else { 0.0 }
+    }
+
     /// Smallest smoothing length among fluid particles (m), infinity when there is none.
     pub fn h_min_fluid(&self) -> f64 {
         self.h.iter().zip(&self.kind).filter(|(_, k)| **k == Kind::Fluid).map(|(h, _)| *h).fold(f64::INFINITY, f64::min)

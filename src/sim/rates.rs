@@ -11,7 +11,7 @@
 
 use super::continuity::{diffusion_term, divergence_term};
 use super::domain::Domain;
-use super::kernel::Kernel;
+use super::kernel::{Kernel, SUPPORT};
 use super::momentum::{pressure_coeff, viscous_coeff};
 use super::neighbors::NeighborList;
 use super::particles::{Kind, Particles};
@@ -85,8 +85,13 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
             let j = j as usize;
             let d = domain.delta(xi_, x[j]);
             let r2 = d.length_squared();
-            let r = r2.sqrt();
             let hj = h[j];
+            // Pairs in the lists' skin, beyond both supports, contribute nothing.
+            let rad = SUPPORT * hi.max(hj);
+            if r2 >= rad * rad {
+                continue;
+            }
+            let r = r2.sqrt();
             let f_hi = kernel.f(r, hi);
             let f_hj = if hj == hi { f_hi } else { kernel.f(r, hj) };
             let rhoj = rho_eval[j];

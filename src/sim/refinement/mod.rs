@@ -150,6 +150,10 @@ pub fn refine(
                     continue;
                 }
                 let r2 = domain.delta(parts.x[a], parts.x[bu]).length_squared();
+                let rad = super::kernel::SUPPORT * parts.h[a].max(parts.h[bu]);
+                if r2 >= rad * rad {
+                    continue; // in the lists' skin only
+                }
                 if best.is_none_or(|(d, j)| r2 < d || (r2 == d && b < j)) {
                     best = Some((r2, b));
                 }
