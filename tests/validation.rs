@@ -58,8 +58,8 @@ fn poiseuille_profile_matches_the_series() {
     // 40 particles across. Wendland C2 at h/dx = 1.3: the discrete Laplacian's lattice sum
     // -sum V_j y^2 F is 0.974 of its continuum value and the 0.01 h^2 regularisation removes
     // about 1.3% more, so the viscosity is about 4% low and the profile about 4% high
-    // (measured 2.7% at t = 0.225, 3.9% at steady state). Tolerance 5%. With the cubic spline
-    // (lattice sum 1.0105) the two effects cancel: measured 0.24%, tolerance 1%.
+    // (measured 2.9% at t = 0.225, volume-weighted, 3.9% at steady state). Tolerance 5%. With the cubic spline
+    // (lattice sum 1.0105) the two effects cancel: measured 0.21%, tolerance 1%.
     let w = errors_at(&poiseuille(&[]), 0.225);
     assert!(w["velocity_l2_rel"] < 0.05, "Wendland L2 {}", w["velocity_l2_rel"]);
     let c = errors_at(&poiseuille(&["resolution.kernel=cubic_spline"]), 0.225);
