@@ -45,12 +45,8 @@ fn poiseuille(sets: &[&str]) -> SceneSource {
 
 /// A Poiseuille case file narrowed to 10 base particles along the periodic x.
 fn poiseuille_case(file: &str, sets: &[&str]) -> SceneSource {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(file);
-    let text = std::fs::read_to_string(path).unwrap().replace("max = [0.001, 0.001]", "max = [0.00025, 0.001]");
-    let mut s = SceneSource::parse(&text, file).unwrap();
-    s.apply_sets(&sets.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap();
-    s.validate().unwrap();
-    s
+    let text = read_case(file).replace("max = [0.001, 0.001]", "max = [0.00025, 0.001]");
+    scene_text(file, text, sets)
 }
 
 #[test]

@@ -140,3 +140,10 @@ impl Kernel {
         SUPPORT * h
     }
 }
+
+/// Interaction radius of a pair (m): a pair interacts within *either* particle's support,
+/// `r < 2 max(h_i, h_j)` (method section 6). The one definition of the pair rule.
+#[inline(always)]
+pub fn pair_radius(hi: f64, hj: f64) -> f64 {
+    SUPPORT * hi.max(hj)
+}

@@ -227,7 +227,7 @@ impl Simulation {
     pub fn neighbours_in_support(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
         let (x, h, d) = (&self.parts.x, &self.parts.h, &self.params.domain);
         self.nbrs.of(i).iter().map(|&j| j as usize).filter(move |&j| {
-            let rad = kernel::SUPPORT * h[i].max(h[j]);
+            let rad = kernel::pair_radius(h[i], h[j]);
             d.delta(x[i], x[j]).length_squared() < rad * rad
         })
     }
@@ -338,7 +338,7 @@ impl Simulation {
         let c = refinement::refine(&mut self.parts, &self.nbrs, &self.params.domain, &self.params.kernel, rp);
         if c.splits + c.merges > 0 {
             let mut inner = StageTimes::default();
-            self.x_built.clear();
+            self.invalidate_neighbours();
             self.sort_and_find_neighbours(false, &mut inner);
             self.evaluate_rates(&mut inner);
         }

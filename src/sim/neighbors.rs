@@ -18,7 +18,7 @@
 //! [`brute_force`] is the O(N^2) oracle the tests compare against.
 
 use super::domain::Domain;
-use super::kernel::SUPPORT;
+use super::kernel::pair_radius;
 use super::particles::{Kind, Particles};
 use glam::DVec2;
 use rayon::prelude::*;
@@ -188,7 +188,7 @@ impl NeighborList {
                         return;
                     }
                     let d = domain.delta(xi, x[ju]);
-                    let rad = SUPPORT * hi.max(h[ju]) + margin;
+                    let rad = pair_radius(hi, h[ju]) + margin;
                     if d.length_squared() < rad * rad {
                         chunk.idx.push(j);
                     }
@@ -233,7 +233,7 @@ pub fn brute_force(parts: &Particles, domain: &Domain) -> Vec<Vec<u32>> {
                         return false;
                     }
                     let d = domain.delta(parts.x[i], parts.x[j]);
-                    let rad = SUPPORT * parts.h[i].max(parts.h[j]);
+                    let rad = pair_radius(parts.h[i], parts.h[j]);
                     d.length_squared() < rad * rad
                 })
                 .map(|j| j as u32)

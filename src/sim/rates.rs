@@ -11,7 +11,7 @@
 
 use super::continuity::{diffusion_term, divergence_term};
 use super::domain::Domain;
-use super::kernel::{Kernel, SUPPORT};
+use super::kernel::{Kernel, pair_radius};
 use super::momentum::{pressure_coeff, viscous_coeff};
 use super::neighbors::NeighborList;
 use super::particles::{Kind, Particles};
@@ -87,7 +87,7 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
             let r2 = d.length_squared();
             let hj = h[j];
             // Pairs in the lists' skin, beyond both supports, contribute nothing.
-            let rad = SUPPORT * hi.max(hj);
+            let rad = pair_radius(hi, hj);
             if r2 >= rad * rad {
                 continue;
             }

@@ -41,8 +41,9 @@ pub enum MergeDensity {
     /// Mass-weighted mean of the two densities, `(m_a rho_a + m_b rho_b)/m_M`.
     Mean,
     /// Re-summation at the merged position, Shepard-normalised:
-    /// `rho_M = sum_j m_j W(x_M - x_j, h_j) / sum_j V_j W(x_M - x_j, h_j)` over the pair and
-    /// their neighbours before the merge (`V_j = m_j / rho_j`). The normalisation removes the
+    /// `rho_M = sum_j m_j W(x_M - x_j, h_j) / sum_j V_j W(x_M - x_j, h_j)` over the lower-slot
+    /// particle of the pair and its neighbours (the partner among them) before the merge
+    /// (`V_j = m_j / rho_j`). The normalisation removes the
     /// kernel's lattice-sum bias (Wendland C2 at h/dx 1.3 sums to 0.99), which would otherwise
     /// put a 1% density jump, a pressure jump of `0.01 rho0 c0^2`, on every merged particle.
     Summation,
@@ -93,10 +94,11 @@ pub fn merge(
     let m = a.m + b.m;
     let x = merged_position(a, b);
     let v = (a.m * a.v + b.m * b.v) / m;
+    let by_volume = m / (a.m / a.rho + b.m / b.rho);
     let rho = match dm {
-        MergeDensity::Volume => m / (a.m / a.rho + b.m / b.rho),
+        MergeDensity::Volume => by_volume,
         MergeDensity::Mean => (a.m * a.rho + b.m * b.rho) / m,
-        MergeDensity::Summation => resummed.unwrap_or(m / (a.m / a.rho + b.m / b.rho)),
+        MergeDensity::Summation => resummed.unwrap_or(by_volume),
     };
     let h = match hm {
         MergeH::Kernel => {

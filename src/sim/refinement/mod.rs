@@ -150,7 +150,7 @@ pub fn refine(
                     continue;
                 }
                 let r2 = domain.delta(parts.x[a], parts.x[bu]).length_squared();
-                let rad = super::kernel::SUPPORT * parts.h[a].max(parts.h[bu]);
+                let rad = super::kernel::pair_radius(parts.h[a], parts.h[bu]);
                 if r2 >= rad * rad {
                     continue; // in the lists' skin only
                 }

@@ -44,9 +44,7 @@ impl Pattern {
             _ => 0.4,
         }
     }
-}
 
-impl Pattern {
     /// Unit offsets of the daughters (centre last when present), before rotation.
     pub fn offsets(self) -> Vec<DVec2> {
         let ring = |n: usize, phase: f64| -> Vec<DVec2> {
@@ -184,13 +182,45 @@ fn solve(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Vec<f64> {
     x
 }
 
+/// Minimises `lambda.A.lambda - 2 lambda.b` subject to `sum lambda = 1` and `lambda >= 0`: the
+/// Lagrange system `A lambda + mu 1 = b` on an active set, from which the most negative weight
+/// is dropped until none is negative.
+fn minimise(a: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
+    let n = b.len();
+    let mut active: Vec<bool> = vec![true; n];
+    loop {
+        let idx: Vec<usize> = (0..n).filter(|&i| active[i]).collect();
+        let k = idx.len();
+        let mut m = vec![vec![0.0; k + 1]; k + 1];
+        let mut r = vec![0.0; k + 1];
+        for (ii, &i) in idx.iter().enumerate() {
+            for (jj, &j) in idx.iter().enumerate() {
+                m[ii][jj] = a[i][j];
+            }
+            m[ii][k] = 1.0;
+            m[k][ii] = 1.0;
+            r[ii] = b[i];
+        }
+        r[k] = 1.0;
+        let x = solve(m, r);
+        let mut lam = vec![0.0; n];
+        for (ii, &i) in idx.iter().enumerate() {
+            lam[i] = x[ii];
+        }
+        match (0..n).filter(|&i| active[i] && lam[i] < 0.0).min_by(|&i, &j| lam[i].total_cmp(&lam[j])) {
+            Some(worst) if k > 1 => active[worst] = false,
+            _ => return lam.into_iter().map(|l| l.max(0.0)).collect(),
+        }
+    }
+}
+
 impl SplitRule {
     /// Solves the mass fractions for this pattern, eps, alpha and kernel, for daughters of
     /// `h_k = alpha h` (the paper). Two quadrature resolutions (100 and 200 cells per h) are
     /// combined by Richardson extrapolation (the midpoint rule's error is O(d^2)).
     pub fn solve(kernel: &Kernel, pattern: Pattern, eps: f64, alpha: f64) -> SplitRule {
         let n = pattern.offsets().len();
-        Self::solve_with(kernel, pattern, eps, alpha, &vec![alpha; n], 100, None)
+        Self::solve_with(kernel, pattern, eps, alpha, &vec![alpha; n], None)
     }
 
     /// Solves the mass fractions for the daughters' h chosen by `mode`. For
@@ -209,7 +239,7 @@ impl SplitRule {
                 let n = pattern.offsets().len();
                 let lambda = vec![1.0 / n as f64; n];
                 let alphas = vec![(1.0 / n as f64).sqrt(); n];
-                Self::solve_with(kernel, pattern, eps, alpha, &alphas, 100, Some(lambda))
+                Self::solve_with(kernel, pattern, eps, alpha, &alphas, Some(lambda))
             }
         }
     }
@@ -222,48 +252,18 @@ impl SplitRule {
         eps: f64,
         alpha: f64,
         alphas: &[f64],
-        cells: usize,
         fixed: Option<Vec<f64>>,
     ) -> SplitRule {
         let offsets = pattern.offsets();
         let centres: Vec<DVec2> = offsets.iter().map(|o| *o * eps).collect();
-        let (a1, b1, p1) = products(kernel, &centres, alphas, cells);
-        let (a2, b2, p2) = products(kernel, &centres, alphas, 2 * cells);
+        let (a1, b1, p1) = products(kernel, &centres, alphas, 100);
+        let (a2, b2, p2) = products(kernel, &centres, alphas, 200);
         let rich = |c: f64, f: f64| (4.0 * f - c) / 3.0;
         let n = centres.len();
         let a: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| rich(a1[i][j], a2[i][j])).collect()).collect();
         let b: Vec<f64> = (0..n).map(|i| rich(b1[i], b2[i])).collect();
         let pp = rich(p1, p2);
-        // Active set: daughters whose weight would be negative are dropped.
-        let mut active: Vec<bool> = vec![true; n];
-        let lambda = if let Some(l) = fixed {
-            l
-        } else {
-            loop {
-                let idx: Vec<usize> = (0..n).filter(|&i| active[i]).collect();
-                let k = idx.len();
-                let mut m = vec![vec![0.0; k + 1]; k + 1];
-                let mut r = vec![0.0; k + 1];
-                for (ii, &i) in idx.iter().enumerate() {
-                    for (jj, &j) in idx.iter().enumerate() {
-                        m[ii][jj] = a[i][j];
-                    }
-                    m[ii][k] = 1.0;
-                    m[k][ii] = 1.0;
-                    r[ii] = b[i];
-                }
-                r[k] = 1.0;
-                let x = solve(m, r);
-                let mut lam = vec![0.0; n];
-                for (ii, &i) in idx.iter().enumerate() {
-                    lam[i] = x[ii];
-                }
-                match (0..n).filter(|&i| active[i] && lam[i] < 0.0).min_by(|&i, &j| lam[i].total_cmp(&lam[j])) {
-                    Some(worst) if k > 1 => active[worst] = false,
-                    _ => break lam.into_iter().map(|l| l.max(0.0)).collect::<Vec<f64>>(),
-                }
-            }
-        };
+        let lambda = fixed.unwrap_or_else(|| minimise(&a, &b));
         // E = int Wp^2 - 2 lambda.b + lambda.A.lambda
         let la: f64 = (0..n).map(|i| (0..n).map(|j| lambda[i] * a[i][j] * lambda[j]).sum::<f64>()).sum();
         let lb: f64 = (0..n).map(|i| lambda[i] * b[i]).sum();
