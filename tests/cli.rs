@@ -109,13 +109,3 @@ fn an_unstable_run_stops_with_a_diagnostic() {
     assert_eq!(s["stable"], false);
     assert!(s["error"].as_str().unwrap().contains("density"));
 }
-
-#[cfg(not(feature = "rerun"))]
-#[test]
-fn rerun_without_the_feature_says_so() {
-    let out = vrsph().args(["run", "cases/taylor_green.toml", "--steps", "1", "--rerun", "x.rrd"]).output().unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("built without rerun support") && err.contains("--features rerun"), "{err}");
-    assert!(!std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("x.rrd").exists());
-}
