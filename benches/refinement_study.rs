@@ -67,6 +67,13 @@ fn text(root: &Path, file: &str) -> String {
     std::fs::read_to_string(root.join("cases").join(file)).unwrap()
 }
 
+/// `t` with `from` replaced by `to`, asserting that `from` occurs exactly `count` times (so a
+/// case file that drifts stops the study instead of silently changing it).
+fn replaced(t: String, from: &str, to: &str, count: usize) -> String {
+    assert_eq!(t.matches(from).count(), count, "`{from}` in the case file");
+    t.replace(from, to)
+}
+
 fn parse(t: &str, sets: &[&str]) -> SceneSource {
     let mut s = SceneSource::parse(t, "study.toml").unwrap();
     s.apply_sets(&sets.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap();
@@ -77,9 +84,14 @@ fn parse(t: &str, sets: &[&str]) -> SceneSource {
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let shift = "physics.shifting.a=10";
-    let tg_text = text(root, "taylor_green.toml")
-        .replace("initial = \"taylor_green\"", "initial = \"taylor_green\"\njitter = 0.05");
-    let pois_text = text(root, "poiseuille.toml").replace("max = [0.001, 0.001]", "max = [0.00025, 0.001]");
+    let tg_text = replaced(
+        text(root, "taylor_green.toml"),
+        "initial = \"taylor_green\"",
+        "initial = \"taylor_green\"\njitter = 0.05",
+        1,
+    );
+    // Narrowed along the periodic x to 10 particles (the flow is 1D): domain, block and wall.
+    let pois_text = replaced(text(root, "poiseuille.toml"), "max = [0.001, 0.001]", "max = [0.00025, 0.001]", 3);
     let cubic = "resolution.kernel=cubic_spline";
 
     // Uniform references.

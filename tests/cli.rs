@@ -29,22 +29,29 @@ fn run_writes_summary_and_metrics() {
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
-    for k in [
-        "case",
-        "particles",
-        "steps",
-        "sim_time",
-        "wall_secs",
-        "particle_steps_per_sec",
-        "interactions_per_sec",
-        "threads",
-        "mass_rel_drift",
-        "momentum_abs_drift",
-        "stable",
-        "error",
-    ] {
-        assert!(s.get(k).is_some(), "summary lacks `{k}`: {s}");
+    // Every key the README documents is there, and nothing undocumented (the refinement block
+    // only in scenes that refine: checked below).
+    let doc = documented_summary();
+    let top: Vec<&str> = doc.iter().flat_map(|(names, _)| names.iter().map(String::as_str)).collect();
+    let obj = s.as_object().unwrap();
+    for k in &top {
+        assert!(*k == "refinement" || obj.contains_key(*k), "summary lacks the documented `{k}`: {s}");
     }
+    for k in obj.keys() {
+        assert!(top.contains(&k.as_str()), "summary key `{k}` is not documented in README.md");
+    }
+    let row = |key: &str| doc.iter().find(|(n, _)| n[0] == key).map(|(_, names)| names.clone()).unwrap();
+    let errors: Vec<String> = s["errors"].as_object().unwrap().keys().cloned().collect();
+    for k in ["velocity_l2_rel", "velocity_linf_rel", "decay_rel", "amplitude", "amplitude_exact"] {
+        assert!(s["errors"][k].as_f64().unwrap().is_finite(), "errors.{k}");
+        assert!(row("errors").iter().any(|d| d == k), "errors.{k} undocumented");
+    }
+    assert_eq!(errors.len(), 5, "{errors:?}");
+    let mut stages: Vec<String> = s["stage_secs"].as_object().unwrap().keys().cloned().collect();
+    let mut doc_stages = row("stage_secs");
+    stages.sort();
+    doc_stages.sort();
+    assert_eq!(stages, doc_stages, "stage_secs against README");
     assert_eq!(s["case"], "taylor_green");
     assert_eq!(s["particles"], 400);
     assert_eq!(s["threads"], 2);
@@ -63,6 +70,48 @@ fn run_writes_summary_and_metrics() {
     let rows: Vec<&str> = lines.collect();
     assert!(rows.len() >= 3);
     assert!(rows.iter().all(|r| r.split(',').count() == cols));
+}
+
+/// The rows of README.md's summary table: the key names of the first column (backticked) and
+/// the backticked names in the row's text (sub-keys).
+fn documented_summary() -> Vec<(Vec<String>, Vec<String>)> {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let start = readme.find("### The summary").expect("README has the summary section");
+    let section = &readme[start..];
+    let section = &section[..section[3..].find("\n###").map_or(section.len(), |e| e + 3)];
+    let ticked = |t: &str| -> Vec<String> { t.split('`').skip(1).step_by(2).map(str::to_string).collect() };
+    section
+        .lines()
+        .filter(|l| l.starts_with("| `"))
+        .map(|l| {
+            let mut cells = l.splitn(3, " | ");
+            let first = cells.next().unwrap().trim_start_matches("| ");
+            (ticked(first), ticked(cells.next().unwrap_or("")))
+        })
+        .collect()
+}
+
+#[test]
+fn refined_run_reports_the_documented_refinement_block() {
+    let dir = tempfile::tempdir().unwrap();
+    let sum = dir.path().join("s.json");
+    let out = vrsph()
+        .args(["run", "cases/poiseuille_refined.toml", "--steps", "2", "--quiet", "--summary"])
+        .arg(&sum)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
+    let doc = documented_summary();
+    let (_, names) = doc.iter().find(|(n, _)| n[0] == "refinement").expect("refinement row");
+    let rf = s["refinement"].as_object().expect("refinement block");
+    for k in rf.keys() {
+        assert!(names.contains(k), "refinement.{k} undocumented");
+    }
+    for k in ["splits", "merges", "particles_per_level"] {
+        assert!(rf.contains_key(k), "refinement lacks {k}");
+    }
+    assert!(rf["splits"].as_u64().unwrap() > 0);
 }
 
 #[test]

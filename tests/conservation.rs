@@ -4,19 +4,9 @@
 mod common;
 use common::*;
 use glam::DVec2;
-use vrsph::sim::domain::Domain;
-use vrsph::sim::kernel::{Kernel, KernelKind, SUPPORT};
-use vrsph::sim::neighbors::{CellGrid, NeighborList};
+use vrsph::sim::kernel::{Kernel, KernelKind};
 use vrsph::sim::particles::Particles;
 use vrsph::sim::rates::{RateParams, evaluate};
-
-fn lists(p: &Particles, d: &Domain) -> NeighborList {
-    let mut g = CellGrid::default();
-    g.build(p, d, SUPPORT * p.h_max());
-    let mut nl = NeighborList::default();
-    nl.build(&g, p, d);
-    nl
-}
 
 fn params(kind: KernelKind, nu: Option<f64>, xi: Option<f64>) -> RateParams {
     RateParams { kernel: Kernel::new(kind), nu, xi, c0: 10.0, g: DVec2::ZERO, shift: None }
@@ -43,7 +33,7 @@ fn pressure_term_conserves_momentum_with_mixed_h() {
             p.rho_eval[i] = p.rho[i];
         }
         let d = periodic_box(1.0);
-        let nl = lists(&p, &d);
+        let nl = neighbour_lists(&p, &d);
         evaluate(&mut p, &nl, &d, &params(kind, None, None));
         let (s, scale) = momentum_rate(&p);
         // Round-off: each pair force cancels exactly up to the order of summation.
@@ -62,7 +52,7 @@ fn viscosity_conserves_momentum_and_dissipates() {
         p.rho_eval[i] = p.rho[i];
     }
     let d = periodic_box(1.0);
-    let nl = lists(&p, &d);
+    let nl = neighbour_lists(&p, &d);
     evaluate(&mut p, &nl, &d, &params(KernelKind::WendlandC2, Some(0.01), None));
     let (s, scale) = momentum_rate(&p);
     assert!(s.length() < 1e-13 * scale, "sum m a = {s}, scale {scale}");
@@ -99,7 +89,7 @@ fn diffusion_alone_smooths_a_density_bump_and_conserves_mass() {
         }
     }
     let d = periodic_box(1.0);
-    let nl = lists(&p, &d);
+    let nl = neighbour_lists(&p, &d);
     let var = |p: &Particles| {
         let mean = p.rho.iter().sum::<f64>() / p.len() as f64;
         p.rho.iter().map(|r| (r - mean) * (r - mean)).sum::<f64>() / p.len() as f64

@@ -1,10 +1,15 @@
-//! The same case gives bitwise-equal state with 1 and with 2 threads.
+//! The same case gives bitwise-equal state with 1 and with 2 threads (the determinism contract:
+//! no reduction order or scheduling reaches the physics). Covered: walls, gravity, density
+//! diffusion and the periodic re-sort (dam break); Taylor-Green with Xu shifting; the refined
+//! Taylor-Green with Fickian shifting, splits and merges, and a wall moving through it.
 
 mod common;
 use common::*;
+use vrsph::scene::SceneSource;
 
-fn state(name: &str, sets: &[&str], threads: usize, steps: usize) -> Vec<u64> {
-    let src = case(name, sets);
+/// Positions, velocities, densities, masses, h and ids after `steps` steps, the time, the
+/// kinetic energy, and the run's split and merge counts.
+fn state(src: &SceneSource, threads: usize, steps: usize) -> (Vec<u64>, [u64; 2]) {
     let mut sim = src.scene.build(threads);
     for _ in 0..steps {
         sim.step().expect("stable");
@@ -12,22 +17,47 @@ fn state(name: &str, sets: &[&str], threads: usize, steps: usize) -> Vec<u64> {
     let p = &sim.parts;
     let mut bits = Vec::new();
     for i in 0..p.len() {
-        bits.extend([p.x[i].x, p.x[i].y, p.v[i].x, p.v[i].y, p.rho[i]].map(f64::to_bits));
+        bits.extend([p.x[i].x, p.x[i].y, p.v[i].x, p.v[i].y, p.rho[i], p.m[i], p.h[i]].map(f64::to_bits));
         bits.push(p.id[i]);
     }
     bits.push(sim.time.to_bits());
     bits.push(sim.diagnostics().kinetic_energy.to_bits());
-    bits
+    (bits, [sim.total_refine.splits, sim.total_refine.merges])
+}
+
+fn same_with_one_and_two_threads(name: &str, src: &SceneSource, steps: usize) -> [u64; 2] {
+    let (a, ra) = state(src, 1, steps);
+    let (b, rb) = state(src, 2, steps);
+    assert!(a == b, "{name}: state differs between 1 and 2 threads");
+    assert_eq!(ra, rb, "{name}: refinement counts differ");
+    ra
 }
 
 #[test]
 fn bitwise_equal_with_one_and_two_threads() {
-    // The dam break exercises walls, gravity, diffusion and the periodic re-sort (every 20 steps).
-    for (name, sets) in
-        [("dam_break.toml", &["resolution.dx=0.02"][..]), ("taylor_green.toml", &["resolution.dx=0.04"][..])]
-    {
-        let a = state(name, sets, 1, 60);
-        let b = state(name, sets, 2, 60);
-        assert!(a == b, "{name}: state differs between 1 and 2 threads");
-    }
+    same_with_one_and_two_threads("dam break", &case("dam_break.toml", &["resolution.dx=0.02"]), 60);
+    let xu = case("taylor_green.toml", &["resolution.dx=0.04", "physics.shifting.model=xu", "physics.shifting.beta=1"]);
+    assert!(xu.scene.physics.shifting.is_some());
+    same_with_one_and_two_threads("Taylor-Green, Xu shifting", &jittered(xu, 0.1), 60);
+}
+
+#[test]
+fn bitwise_equal_with_refinement_shifting_and_a_moving_wall() {
+    // The refined Taylor-Green at half its resolution (base 25 x 25, zone at dx/2), a 5%-jittered
+    // start, and a box wall moving through the zone at 1 m/s (it pushes particles across the
+    // zone's edge, so they split and merge).
+    let base = case("taylor_green_refined.toml", &[]);
+    let text = format!(
+        "{}\n[[wall]]\nshape = \"box\"\nmin = [0.1, 0.45]\nmax = [0.2, 0.55]\nvelocity = [1.0, 0.0]\nmoves = true\n",
+        base.text
+    );
+    let src = SceneSource::parse(&text, "taylor_green_refined.toml").unwrap();
+    let src = edited(jittered(src, 0.05), |s| {
+        assert_eq!((s.resolution.dx, s.zones[0].dx), (0.02, 0.01));
+        s.resolution.dx = 0.04;
+        s.zones[0].dx = 0.02;
+    });
+    assert!(src.scene.physics.shifting.is_some());
+    let [splits, merges] = same_with_one_and_two_threads("refined Taylor-Green", &src, 80);
+    assert!(splits > 100 && merges > 0, "the run must split and merge: {splits} splits, {merges} merges");
 }

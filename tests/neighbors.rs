@@ -5,15 +5,11 @@ mod common;
 use common::*;
 use glam::DVec2;
 use vrsph::sim::domain::Domain;
-use vrsph::sim::kernel::SUPPORT;
-use vrsph::sim::neighbors::{CellGrid, NeighborList, brute_force};
+use vrsph::sim::neighbors::brute_force;
 use vrsph::sim::particles::{Kind, NewParticle, Particles};
 
 fn fast(p: &Particles, d: &Domain) -> Vec<Vec<u32>> {
-    let mut g = CellGrid::default();
-    g.build(p, d, SUPPORT * p.h_max());
-    let mut nl = NeighborList::default();
-    nl.build(&g, p, d);
+    let nl = neighbour_lists(p, d);
     (0..p.len())
         .map(|i| {
             let mut v = nl.of(i).to_vec();

@@ -1,7 +1,8 @@
 //! The state is f64. This test shows that round-off does not limit accuracy at the finest
 //! resolution of the validation cases: re-running with the state rounded to f32 after every
-//! step changes the analytic error by far less than the error itself, so f64 (with 2^29 times
-//! smaller round-off) is certainly not the limit. The Poiseuille case is the demanding one:
+//! step changes the analytic error by less than 1e-4 of itself (measured: 8e-7 Poiseuille,
+//! 1.1e-5 Taylor-Green; the bound leaves ten times the larger), so f64 (with 2^29 times smaller
+//! round-off) is certainly not the limit. The Poiseuille case is the demanding one:
 //! positions ~1e-3 m move ~1.6e-9 m a step, only ~14 f32 ulps.
 
 mod common;
@@ -26,15 +27,13 @@ fn run_errors(src: &SceneSource, t_end: f64, round_f32: bool) -> std::collection
 
 #[test]
 fn round_off_is_far_below_discretisation_error() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/poiseuille.toml");
-    let text = std::fs::read_to_string(path).unwrap().replace("max = [0.001, 0.001]", "max = [0.00025, 0.001]");
-    let pois = SceneSource::parse(&text, "poiseuille.toml").unwrap();
-    pois.validate().unwrap();
+    let pois = narrow_poiseuille(case("poiseuille.toml", &[]));
     let tg = case("taylor_green.toml", &[]); // 100 x 100, the finest TG resolution tested
     for (name, src, t) in [("poiseuille", &pois, 0.05), ("taylor_green", &tg, 0.02)] {
         let e64 = run_errors(src, t, false)["velocity_l2_rel"];
         let e32 = run_errors(src, t, true)["velocity_l2_rel"];
-        eprintln!("{name}: L2 error f64 state {e64:.4e}, f32-rounded state {e32:.4e}");
-        assert!((e32 - e64).abs() < 0.1 * e64, "{name}: f32 rounding moves the error from {e64} to {e32}");
+        let rel = (e32 - e64).abs() / e64;
+        eprintln!("{name}: L2 error f64 state {e64:.6e}, f32-rounded state {e32:.6e}, relative change {rel:.2e}");
+        assert!(rel < 1e-4, "{name}: f32 rounding moves the error from {e64} to {e32}");
     }
 }

@@ -22,26 +22,59 @@ fn published_weights_cubic_hex_centre() {
 }
 
 #[test]
-fn split_conserves_mass_centroid_momentum() {
+fn split_conserves_mass_and_centroid() {
+    // Each daughter set as production builds it (`SplitRule::solve_for`, the rule the scene
+    // loader makes): the masses sum to the mother's and their centre of mass is hers, to
+    // round-off (the conservation the paper's split is built on, method section 3).
     for kind in [KernelKind::WendlandC2, KernelKind::CubicSpline] {
         for pattern in [Pattern::HexCentre, Pattern::SquareCentre, Pattern::Square] {
-            let r = SplitRule::solve(&Kernel::new(kind), pattern, 0.4, 0.9);
-            assert!(r.lambda.iter().all(|&l| l >= 0.0));
-            let (x, v, m, h) = (DVec2::new(0.3, -1.7), DVec2::new(0.4, -0.9), 2.5e-3, 0.013);
             for mode in [SplitH::Spacing, SplitH::Alpha] {
+                let eps = pattern.default_eps(mode, 1.3);
+                let r = SplitRule::solve_for(&Kernel::new(kind), pattern, eps, 0.9, mode);
+                assert!(r.lambda.iter().all(|&l| l >= 0.0));
+                let (x, v, m, h) = (DVec2::new(0.3, -1.7), DVec2::new(0.4, -0.9), 2.5e-3, 0.013);
                 let ds = daughters(&r, x, v, m, h, 1000.0, 1.3, mode, Orient::Velocity);
                 let mt: f64 = ds.iter().map(|d| d.m).sum();
                 let c: DVec2 = ds.iter().map(|d| d.m * d.x).sum::<DVec2>() / mt;
                 assert!((mt - m).abs() <= 1e-15 * m, "{pattern:?} mass {mt} vs {m}");
                 assert!((c - x).length() < 1e-15 * (1.0 + x.length()), "{pattern:?} centroid {c} vs {x}");
-                // Momentum: daughters take the mother's velocity, so sum m_k v = m v exactly
-                // as the masses sum exactly.
-                if mode == SplitH::Alpha {
-                    assert!(ds.iter().all(|d| (d.h - 0.9 * h).abs() < 1e-18));
+                match mode {
+                    SplitH::Alpha => assert!(ds.iter().all(|d| (d.h - 0.9 * h).abs() < 1e-18)),
+                    // Equal masses, and h/dx kept: h_k = 1.3 sqrt(m_k / rho).
+                    SplitH::Spacing => assert!(ds.iter().all(|d| {
+                        (d.m - m / ds.len() as f64).abs() < 1e-15 * m
+                            && (d.h - 1.3 * (d.m / 1000.0).sqrt()).abs() < 1e-15 * d.h
+                    })),
                 }
             }
         }
     }
+}
+
+#[test]
+fn refinement_pass_conserves_mass_and_momentum() {
+    // A whole refinement pass in a running simulation (the refined Taylor-Green: the zone splits
+    // about a quarter of the particles): the fluid's mass and momentum are unchanged to
+    // round-off, which also checks that every daughter takes her mother's velocity. Round-off
+    // here is that of summing ~4000 terms in another order: bound 1e-12 relative (measured
+    // 1.6e-14 for the mass).
+    let mut sim = case("taylor_green_refined.toml", &[]).scene.build(2);
+    let totals = |sim: &vrsph::sim::Simulation| {
+        let p = &sim.parts;
+        let (mut m, mut mv, mut scale) = (0.0, DVec2::ZERO, 0.0);
+        for i in (0..p.len()).filter(|&i| p.kind[i] == vrsph::sim::particles::Kind::Fluid) {
+            m += p.m[i];
+            mv += p.m[i] * p.v[i];
+            scale += p.m[i] * p.v[i].length();
+        }
+        (m, mv, scale, p.len())
+    };
+    let (m0, p0, scale, n0) = totals(&sim);
+    let c = sim.refine_now();
+    let (m1, p1, _, n1) = totals(&sim);
+    assert!(c.splits > 500 && n1 > n0 + 1500, "{} splits, {n0} -> {n1} particles", c.splits);
+    assert!((m1 - m0).abs() < 1e-12 * m0, "mass {m0} -> {m1}");
+    assert!((p1 - p0).length() < 1e-12 * scale, "momentum {p0} -> {p1} (scale {scale})");
 }
 
 #[test]
@@ -51,11 +84,17 @@ fn merge_rules() {
     let a = MergeInput { x: DVec2::new(1.0, 2.0), v: DVec2::new(1.0, 0.0), m: 1.0, h: 0.1, rho: 1000.0 };
     let mg = merge(&k, &a, &a, 1.3, MergeH::Kernel, MergeDensity::Volume, None);
     assert!((mg.h - 0.1).abs() < 1e-15, "h_M {}", mg.h);
-    // Neighbouring pair at distance dx, h = 1.3 dx: kernel matching gives about 1.15 h.
+    // Neighbouring pair at distance dx, h = 1.3 dx, masses 1 and 0.6. Kernel matching (the
+    // paper's merged h): m_M W(0, h_M) = m_a W(r_a, h) + m_b W(r_b, h) at the merged position,
+    // r_a = 0.375 dx, r_b = 0.625 dx. By hand, with Wendland C2 w(q) = (1 - q/2)^4 (2q + 1):
+    // w(0.375/1.3) = 0.84577, w(0.625/1.3) = 0.65310, so h_M^2 = 1.6 h^2 / (0.84577 + 0.6 x 0.65310)
+    // and h_M = 1.1370 h.
     let dx = 0.1 / 1.3;
     let b = MergeInput { x: a.x + DVec2::new(dx, 0.0), v: DVec2::new(-0.5, 2.0), m: 0.6, h: 0.1, rho: 990.0 };
     let mg = merge(&k, &a, &b, 1.3, MergeH::Kernel, MergeDensity::Volume, None);
-    assert!((mg.h / 0.1 - 1.152).abs() < 0.01 || mg.h > 0.1, "h_M/h = {}", mg.h / 0.1);
+    assert!((mg.h / 0.1 - 1.1370).abs() < 2e-4, "h_M/h = {}", mg.h / 0.1);
+    let matched = a.m * k.w((mg.x - a.x).length(), a.h) + b.m * k.w((mg.x - b.x).length(), b.h);
+    assert!((mg.m * k.w(0.0, mg.h) / matched - 1.0).abs() < 1e-12, "kernel matching");
     // Exact conservation.
     assert!((mg.m - 1.6).abs() < 1e-15);
     assert!((mg.m * mg.x - (a.m * a.x + b.m * b.x)).length() < 1e-14);

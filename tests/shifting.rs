@@ -1,21 +1,20 @@
-//! Fickian shifting with volume weights (method section 2): a two-resolution lattice at rest
-//! is a fixed point, and a perturbed uniform lattice becomes more regular.
+//! The two variable-mass shifting models, Fickian and Xu (method section 2). On a periodic
+//! two-resolution lattice at rest the bulk of each half does not move (by symmetry), and the push
+//! at the interface is measured against the push the same model gives a lattice with 10%
+//! disorder: neither model makes the interface a fixed point, the tests bound how far from one it
+//! is. A perturbed uniform lattice becomes more regular under both.
 
 mod common;
 use common::*;
 use glam::DVec2;
 use vrsph::sim::domain::Domain;
 use vrsph::sim::kernel::{Kernel, KernelKind, SUPPORT};
-use vrsph::sim::neighbors::{CellGrid, NeighborList};
 use vrsph::sim::particles::{Kind, NewParticle, Particles};
 use vrsph::sim::rates::{RateParams, evaluate};
 use vrsph::sim::shifting::{SURFACE_C, ShiftModel, ShiftParams};
 
 fn shift_velocities(p: &mut Particles, d: &Domain, model: ShiftModel) {
-    let mut g = CellGrid::default();
-    g.build(p, d, SUPPORT * p.h_max());
-    let mut nl = NeighborList::default();
-    nl.build(&g, p, d);
+    let nl = neighbour_lists(p, d);
     for i in 0..p.len() {
         p.rho_eval[i] = p.rho[i];
         p.v_eval[i] = DVec2::ZERO;
@@ -138,13 +137,15 @@ fn check_two_resolution(h_ratio: f64, bounds: [(ShiftModel, f64); 2]) {
 }
 
 #[test]
-fn two_resolution_lattice_at_rest_stays_put() {
+fn two_resolution_lattice_bulk_still_interface_push_bounded() {
     // The mass jumps by 4 across the interface. The smoothing length jumps by 0.9, as after the
     // paper's split (h_k = alpha h, alpha = 0.9), which keeps h nearly continuous while the
     // mass drops. Acceptance: the bulk of each half does not move at all (symmetry), and the
     // push at the interface is below what a 10% disorder of the lattice produces with the same
-    // model: a fifth of it for the Fickian model (measured: 0.086), all of it for the Xu model
-    // (measured: 0.82; its 1/r^2 pair term is dominated by the nearest, unequal neighbours).
+    // model: a fifth of it for the Fickian model (measured: 0.086). For the Xu model the bound is
+    // all of it (measured: 0.82; its 1/r^2 pair term is dominated by the nearest, unequal
+    // neighbours): the interface is pushed nearly as hard as a disordered lattice, so this only
+    // checks that it is not pushed harder.
     check_two_resolution(0.9, [(ShiftModel::Fickian, 0.2), (ShiftModel::Xu, 1.0)]);
 }
 

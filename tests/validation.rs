@@ -45,8 +45,7 @@ fn poiseuille(sets: &[&str]) -> SceneSource {
 
 /// A Poiseuille case file narrowed to 10 base particles along the periodic x.
 fn poiseuille_case(file: &str, sets: &[&str]) -> SceneSource {
-    let text = read_case(file).replace("max = [0.001, 0.001]", "max = [0.00025, 0.001]");
-    scene_text(file, text, sets)
+    narrow_poiseuille(case(file, sets))
 }
 
 #[test]
@@ -104,24 +103,6 @@ fn hydrostatic_column_pressure() {
     assert!(c["velocity_max"] < 0.04, "spurious speed {}", c["velocity_max"]);
 }
 
-/// Taylor-Green started from a lattice jittered by 5% of dx (a perfect lattice is an unstable
-/// equilibrium here: at 50 x 50 its error jumps from 0.6% to 7% between t = 0.05 and 0.1, which
-/// would make any perturbed start, a split one included, look better than it is).
-fn jittered(text: String) -> String {
-    text.replace("initial = \"taylor_green\"", "initial = \"taylor_green\"\njitter = 0.05")
-}
-
-fn scene_text(file: &str, text: String, sets: &[&str]) -> SceneSource {
-    let mut s = SceneSource::parse(&text, file).unwrap();
-    s.apply_sets(&sets.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap();
-    s.validate().unwrap();
-    s
-}
-
-fn read_case(file: &str) -> String {
-    std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(file)).unwrap()
-}
-
 #[test]
 fn taylor_green_with_a_refinement_zone() {
     // Base 25 x 25, a zone asking for dx/2 over the central quarter (the refined case with its
@@ -135,11 +116,13 @@ fn taylor_green_with_a_refinement_zone() {
     // (The cost side is in docs/refinement-study.md: the refined run is not cheaper than the
     // uniform fine one at this size.)
     let shift = "physics.shifting.a=10";
-    let refined_text = jittered(read_case("taylor_green_refined.toml"))
-        .replace("dx = 0.02", "dx = 0.04")
-        .replace("dx = 0.01", "dx = 0.02");
+    let refined = edited(jittered(case("taylor_green_refined.toml", &[shift]), 0.05), |s| {
+        assert_eq!((s.resolution.dx, s.zones.len(), s.zones[0].dx), (0.02, 1, 0.01));
+        s.resolution.dx = 0.04;
+        s.zones[0].dx = 0.02;
+    });
     let r = {
-        let src = scene_text("taylor_green_refined.toml", refined_text, &[shift]);
+        let src = refined;
         let out = run(&src, &RunOptions { until: Some(0.5), threads: 2, ..Default::default() }).expect("run");
         let s = &out.summary;
         assert!(s.stable, "{:?}", s.error);
@@ -148,10 +131,8 @@ fn taylor_green_with_a_refinement_zone() {
         assert!(rf.splits > 100 && rf.merges > 50 && rf.particles_per_level.len() >= 2, "{rf:?}");
         s.errors.as_ref().unwrap()["velocity_l2_rel"]
     };
-    let uniform = |dx: &str| {
-        let src = scene_text("taylor_green.toml", jittered(read_case("taylor_green.toml")), &[dx, shift]);
-        errors_at(&src, 0.5)["velocity_l2_rel"]
-    };
+    let uniform =
+        |dx: &str| errors_at(&jittered(case("taylor_green.toml", &[dx, shift]), 0.05), 0.5)["velocity_l2_rel"];
     let coarse = uniform("resolution.dx=0.04");
     let fine = uniform("resolution.dx=0.02");
     eprintln!("Taylor-Green t = 0.5, L2: refined {r:.4}, uniform 25^2 {coarse:.4}, uniform 50^2 {fine:.4}");

@@ -2,8 +2,11 @@
 #![allow(dead_code)]
 
 use glam::DVec2;
+use vrsph::scene::Scene;
 use vrsph::scene::SceneSource;
 use vrsph::sim::domain::Domain;
+use vrsph::sim::kernel::SUPPORT;
+use vrsph::sim::neighbors::{CellGrid, NeighborList};
 use vrsph::sim::particles::{Kind, NewParticle, Particles};
 
 /// A small deterministic generator (xorshift64*), so tests need no extra crate.
@@ -66,4 +69,54 @@ pub fn vrsph() -> std::process::Command {
     let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_vrsph"));
     c.current_dir(env!("CARGO_MANIFEST_DIR"));
     c
+}
+
+/// Cell-list neighbour lists of `p` (no Verlet skin), with the cell size of the largest support.
+pub fn neighbour_lists(p: &Particles, d: &Domain) -> NeighborList {
+    let mut g = CellGrid::default();
+    g.build(p, d, SUPPORT * p.h_max());
+    let mut nl = NeighborList::default();
+    nl.build(&g, p, d);
+    nl
+}
+
+/// Edits a parsed scene and validates it again. Edit through the parsed fields, never the text,
+/// and assert the value being replaced: a case file that drifts then fails here instead of
+/// silently testing something else.
+pub fn edited(mut src: SceneSource, edit: impl FnOnce(&mut Scene)) -> SceneSource {
+    edit(&mut src.scene);
+    src.validate().unwrap_or_else(|e| panic!("{e}"));
+    src
+}
+
+/// A Poiseuille case (`poiseuille.toml`, `poiseuille_refined.toml`) narrowed along the periodic
+/// x from 1 mm (40 base particles) to 0.25 mm (10): the flow is 1D, so the profile is the same.
+pub fn narrow_poiseuille(src: SceneSource) -> SceneSource {
+    const WIDE: f64 = 0.001;
+    const NARROW: f64 = 0.00025;
+    edited(src, |s| {
+        assert_eq!(s.domain.max[0], WIDE, "domain width");
+        s.domain.max[0] = NARROW;
+        for b in &mut s.blocks {
+            assert_eq!(b.max[0], WIDE, "block width");
+            b.max[0] = NARROW;
+        }
+        for w in &mut s.walls {
+            let max = w.max.as_mut().expect("container wall with a max corner");
+            assert_eq!(max[0], WIDE, "wall width");
+            max[0] = NARROW;
+        }
+    })
+}
+
+/// Taylor-Green started from its lattice jittered by `jitter` of dx (a perfect lattice is an
+/// unstable equilibrium: at 50 x 50 without shifting its error jumps from 0.6% to 7% between
+/// t = 0.05 and 0.1, which would make any perturbed start, a split one included, look better
+/// than it is).
+pub fn jittered(src: SceneSource, jitter: f64) -> SceneSource {
+    edited(src, |s| {
+        assert_eq!(s.blocks.len(), 1);
+        assert_eq!(s.blocks[0].jitter, 0.0, "the case already jitters");
+        s.blocks[0].jitter = jitter;
+    })
 }
