@@ -64,7 +64,7 @@ enum Command {
         /// The scene file (cases/*.toml).
         case: PathBuf,
         /// Simulated end time in seconds (default: the scene's time.end).
-        #[arg(long, conflicts_with = "steps")]
+        #[arg(long, conflicts_with = "steps", value_parser = parse_until, allow_negative_numbers = true)]
         until: Option<f64>,
         /// Run this many steps instead of to an end time.
         #[arg(long)]
@@ -72,8 +72,8 @@ enum Command {
         /// Override a declared parameter (repeatable): --set physics.density_diffusion.xi=0.2
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
-        /// Solver threads (0: all cores).
-        #[arg(long, default_value_t = 0)]
+        /// Solver threads (0: all cores; at most 256).
+        #[arg(long, default_value_t = 0, value_parser = parse_threads, allow_negative_numbers = true)]
         threads: usize,
         /// Write the JSON summary here.
         #[arg(long)]
@@ -107,6 +107,28 @@ enum Command {
         #[arg(long, default_value = "speed")]
         field: String,
     },
+}
+
+/// `--until`: a finite simulated time above zero (s).
+fn parse_until(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(t) if t.is_finite() && t > 0.0 => Ok(t),
+        Ok(t) => Err(format!("expected a finite time above 0 s, found {t}")),
+        Err(_) => Err(format!("expected a time in seconds, found `{text}`")),
+    }
+}
+
+/// The most solver threads `--threads` accepts: far beyond any core count this solver scales to,
+/// and well below what the operating system refuses to create.
+const MAX_THREADS: usize = 256;
+
+/// `--threads`: 0 (every core) to [`MAX_THREADS`].
+fn parse_threads(text: &str) -> Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(n) if n <= MAX_THREADS => Ok(n),
+        Ok(n) => Err(format!("{n} threads: expected 0 (every core) to {MAX_THREADS}")),
+        Err(_) => Err(format!("expected a whole number of threads, 0 (every core) to {MAX_THREADS}, found `{text}`")),
+    }
 }
 
 fn main() -> ExitCode {
@@ -205,7 +227,8 @@ fn run_case(a: RunArgs) -> ExitCode {
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
-        // A second Ctrl-C is not caught: it ends the process at once.
+        // Ctrl-C, SIGTERM (a batch scheduler, `timeout`) and SIGHUP stop the run cleanly (ctrlc's
+        // `termination` feature). A second one is not caught: it ends the process at once.
         let _ = ctrlc::set_handler(move || stop.store(true, std::sync::atomic::Ordering::SeqCst));
     }
     let opts = RunOptions {

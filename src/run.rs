@@ -168,12 +168,16 @@ impl Metrics {
 
 /// Runs a validated scene.
 pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
+    // The summary is written at the end: make sure it can be, before any work is done.
+    if let Some(p) = &opts.summary {
+        std::fs::File::create(p).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", p.display()))?;
+    }
     let scene = &src.scene;
     let analytic = scene.analytic();
+    let mut metrics = Metrics::new(opts.metrics.as_ref(), analytic.as_ref())?;
     let mut sim = scene.build(opts.threads);
     let d0 = sim.diagnostics();
     let end = opts.until.unwrap_or(scene.time.end);
-    let mut metrics = Metrics::new(opts.metrics.as_ref(), analytic.as_ref())?;
     metrics.row(&sim, analytic.as_ref())?;
     let every = scene.output.metrics_every;
     let mut next_row = every;

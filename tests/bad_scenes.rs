@@ -81,6 +81,30 @@ fn a_dozen_bad_scenes() {
 }
 
 #[test]
+fn non_finite_numbers_are_refused_where_they_stand() {
+    // TOML has nan and inf literals; no number in a scene may be one (a wall at NaN is inert, a
+    // corner at inf removes the wall, a NaN zone never splits). Each is refused at parse time with
+    // its key path and position.
+    let wall = "[[wall]]\nshape = \"container\"\nmin = [0.0, 0.0]\nmax = [inf, 0.2]\n[[block]]";
+    expect(("[[block]]", wall), &["bad.toml:19:8", "wall[0].max[0]", "= inf", "finite"]);
+    let circle = "[[wall]]\nshape = \"circle\"\ncenter = [nan, 0.5]\nradius = 0.1\n[[block]]";
+    expect(("[[block]]", circle), &["bad.toml:18:11", "wall[0].center[0]", "= nan"]);
+    expect(("[[block]]", "[[block]]\nvelocity = [0.0, -nan]"), &["bad.toml:17:18", "block[0].velocity[1]", "-nan"]);
+    let zone = "[[zone]]\nshape = \"box\"\nmin = [0.2, nan]\nmax = [0.4, 0.4]\ndx = 0.025\n[[block]]";
+    expect(("[[block]]", zone), &["zone[0].min[1]", "finite"]);
+    expect(("[[block]]", "[refinement]\nr_split = nan\n[[block]]"), &["bad.toml:17:11", "refinement.r_split"]);
+    expect(("end = 0.1", "end = -inf"), &["bad.toml:13:7", "time.end"]);
+}
+
+#[test]
+fn a_negative_refinement_band_is_refused() {
+    // band < 0 made the target spacing vanish near a zone and splitting cascade (200 -> 35 749
+    // particles in 9 steps).
+    let zone = "[refinement]\nband = -0.01\n[[zone]]\nshape = \"box\"\nmin = [0.2, 0.2]\nmax = [0.4, 0.4]\ndx = 0.025\n[[block]]";
+    expect(("[[block]]", zone), &["bad.toml:17:8", "refinement.band", ">= 0"]);
+}
+
+#[test]
 fn bad_overrides_name_the_key() {
     let mut s = SceneSource::parse(GOOD, "ok.toml").unwrap();
     let e = s.apply_sets(&["resolution.dxx=0.1".into()]).unwrap_err().to_string();

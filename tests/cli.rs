@@ -158,3 +158,78 @@ fn an_unstable_run_stops_with_a_diagnostic() {
     assert_eq!(s["stable"], false);
     assert!(s["error"].as_str().unwrap().contains("density"));
 }
+
+#[test]
+fn bad_until_and_threads_are_refused() {
+    for until in ["nan", "inf", "-1", "0", "soon"] {
+        let out = vrsph().args(["run", "cases/taylor_green.toml", "--until", until]).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "--until {until}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--until") && err.contains("time"), "--until {until}: {err}");
+    }
+    for threads in ["100000", "257", "-2"] {
+        let out = vrsph().args(["run", "cases/taylor_green.toml", "--threads", threads]).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "--threads {threads}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--threads") && err.contains("256"), "--threads {threads}: {err}");
+    }
+}
+
+/// Waits for a child up to `secs` seconds (a guard against a hang, not a timing check); kills it
+/// and fails if it is still running.
+fn wait_at_most(child: &mut std::process::Child, secs: u64) -> std::process::ExitStatus {
+    for _ in 0..secs * 20 {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let _ = child.kill();
+    panic!("still running after {secs} s");
+}
+
+#[test]
+fn an_unwritable_summary_stops_the_run_before_it_starts() {
+    // A run of a million steps (hours): it must stop at once with the path in the message.
+    let mut child = vrsph()
+        .args(["run", "cases/taylor_green.toml", "--steps", "1000000", "--quiet"])
+        .args(["--summary", "/nonexistent-vrsph-dir/s.json"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let status = wait_at_most(&mut child, 60);
+    let mut err = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
+    assert_eq!(status.code(), Some(1), "{err}");
+    assert!(err.contains("cannot create /nonexistent-vrsph-dir/s.json"), "{err}");
+}
+
+#[cfg(unix)]
+#[test]
+fn sigterm_stops_the_run_with_a_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let (sum, met) = (dir.path().join("s.json"), dir.path().join("m.csv"));
+    let mut child = vrsph()
+        .args(["run", "cases/taylor_green.toml", "--until", "100", "--quiet", "--set", "resolution.dx=0.05"])
+        .args(["--set", "output.metrics_every=0"])
+        .arg("--summary")
+        .arg(&sum)
+        .arg("--metrics")
+        .arg(&met)
+        .spawn()
+        .unwrap();
+    // Stepping has begun once the metrics file has a row after t = 0.
+    for _ in 0..1200 {
+        if std::fs::read_to_string(&met).is_ok_and(|m| m.lines().count() >= 3) {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let kill = std::process::Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    let status = wait_at_most(&mut child, 60);
+    assert_eq!(status.code(), Some(130));
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
+    assert_eq!(s["interrupted"], true);
+    assert!(s["steps"].as_u64().unwrap() >= 2);
+}

@@ -100,6 +100,31 @@ fn locate(text: &str, path: &str) -> Option<std::ops::Range<usize>> {
     span
 }
 
+/// The first float literal in the document that is not finite (`nan`, `inf`, `-inf`): its dotted
+/// key path (`wall[0].max[0]`), its text and its byte span. Every number a scene holds is a
+/// length, a speed, a coefficient or a time, so none may be non-finite.
+fn non_finite(text: &str) -> Option<(String, String, std::ops::Range<usize>)> {
+    use toml::de::{DeTable, DeValue};
+    fn walk(v: &toml::Spanned<DeValue<'_>>, path: String) -> Option<(String, String, std::ops::Range<usize>)> {
+        match v.get_ref() {
+            DeValue::Float(f) if f.as_str().contains("nan") || f.as_str().contains("inf") => {
+                Some((path, f.as_str().to_string(), v.span()))
+            }
+            DeValue::Array(a) => a.iter().enumerate().find_map(|(i, e)| walk(e, format!("{path}[{i}]"))),
+            DeValue::Table(t) => table(t, &path),
+            _ => None,
+        }
+    }
+    fn table(t: &DeTable<'_>, prefix: &str) -> Option<(String, String, std::ops::Range<usize>)> {
+        t.iter().find_map(|(k, v)| {
+            let key = k.get_ref().as_ref();
+            walk(v, if prefix.is_empty() { key.to_string() } else { format!("{prefix}.{key}") })
+        })
+    }
+    let doc = DeTable::parse(text).ok()?;
+    table(doc.get_ref(), "")
+}
+
 impl SceneSource {
     /// Reads and parses a scene file (no validation yet).
     pub fn load(path: &Path) -> Result<Self, SceneError> {
@@ -121,6 +146,14 @@ impl SceneSource {
             key: None,
             message: e.message().trim().to_string(),
         })?;
+        if let Some((key, literal, span)) = non_finite(text) {
+            return Err(SceneError {
+                file: file.to_string(),
+                position: Some(line_col(text, span.start)),
+                key: Some(key.clone()),
+                message: format!("`{key}` = {literal}: expected a finite number"),
+            });
+        }
         Ok(SceneSource { scene, file: file.to_string(), text: text.to_string(), overridden: vec![] })
     }
 
@@ -314,6 +347,17 @@ impl SceneSource {
                 return Err(
                     self.error_at("refinement.eps", format!("`refinement.eps` = {eps}: expected a value in (0, 1]"))
                 );
+            }
+            if let Some(b) = r.band
+                && !(b >= 0.0 && b.is_finite())
+            {
+                return Err(self.error_at(
+                    "refinement.band",
+                    format!(
+                        "`refinement.band` = {b}: expected a length >= 0 (m), the distance over which the target \
+                         spacing doubles outside a zone (0: no transition)"
+                    ),
+                ));
             }
             if !(r.alpha >= 0.3 && r.alpha <= 1.5) {
                 return Err(self.error_at(
