@@ -20,6 +20,20 @@ pub const DEFAULT_CASE: &str = "cases/taylor_green.toml";
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// Refuse scenes estimated above this many particles (default: half the available memory
+    /// at 1 KiB a particle).
+    #[arg(long, global = true, value_name = "N")]
+    max_particles: Option<u64>,
+}
+
+/// Opens and validates a scene and checks it against the particle budget; on failure prints
+/// the error and returns exit code 2.
+fn open_scene(case: &std::path::Path, sets: &[String], max_particles: Option<u64>) -> Result<SceneSource, ExitCode> {
+    let max = max_particles.unwrap_or_else(vrsph::scene::default_max_particles);
+    SceneSource::open(case, sets).and_then(|s| s.check_budget(max).map(|()| s)).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(2)
+    })
 }
 
 /// rerun logging (feature `rerun`).
@@ -133,9 +147,10 @@ fn parse_threads(text: &str) -> Result<usize, String> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let max = cli.max_particles;
     match cli.command {
-        None => explore(None, "speed".into()),
-        Some(Command::Explore { case, field }) => explore(case, field),
+        None => explore(None, "speed".into(), max),
+        Some(Command::Explore { case, field }) => explore(case, field, max),
         Some(Command::Params) => {
             for p in PARAMS {
                 println!("{}", p.describe());
@@ -148,37 +163,31 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
-        Some(Command::Check { case, sets }) => match SceneSource::open(&case, &sets) {
+        Some(Command::Check { case, sets }) => match open_scene(&case, &sets, max) {
             Ok(src) => {
                 let n = src.scene.particles();
                 println!("{}: ok ({} particles, {} fluid)", case.display(), n.len(), n.fluid_count());
                 ExitCode::SUCCESS
             }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(2)
-            }
+            Err(code) => code,
         },
         Some(Command::Run { case, until, steps, sets, threads, summary, metrics, quiet, rerun }) => {
             if rerun.target().is_some() && !cfg!(feature = "rerun") {
                 eprintln!("error: {}", vrsph::log::NOT_BUILT);
                 return ExitCode::from(2);
             }
-            run_case(RunArgs { case, until, steps, sets, threads, summary, metrics, quiet, rerun })
+            run_case(RunArgs { case, until, steps, sets, threads, summary, metrics, quiet, rerun }, max)
         }
     }
 }
 
 /// Opens the explorer on a case (the default case when none is given).
 #[cfg(feature = "gui")]
-fn explore(case: Option<PathBuf>, field: String) -> ExitCode {
+fn explore(case: Option<PathBuf>, field: String, max_particles: Option<u64>) -> ExitCode {
     let case = case.unwrap_or_else(|| PathBuf::from(DEFAULT_CASE));
-    let src = match SceneSource::open(&case, &[]) {
+    let src = match open_scene(&case, &[], max_particles) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     // Leave a core to the UI: the solver gets all but one.
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get().saturating_sub(1).max(1));
@@ -196,7 +205,7 @@ fn explore(case: Option<PathBuf>, field: String) -> ExitCode {
 }
 
 #[cfg(not(feature = "gui"))]
-fn explore(_case: Option<PathBuf>, _field: String) -> ExitCode {
+fn explore(_case: Option<PathBuf>, _field: String, _max_particles: Option<u64>) -> ExitCode {
     eprintln!("this vrsph was built without the explorer (feature `gui`); use `vrsph run CASE`");
     ExitCode::from(2)
 }
@@ -215,14 +224,11 @@ struct RunArgs {
 }
 
 /// `vrsph run`: validates, runs, writes the summary and metrics, maps the outcome to an exit code.
-fn run_case(a: RunArgs) -> ExitCode {
+fn run_case(a: RunArgs, max_particles: Option<u64>) -> ExitCode {
     let RunArgs { case, until, steps, sets, threads, summary, metrics, quiet, rerun } = a;
-    let src = match SceneSource::open(&case, &sets) {
+    let src = match open_scene(&case, &sets, max_particles) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     let stop = Arc::new(AtomicBool::new(false));
     {

@@ -233,3 +233,33 @@ fn sigterm_stops_the_run_with_a_summary() {
     assert_eq!(s["interrupted"], true);
     assert!(s["steps"].as_u64().unwrap() >= 2);
 }
+
+#[test]
+fn scenes_beyond_the_particle_budget_are_refused_before_allocating() {
+    // dx = 1e-6 over the unit square: 1e12 particles (it used to abort on a 16 TB allocation).
+    for cmd in ["run", "check"] {
+        let out = vrsph().args([cmd, "cases/taylor_green.toml", "--set", "resolution.dx=1e-6"]).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{cmd}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("resolution.dx") && err.contains("1.000e12 particles") && err.contains("--max-particles"),
+            "{cmd}: {err}"
+        );
+    }
+    // The limit is the user's to set: the default case has 10 000 particles.
+    let out = vrsph().args(["check", "cases/taylor_green.toml", "--max-particles", "9000"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("the limit is 9000 particles"));
+    let out = vrsph().args(["check", "cases/taylor_green.toml", "--max-particles", "11000"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // A polyline wall 1e9 m long (a unit mistake) is counted too.
+    let dir = tempfile::tempdir().unwrap();
+    let case = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/dam_break.toml")).unwrap();
+    let bad = dir.path().join("long_wall.toml");
+    std::fs::write(&bad, format!("{case}\n[[wall]]\nshape = \"polyline\"\npoints = [[0.0, -0.5], [1.0e9, -0.5]]\n"))
+        .unwrap();
+    let out = vrsph().arg("check").arg(&bad).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("in walls") && err.contains("--max-particles"), "{err}");
+}

@@ -125,7 +125,51 @@ fn non_finite(text: &str) -> Option<(String, String, std::ops::Range<usize>)> {
     table(doc.get_ref(), "")
 }
 
+/// Memory per particle (bytes) the particle budget assumes: a Taylor-Green run peaks at 291 B
+/// per particle (resident memory of 40 000 and 160 000 particles, 3 steps: state, neighbour lists
+/// with their skin, cell grid, sort buffers); refinement buffers, the explorer's snapshots and
+/// the allocator's slack get 3.5 times that.
+pub const BYTES_PER_PARTICLE: f64 = 1024.0;
+
+/// The default particle budget: half the memory available now (`MemAvailable` of
+/// /proc/meminfo; 8 GiB where that cannot be read) over [`BYTES_PER_PARTICLE`].
+pub fn default_max_particles() -> u64 {
+    let available = std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|m| {
+            let line = m.lines().find(|l| l.starts_with("MemAvailable:"))?;
+            line.split_whitespace().nth(1)?.parse::<f64>().ok().map(|kib| kib * 1024.0)
+        })
+        .unwrap_or(8.0 * 1024.0 * 1024.0 * 1024.0);
+    (0.5 * available / BYTES_PER_PARTICLE) as u64
+}
+
 impl SceneSource {
+    /// Refuses a scene whose [`Scene::particle_estimate`] exceeds `max` particles, before any
+    /// particle is made, with the estimate, its memory and how to proceed.
+    pub fn check_budget(&self, max: u64) -> Result<(), SceneError> {
+        let n = self.scene.particle_estimate();
+        if n <= max as f64 {
+            return Ok(());
+        }
+        let fluid: f64 = {
+            let mut only_fluid = self.scene.clone();
+            only_fluid.walls.clear();
+            only_fluid.particle_estimate()
+        };
+        Err(self.error_at(
+            "resolution.dx",
+            format!(
+                "`resolution.dx` = {} gives about {n:.3e} particles ({fluid:.3e} fluid, {:.3e} in walls), about {:.3e} \
+                 bytes at {BYTES_PER_PARTICLE} B each; the limit is {max} particles (--max-particles; by default \
+                 half the available memory): coarsen dx, shrink the blocks or walls, or raise the limit with --max-particles",
+                self.scene.resolution.dx,
+                n - fluid,
+                n * BYTES_PER_PARTICLE
+            ),
+        ))
+    }
+
     /// Reads and parses a scene file (no validation yet).
     pub fn load(path: &Path) -> Result<Self, SceneError> {
         let file = path.display().to_string();
@@ -580,6 +624,40 @@ impl Scene {
     /// The analytic solution, if the scene has one.
     pub fn analytic(&self) -> Option<Analytic> {
         Analytic::from_scene(self)
+    }
+
+    /// An upper estimate of the particles [`Scene::particles`] makes (fluid blocks, then every
+    /// wall's layers), from the geometry alone: cheap for any scene, so a scene that would not
+    /// fit in memory is refused before anything is allocated. Refinement zones are not counted
+    /// (they add particles while the run goes on).
+    pub fn particle_estimate(&self) -> f64 {
+        let dx = self.resolution.dx;
+        let cells = |min: [f64; 2], max: [f64; 2]| ((max[0] - min[0]) / dx + 1.0) * ((max[1] - min[1]) / dx + 1.0);
+        let blocks: f64 = self.blocks.iter().map(|b| cells(b.min, b.max)).sum();
+        let walls: f64 = self
+            .walls
+            .iter()
+            .map(|w| {
+                let l = w.layers as f64;
+                match w.shape {
+                    WallShape::Container | WallShape::Box => {
+                        let (min, max) = (w.min.unwrap_or([0.0; 2]), w.max.unwrap_or([0.0; 2]));
+                        let grown = [[min[0] - l * dx, min[1] - l * dx], [max[0] + l * dx, max[1] + l * dx]];
+                        cells(grown[0], grown[1])
+                    }
+                    WallShape::Circle => {
+                        let r = w.radius.unwrap_or(0.0) / dx + 1.0;
+                        std::f64::consts::PI * r * r
+                    }
+                    WallShape::Polyline => {
+                        let pts = w.points.as_deref().unwrap_or(&[]);
+                        let len: f64 = pts.windows(2).map(|s| DVec2::from(s[0]).distance(DVec2::from(s[1]))).sum();
+                        (len / dx + 2.0 * l + 1.0) * l
+                    }
+                }
+            })
+            .sum();
+        blocks + walls
     }
 
     /// Generates the particles: fluid blocks (minus anything inside solid walls), then walls.
