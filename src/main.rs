@@ -26,14 +26,16 @@ struct Cli {
     max_particles: Option<u64>,
 }
 
-/// Opens and validates a scene and checks it against the particle budget; on failure prints
-/// the error and returns exit code 2.
+/// Opens and validates a scene, checks it against the particle budget and that it has fluid
+/// left after the walls; on failure prints the error and returns exit code 2.
 fn open_scene(case: &std::path::Path, sets: &[String], max_particles: Option<u64>) -> Result<SceneSource, ExitCode> {
     let max = max_particles.unwrap_or_else(vrsph::scene::default_max_particles);
-    SceneSource::open(case, sets).and_then(|s| s.check_budget(max).map(|()| s)).map_err(|e| {
-        eprintln!("error: {e}");
-        ExitCode::from(2)
-    })
+    SceneSource::open(case, sets)
+        .and_then(|s| s.check_budget(max).and_then(|()| s.check_fluid_left()).map(|()| s))
+        .map_err(|e| {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        })
 }
 
 /// rerun logging (feature `rerun`).

@@ -280,7 +280,14 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
     }
 
     let d = sim.diagnostics();
-    let stable = error.is_none();
+    // A run whose own totals are not finite did not produce a result, whatever the step said.
+    let error_text = error.map(|e| e.to_string()).or_else(|| {
+        let totals = [("sim_time", sim.time), ("fluid mass", d.mass), ("kinetic_energy", d.kinetic_energy)];
+        totals.iter().find(|(_, v)| !v.is_finite()).map(|(k, v)| {
+            format!("the run's {k} is not finite ({v}) at step {} ({} fluid particles)", sim.steps, d.fluid_particles)
+        })
+    });
+    let stable = error_text.is_none();
     let summary = Summary {
         case: scene.name.clone(),
         particles: d.fluid_particles,
@@ -298,7 +305,7 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
         dt_last: sim.last_dt.dt(),
         stable,
         interrupted,
-        error: error.map(|e| e.to_string()),
+        error: error_text,
         errors: analytic.as_ref().filter(|_| stable).map(|a| a.errors(&sim)),
         stage_secs: sim.total_times,
         rerun_frames,

@@ -151,3 +151,20 @@ fn saved_scenes_round_trip() {
     }
     assert!(n >= 5);
 }
+
+#[test]
+fn a_run_with_non_finite_totals_is_not_stable() {
+    // Past the command line's refusal (a library caller may skip it): a scene whose fluid all lies
+    // inside a solid wall has no fluid mass, so its totals are NaN. Such a run is reported
+    // unstable with the quantity named, never `stable: true` with nulls.
+    let text =
+        GOOD.replacen("[[block]]", "[[wall]]\nshape = \"box\"\nmin = [-0.1, -0.1]\nmax = [1.1, 1.1]\n[[block]]", 1);
+    let s = SceneSource::parse(&text, "buried.toml").unwrap();
+    s.validate().unwrap();
+    assert!(s.check_fluid_left().is_err());
+    let opts = vrsph::run::RunOptions { steps: Some(2), threads: 1, ..Default::default() };
+    let out = vrsph::run::run(&s, &opts).unwrap();
+    assert!(!out.summary.stable);
+    let e = out.summary.error.unwrap();
+    assert!(e.contains("not finite") && e.contains("0 fluid particles"), "{e}");
+}

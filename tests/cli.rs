@@ -263,3 +263,18 @@ fn scenes_beyond_the_particle_budget_are_refused_before_allocating() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("in walls") && err.contains("--max-particles"), "{err}");
 }
+
+#[test]
+fn a_scene_whose_fluid_is_all_inside_a_wall_is_refused() {
+    // It used to run and report `"stable": true` with `sim_time` null.
+    let dir = tempfile::tempdir().unwrap();
+    let case = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/taylor_green.toml")).unwrap();
+    let bad = dir.path().join("buried.toml");
+    std::fs::write(&bad, format!("{case}\n[[wall]]\nshape = \"box\"\nmin = [-0.1, -0.1]\nmax = [1.1, 1.1]\n")).unwrap();
+    for cmd in ["run", "check"] {
+        let out = vrsph().arg(cmd).arg(&bad).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{cmd}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("no fluid particle is left") && err.contains("buried.toml:36:1"), "{cmd}: {err}");
+    }
+}

@@ -170,6 +170,21 @@ impl SceneSource {
         ))
     }
 
+    /// Refuses a scene with no fluid particle left once the walls' solids are cut out of its
+    /// blocks (every block inside a box or circle wall): such a run has nothing to compute.
+    /// Builds the particles, so call it after [`SceneSource::check_budget`].
+    pub fn check_fluid_left(&self) -> Result<(), SceneError> {
+        if self.scene.particles().fluid_count() > 0 {
+            return Ok(());
+        }
+        Err(self.error_at(
+            "block[0]",
+            "no fluid particle is left once the solid walls are cut out of the `[[block]]`s: every block lies \
+             inside a `box` or `circle` wall"
+                .into(),
+        ))
+    }
+
     /// Reads and parses a scene file (no validation yet).
     pub fn load(path: &Path) -> Result<Self, SceneError> {
         let file = path.display().to_string();
