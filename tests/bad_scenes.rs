@@ -168,3 +168,9 @@ fn a_run_with_non_finite_totals_is_not_stable() {
     let e = out.summary.error.unwrap();
     assert!(e.contains("not finite") && e.contains("0 fluid particles"), "{e}");
 }
+
+#[test]
+fn a_zone_attached_to_a_wall_that_does_not_move_is_refused() {
+    let z = "[[wall]]\nshape = \"box\"\nmin = [0.4, 0.4]\nmax = [0.6, 0.6]\n[[zone]]\nshape = \"box\"\nmin = [0.3, 0.3]\nmax = [0.7, 0.7]\ndx = 0.025\nattach = 0\n[[block]]";
+    expect(("[[block]]", z), &["bad.toml:25:10", "zone[0].attach", "does not move", "moves = true"]);
+}

@@ -278,3 +278,21 @@ fn a_scene_whose_fluid_is_all_inside_a_wall_is_refused() {
         assert!(err.contains("no fluid particle is left") && err.contains("buried.toml:36:1"), "{cmd}: {err}");
     }
 }
+
+#[test]
+fn h_over_dx_can_be_raised_on_a_walled_case() {
+    // The walls' layers follow the kernel support unless a case sets them: L = ceil(2 h/dx) =
+    // 3, 4, 5. The dam break's closed container (160 x 80 cells at dx = 0.01) then has
+    // (160 + 2L)(80 + 2L) - 160 x 80 wall particles: 1476, 1984, 2500.
+    for (hdx, walls) in [("1.3", 1476), ("2.0", 1984), ("2.5", 2500)] {
+        let out = vrsph()
+            .args(["check", "cases/dam_break.toml", "--set", &format!("resolution.h_over_dx={hdx}")])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "h/dx {hdx}: {}", String::from_utf8_lossy(&out.stderr));
+        let text = String::from_utf8_lossy(&out.stdout);
+        eprintln!("h/dx {hdx}: {text}");
+        let total: usize = text.split(['(', ' ']).find_map(|w| w.parse().ok()).unwrap();
+        assert_eq!(total - 1600, walls, "h/dx {hdx}: {text}");
+    }
+}

@@ -280,3 +280,66 @@ fn merged_density_by_resummation() {
     assert!(worst < 2e-4, "{worst}");
     assert!(((sim.diagnostics().mass - m0) / m0).abs() < 1e-14);
 }
+
+#[test]
+fn zones_reach_across_periodic_edges() {
+    // A zone touching the periodic edge x = 0 of the unit square: the target spacing at a
+    // distance d beyond its right side and at the same distance across the edge (x = 1 - d) is
+    // the same (the domain's translation symmetry), and finer than the base there.
+    use vrsph::sim::domain::Domain;
+    use vrsph::sim::refinement::zones::target_dx;
+    let d = Domain { min: DVec2::ZERO, max: DVec2::ONE, periodic: [true, true] };
+    let z = Zone { shape: ZoneShape::Box { min: [0.0, 0.4], max: [0.1, 0.6] }, dx: 0.01, enabled: true, attach: None };
+    let zs = [z];
+    for dist in [0.001, 0.01, 0.05] {
+        let right = target_dx(&zs, 0.02, 0.1, DVec2::new(0.1 + dist, 0.5), &d);
+        let across = target_dx(&zs, 0.02, 0.1, DVec2::new(1.0 - dist, 0.5), &d);
+        assert!((right - across).abs() < 1e-15 && across < 0.02, "d = {dist}: {right} vs {across}");
+    }
+    // The corner image too (both axes periodic).
+    let z =
+        Zone { shape: ZoneShape::Circle { center: [0.0, 0.0], radius: 0.05 }, dx: 0.01, enabled: true, attach: None };
+    assert_eq!(target_dx(&[z], 0.02, 0.1, DVec2::new(0.99, 0.99), &d), 0.01);
+    // Closed axes are not wrapped.
+    let closed = Domain { periodic: [false, false], ..d };
+    assert_eq!(target_dx(&zs, 0.02, 0.1, DVec2::new(0.99, 0.5), &closed), 0.02);
+}
+
+#[test]
+fn an_attached_zone_follows_its_wall_across_a_periodic_edge() {
+    // The refined Taylor-Green at base 25 x 25 with a small box wall moving at 1 m/s along x and
+    // the zone (0.2 x 0.2 around it) attached to it. Between t = 0.05 and t = 0.3 the wall
+    // crosses x = 1 and comes back in at x = 0; the zone must come with it and keep refining
+    // (before the fix: about 1000 refined particles before the crossing, 2 after).
+    let base = case("taylor_green_refined.toml", &[]);
+    let text = format!(
+        "{}\n[[wall]]\nshape = \"box\"\nmin = [0.78, 0.47]\nmax = [0.84, 0.53]\nvelocity = [1.0, 0.0]\nmoves = true\n",
+        base.text
+    );
+    let src = vrsph::scene::SceneSource::parse(&text, "taylor_green_refined.toml").unwrap();
+    let src = edited(src, |s| {
+        assert_eq!((s.resolution.dx, s.zones.len()), (0.02, 1));
+        s.resolution.dx = 0.04;
+        s.zones[0].dx = 0.02;
+        s.zones[0].min = Some([0.71, 0.4]);
+        s.zones[0].max = Some([0.91, 0.6]);
+        s.zones[0].attach = Some(0);
+    });
+    let mut sim = src.scene.build(2);
+    let refined = |sim: &vrsph::sim::Simulation| {
+        let p = &sim.parts;
+        (0..p.len()).filter(|&i| p.kind[i] == vrsph::sim::particles::Kind::Fluid && p.level[i] >= 1).count()
+    };
+    while sim.time < 0.05 {
+        sim.step().expect("stable");
+    }
+    let before = refined(&sim);
+    while sim.time < 0.3 {
+        sim.step().expect("stable");
+    }
+    let after = refined(&sim);
+    let z = sim.zones()[0].shape.center();
+    eprintln!("refined particles: {before} at t = 0.05, {after} at t = 0.3; zone centre {z}");
+    assert!(z.x > 0.0 && z.x < 0.2, "the zone wrapped with its wall: centre {z}");
+    assert!(before > 150 && after as f64 > 0.7 * before as f64, "{before} -> {after}");
+}

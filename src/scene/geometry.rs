@@ -7,9 +7,9 @@
 use super::types::{Side, WallCfg, WallShape};
 use glam::DVec2;
 
-/// Wall particle positions of one wall.
-pub fn wall_points(w: &WallCfg, dx: f64) -> Vec<DVec2> {
-    let layers = w.layers as i64;
+/// Wall particle positions of one wall, `layers` deep.
+pub fn wall_points(w: &WallCfg, dx: f64, layers: u32) -> Vec<DVec2> {
+    let layers = layers as i64;
     let mut out = Vec::new();
     match w.shape {
         WallShape::Container => {

@@ -399,6 +399,17 @@ impl SceneSource {
                     ));
                 }
             }
+            if let Some(w) = z.attach
+                && !s.walls[w].moves
+            {
+                return Err(self.error_at(
+                    &format!("{key}.attach"),
+                    format!(
+                        "`{key}.attach` = {w}: wall {w} does not move (`moves = false`), so the zone would stay \
+                         where it is; remove `attach`, or set the wall's `moves = true` and a `velocity`"
+                    ),
+                ));
+            }
         }
         if let Some(r) = &s.refinement {
             let eps = r.eps_for(s.resolution.h_over_dx);
@@ -527,13 +538,15 @@ impl SceneSource {
                 }
             }
         }
-        if w.layers as f64 * dx < SUPPORT * h - 1e-9 * dx || w.layers > 16 {
+        if let Some(layers) = w.layers
+            && (layers as f64 * dx < SUPPORT * h - 1e-9 * dx || layers > 16)
+        {
             return Err(self.error_at(
                 &format!("{key}.layers"),
                 format!(
-                    "`{key}.layers` = {} makes the wall {:.3} dx thick; it must cover the kernel support 2h = {:.3} dx (at least {} layers, at most 16)",
-                    w.layers,
-                    w.layers as f64,
+                    "`{key}.layers` = {} makes the wall {:.3} dx thick; it must cover the kernel support 2h = {:.3} dx (at least {} layers, at most 16; leave it out to follow h/dx)",
+                    layers,
+                    layers as f64,
                     SUPPORT * h / dx,
                     (SUPPORT * h / dx - 1e-9).ceil()
                 ),
@@ -653,7 +666,7 @@ impl Scene {
             .walls
             .iter()
             .map(|w| {
-                let l = w.layers as f64;
+                let l = w.layers_for(self.resolution.h_over_dx) as f64;
                 match w.shape {
                     WallShape::Container | WallShape::Box => {
                         let (min, max) = (w.min.unwrap_or([0.0; 2]), w.max.unwrap_or([0.0; 2]));
@@ -721,7 +734,7 @@ impl Scene {
         }
         let domain = self.sim_params().domain;
         for (k, w) in self.walls.iter().enumerate() {
-            for x in geometry::wall_points(w, dx) {
+            for x in geometry::wall_points(w, dx, w.layers_for(self.resolution.h_over_dx)) {
                 parts.push(NewParticle {
                     x: domain.wrap(x),
                     v: DVec2::from(w.velocity),

@@ -297,9 +297,10 @@ pub struct WallCfg {
     /// Vertices (polyline) (m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub points: Option<Vec<[f64; 2]>>,
-    /// Number of particle layers (the wall's thickness in units of dx).
-    #[serde(default = "default_layers")]
-    pub layers: u32,
+    /// Number of particle layers (the wall's thickness in units of dx). Default: enough to
+    /// cover the kernel support, `ceil(2 h/dx)` (3 at h/dx 1.3), so it follows `h_over_dx`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub layers: Option<u32>,
     /// Prescribed wall velocity (m/s): the no-slip condition's wall speed.
     #[serde(default)]
     pub velocity: [f64; 2],
@@ -309,8 +310,11 @@ pub struct WallCfg {
     pub moves: bool,
 }
 
-fn default_layers() -> u32 {
-    3
+impl WallCfg {
+    /// The wall's layers: as set, or the fewest that cover the kernel support `2 h`.
+    pub fn layers_for(&self, h_over_dx: f64) -> u32 {
+        self.layers.unwrap_or_else(|| (crate::sim::kernel::SUPPORT * h_over_dx - 1e-9).ceil() as u32)
+    }
 }
 
 /// `[analytic]`: the analytic solution the run is compared with.

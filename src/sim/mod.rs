@@ -323,6 +323,8 @@ impl Simulation {
             let Some(k) = z.attach else { continue };
             if self.params.wall_moves.get(k).copied().unwrap_or(false) {
                 z.shape.translate(dt * self.params.wall_velocity.get(k).copied().unwrap_or_default());
+                // The wall's particles wrap at a periodic edge; the zone goes with them.
+                z.shape.wrap(&self.params.domain);
             }
         }
     }

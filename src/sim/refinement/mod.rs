@@ -67,9 +67,9 @@ pub struct RefineParams {
 }
 
 impl RefineParams {
-    /// Target mass (kg/m) at `x`.
-    pub fn target_mass(&self, x: DVec2) -> f64 {
-        let dx = zones::target_dx(&self.zones, self.base_dx, self.band, x);
+    /// Target mass (kg/m) at `x` in `domain` (zones reach across its periodic edges).
+    pub fn target_mass(&self, x: DVec2, domain: &Domain) -> f64 {
+        let dx = zones::target_dx(&self.zones, self.base_dx, self.band, x, domain);
         self.rho0 * dx * dx
     }
 
@@ -115,7 +115,7 @@ pub fn refine(
             if parts.kind[i] != Kind::Fluid {
                 return (0.0, Tag::Keep);
             }
-            let mt = rp.target_mass(parts.x[i]);
+            let mt = rp.target_mass(parts.x[i], domain);
             let r = parts.m[i] / mt;
             (
                 mt,
