@@ -232,6 +232,7 @@ fn run_case(a: RunArgs, max_particles: Option<u64>) -> ExitCode {
         Ok(s) => s,
         Err(code) => return code,
     };
+    let budget = max_particles.unwrap_or_else(vrsph::scene::default_max_particles);
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
@@ -250,10 +251,18 @@ fn run_case(a: RunArgs, max_particles: Option<u64>) -> ExitCode {
         rerun: rerun.target(),
         rerun_every: rerun.rerun_every,
         rerun_field: Some(rerun.rerun_field.clone()),
+        max_particles: Some(budget),
     };
     match run(&src, &opts) {
         Ok(out) => {
             let s = &out.summary;
+            if let Some(r) = s.refinement.as_ref().filter(|r| r.splits_refused > 0) {
+                eprintln!(
+                    "warning: {} splits were not made: they would have taken the run past the particle budget of {} \
+                     (--max-particles)",
+                    r.splits_refused, budget
+                );
+            }
             if !quiet {
                 println!("{}", serde_json::to_string_pretty(s).unwrap_or_default());
             }

@@ -36,6 +36,8 @@ pub struct RunOptions {
     pub rerun_every: u64,
     /// The field that colours the logged particles (default `speed`).
     pub rerun_field: Option<String>,
+    /// Particle budget for refinement (splits beyond it are refused and counted); None: none.
+    pub max_particles: Option<u64>,
 }
 
 /// The JSON summary of a run (every key is documented in the README).
@@ -96,6 +98,9 @@ pub struct RefinementSummary {
     pub splits: u64,
     /// Pairs merged over the run.
     pub merges: u64,
+    /// Splits not made over the run because they would have exceeded the particle budget
+    /// (`--max-particles`).
+    pub splits_refused: u64,
     /// Fluid particles per refinement level at the end (index = level).
     pub particles_per_level: Vec<usize>,
 }
@@ -176,6 +181,9 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
     let analytic = scene.analytic();
     let mut metrics = Metrics::new(opts.metrics.as_ref(), analytic.as_ref())?;
     let mut sim = scene.build(opts.threads);
+    if let Some(max) = opts.max_particles {
+        sim.set_particle_budget(usize::try_from(max).unwrap_or(usize::MAX));
+    }
     let d0 = sim.diagnostics();
     let end = opts.until.unwrap_or(scene.time.end);
     metrics.row(&sim, analytic.as_ref())?;
@@ -312,6 +320,7 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
         refinement: sim.params.refine.as_ref().map(|_| RefinementSummary {
             splits: sim.total_refine.splits,
             merges: sim.total_refine.merges,
+            splits_refused: sim.total_refine.refused,
             particles_per_level: sim.particles_per_level(),
         }),
     };

@@ -174,3 +174,15 @@ fn a_zone_attached_to_a_wall_that_does_not_move_is_refused() {
     let z = "[[wall]]\nshape = \"box\"\nmin = [0.4, 0.4]\nmax = [0.6, 0.6]\n[[zone]]\nshape = \"box\"\nmin = [0.3, 0.3]\nmax = [0.7, 0.7]\ndx = 0.025\nattach = 0\n[[block]]";
     expect(("[[block]]", z), &["bad.toml:25:10", "zone[0].attach", "does not move", "moves = true"]);
 }
+
+#[test]
+fn a_zone_deeper_than_four_levels_is_refused() {
+    let z = "[[zone]]\nshape = \"box\"\nmin = [0.2, 0.2]\nmax = [0.4, 0.4]\ndx = 0.003\n[[block]]";
+    expect(("[[block]]", z), &["bad.toml:20:6", "zone[0].dx", "16x refinement"]);
+    let ok = GOOD.replacen(
+        "[[block]]",
+        "[[zone]]\nshape = \"box\"\nmin = [0.2, 0.2]\nmax = [0.4, 0.4]\ndx = 0.003125\n[[block]]",
+        1,
+    );
+    check(&ok).unwrap();
+}

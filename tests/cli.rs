@@ -296,3 +296,36 @@ fn h_over_dx_can_be_raised_on_a_walled_case() {
         assert_eq!(total - 1600, walls, "h/dx {hdx}: {text}");
     }
 }
+
+#[test]
+fn refinement_stops_at_the_particle_budget_and_says_so() {
+    // The refined Taylor-Green (2500 base particles, its zone would add about 2500 more) with a
+    // budget of 3000 particles: the count never passes it, the summary counts the splits not
+    // made and the run warns.
+    let dir = tempfile::tempdir().unwrap();
+    let sum = dir.path().join("s.json");
+    let out = vrsph()
+        .args(["run", "cases/taylor_green_refined.toml", "--steps", "3", "--quiet", "--max-particles", "3000"])
+        .arg("--summary")
+        .arg(&sum)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("splits were not made") && err.contains("3000"), "{err}");
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
+    let total = s["particles"].as_u64().unwrap() + s["wall_particles"].as_u64().unwrap();
+    assert!(total <= 3000 && total > 2900, "{total} particles");
+    assert!(s["refinement"]["splits_refused"].as_u64().unwrap() > 100, "{}", s["refinement"]);
+    // Without the budget the same run refines fully and refuses nothing.
+    let out = vrsph()
+        .args(["run", "cases/taylor_green_refined.toml", "--steps", "3", "--quiet"])
+        .arg("--summary")
+        .arg(&sum)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
+    assert_eq!(s["refinement"]["splits_refused"], 0);
+    assert!(s["particles"].as_u64().unwrap() > 4000);
+}

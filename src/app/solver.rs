@@ -145,7 +145,8 @@ pub struct SolverCore {
 impl SolverCore {
     /// Builds the core for a validated scene.
     pub fn new(src: SceneSource, threads: usize) -> Self {
-        let sim = src.scene.build(threads);
+        let mut sim = src.scene.build(threads);
+        sim.set_particle_budget(crate::scene::default_max_particles() as usize);
         let analytic = src.scene.analytic();
         SolverCore {
             src: Arc::new(src),
@@ -201,6 +202,7 @@ impl SolverCore {
 
     fn rebuild(&mut self) {
         self.sim = self.src.scene.build(self.threads);
+        self.sim.set_particle_budget(crate::scene::default_max_particles() as usize);
         self.analytic = self.src.scene.analytic();
         self.error = None;
         self.notice = None;
@@ -366,6 +368,7 @@ impl SolverCore {
             refinement: self.sim.params.refine.as_ref().map(|_| RefinementSummary {
                 splits: tr.splits,
                 merges: tr.merges,
+                splits_refused: tr.refused,
                 particles_per_level: per_level.clone(),
             }),
             per_level,

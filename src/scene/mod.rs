@@ -383,10 +383,17 @@ impl SceneSource {
                     format!("`{key}.dx` = {}: expected a target spacing in (0, 4 dx] = (0, {}] m", z.dx, 4.0 * dx),
                 ));
             }
-            if z.dx < dx / 64.0 {
+            // Four levels at most: each level quarters the mass, and the neighbour search of the
+            // finest particles scans cells sized for the coarsest, (h_max / h_min)^2 more
+            // candidates (256 at four levels).
+            if z.dx < dx / 16.0 * (1.0 - 1e-12) {
                 return Err(self.error_at(
                     &format!("{key}.dx"),
-                    format!("`{key}.dx` = {} asks for more than 64x refinement of dx = {dx}: too many particles", z.dx),
+                    format!(
+                        "`{key}.dx` = {} asks for more than 16x refinement of dx = {dx} (four levels): the particle \
+                         count would grow 256-fold and the neighbour search with it; refine the base dx instead",
+                        z.dx
+                    ),
                 ));
             }
             if let Some(w) = z.attach
@@ -641,6 +648,7 @@ impl Scene {
             rho0: self.fluid.rho0,
             every: c.every,
             zones: self.sim_zones(),
+            max_particles: usize::MAX,
         })
     }
 

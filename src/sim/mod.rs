@@ -347,6 +347,7 @@ impl Simulation {
         self.last_refine = c;
         self.total_refine.splits += c.splits;
         self.total_refine.merges += c.merges;
+        self.total_refine.refused += c.refused;
         t.refine += t0.elapsed().as_secs_f64();
     }
 
@@ -367,6 +368,14 @@ impl Simulation {
         });
         self.total_times.add(&t);
         self.last_refine
+    }
+
+    /// Sets the particle budget for refinement: splits that would take the particle count (all
+    /// kinds) above `max` are not made, and counted in `total_refine.refused`.
+    pub fn set_particle_budget(&mut self, max: usize) {
+        if let Some(r) = self.params.refine.as_mut() {
+            r.max_particles = max;
+        }
     }
 
     /// The refinement zones (empty when refinement is off).

@@ -64,6 +64,9 @@ pub struct RefineParams {
     pub every: u64,
     /// The zones.
     pub zones: Vec<Zone>,
+    /// Particle budget (all kinds): a split that would take the count above it is not made
+    /// (counted in [`RefineCounts::refused`]). `usize::MAX`: no budget.
+    pub max_particles: usize,
 }
 
 impl RefineParams {
@@ -89,6 +92,8 @@ pub struct RefineCounts {
     pub splits: u64,
     /// Pairs merged.
     pub merges: u64,
+    /// Splits not made because they would have exceeded the particle budget.
+    pub refused: u64,
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -223,6 +228,8 @@ pub fn refine(
         remove[b] = true;
         counts.merges += 1;
     }
+    // Live particles once the merges are applied; splits go in slot order until the budget.
+    let mut live = n - pairs.len();
     for i in 0..n {
         if tags[i] != Tag::Split {
             continue;
@@ -238,6 +245,11 @@ pub fn refine(
             rp.split_h,
             rp.orient,
         );
+        if live + ds.len() - 1 > rp.max_particles {
+            counts.refused += 1;
+            continue;
+        }
+        live += ds.len() - 1;
         let (a, drho, shift, rho) = (parts.a[i], parts.drho[i], parts.shift[i], parts.rho[i]);
         for d in ds {
             let k = parts.push(NewParticle {
