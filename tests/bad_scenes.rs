@@ -186,3 +186,23 @@ fn a_zone_deeper_than_four_levels_is_refused() {
     );
     check(&ok).unwrap();
 }
+
+#[test]
+fn a_wall_no_fluid_can_reach_is_refused() {
+    // A unit mistake: a small wall 1000 m from a 1 m domain (it used to stretch the neighbour
+    // grid over the gap: 2.1 GB and 700 times the time per step).
+    let far = "[[wall]]\nshape = \"box\"\nmin = [1000.0, 0.4]\nmax = [1000.2, 0.6]\n[[block]]";
+    let text = GOOD.replace("periodic = [true, true]", "periodic = [false, true]").replacen("[[block]]", far, 1);
+    let err = check(&text).expect_err("accepted a box 1000 m away");
+    assert!(err.starts_with("bad.toml:16:1") && err.contains("wall[0]") && err.contains("along x"), "{err}");
+    // Along a periodic x the same wall is accepted: its particles wrap into the domain.
+    check(&GOOD.replacen("[[block]]", far, 1)).unwrap();
+    let far = "[[wall]]\nshape = \"circle\"\ncenter = [0.5, -300.0]\nradius = 0.1\n[[block]]";
+    let closed = GOOD.replace("periodic = [true, true]", "periodic = [true, false]");
+    let text = closed.replacen("[[block]]", far, 1);
+    let err = check(&text).expect_err("accepted a circle 300 m below a closed domain");
+    assert!(err.contains("wall[0]") && err.contains("along y"), "{err}");
+    // On a periodic axis nothing is outside, and a wall next to the domain is fine.
+    check(&GOOD.replacen("[[block]]", "[[wall]]\nshape = \"box\"\nmin = [0.4, 0.4]\nmax = [0.6, 0.6]\n[[block]]", 1))
+        .unwrap();
+}

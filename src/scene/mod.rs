@@ -100,6 +100,28 @@ fn locate(text: &str, path: &str) -> Option<std::ops::Range<usize>> {
     span
 }
 
+/// The bounding box (m) of a wall's particles, `layers` deep at spacing `dx` (None when the
+/// shape lacks its keys).
+fn wall_bounds(w: &WallCfg, dx: f64, layers: u32) -> Option<(DVec2, DVec2)> {
+    let grow = layers as f64 * dx;
+    match w.shape {
+        WallShape::Container | WallShape::Box => {
+            let (min, max) = (DVec2::from(w.min?), DVec2::from(w.max?));
+            Some((min - grow, max + grow))
+        }
+        WallShape::Circle => {
+            let (c, r) = (DVec2::from(w.center?), w.radius?);
+            Some((c - r, c + r))
+        }
+        WallShape::Polyline => {
+            let pts = w.points.as_ref()?;
+            let lo = pts.iter().fold(DVec2::INFINITY, |a, p| a.min(DVec2::from(*p)));
+            let hi = pts.iter().fold(DVec2::NEG_INFINITY, |a, p| a.max(DVec2::from(*p)));
+            Some((lo - grow, hi + grow))
+        }
+    }
+}
+
 /// The first float literal in the document that is not finite (`nan`, `inf`, `-inf`): its dotted
 /// key path (`wall[0].max[0]`), its text and its byte span. Every number a scene holds is a
 /// length, a speed, a coefficient or a time, so none may be non-finite.
@@ -561,6 +583,34 @@ impl SceneSource {
         }
         if w.velocity.iter().any(|v| !v.is_finite()) {
             return Err(self.error_at(&format!("{key}.velocity"), "wall velocity must be finite".into()));
+        }
+        // A wall that stays put and lies beyond the reach of every fluid particle (fluid farther
+        // than 8 h outside a closed domain stops the run as unstable; a wall acts within 2 h) does
+        // nothing but stretch the neighbour grid over the gap: a unit mistake, refused.
+        let s = &self.scene;
+        if !w.moves
+            && let Some((lo, hi)) = wall_bounds(w, s.resolution.dx, w.layers_for(s.resolution.h_over_dx))
+        {
+            let reach = (2.0 + 8.0) * h;
+            for ax in 0..2 {
+                if s.domain.periodic[ax] {
+                    continue;
+                }
+                let gap = (s.domain.min[ax] - hi[ax]).max(lo[ax] - s.domain.max[ax]);
+                if gap > reach {
+                    return Err(self.error_at(
+                        &key,
+                        format!(
+                            "`{key}` lies {gap:.4e} m outside the domain [{:?}, {:?}] along {}: no fluid particle can \
+                             reach it (fluid more than 8 h outside stops the run), and it would stretch the neighbour \
+                             grid over the gap; move it next to the fluid or remove it (is it in the scene's units, m?)",
+                            s.domain.min,
+                            s.domain.max,
+                            ["x", "y"][ax]
+                        ),
+                    ));
+                }
+            }
         }
         Ok(())
     }
