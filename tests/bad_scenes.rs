@@ -206,3 +206,19 @@ fn a_wall_no_fluid_can_reach_is_refused() {
     check(&GOOD.replacen("[[block]]", "[[wall]]\nshape = \"box\"\nmin = [0.4, 0.4]\nmax = [0.6, 0.6]\n[[block]]", 1))
         .unwrap();
 }
+
+#[test]
+fn side_velocities_only_on_a_container_side_that_exists() {
+    let box_wall = "[[wall]]\nshape = \"box\"\nmin = [0.4, 0.4]\nmax = [0.6, 0.6]\nside_velocity = { top = [1.0, 0.0] }\n[[block]]";
+    expect(("[[block]]", box_wall), &["wall[0].side_velocity", "for containers"]);
+    let closed = GOOD.replace("periodic = [true, true]", "periodic = [false, false]");
+    let no_top = "[[wall]]\nshape = \"container\"\nmin = [0.0, 0.0]\nmax = [1.0, 1.0]\nsides = [\"bottom\"]\nside_velocity = { top = [1.0, 0.0] }\n[[block]]";
+    let err = check(&closed.replacen("[[block]]", no_top, 1)).unwrap_err();
+    assert!(err.contains("Top side, which this container does not have"), "{err}");
+    let moving = "[[wall]]\nshape = \"container\"\nmin = [0.0, 0.0]\nmax = [1.0, 1.0]\nmoves = true\nside_velocity = { top = [1.0, 0.0] }\n[[block]]";
+    let err = check(&closed.replacen("[[block]]", moving, 1)).unwrap_err();
+    assert!(err.contains("moves = true"), "{err}");
+    let typo = "[[wall]]\nshape = \"container\"\nmin = [0.0, 0.0]\nmax = [1.0, 1.0]\nside_velocity = { lid = [1.0, 0.0] }\n[[block]]";
+    let err = check(&closed.replacen("[[block]]", typo, 1)).unwrap_err();
+    assert!(err.contains("unknown field `lid`"), "{err}");
+}

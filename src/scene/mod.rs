@@ -584,6 +584,27 @@ impl SceneSource {
         if w.velocity.iter().any(|v| !v.is_finite()) {
             return Err(self.error_at(&format!("{key}.velocity"), "wall velocity must be finite".into()));
         }
+        if let Some(sv) = &w.side_velocity {
+            let k2 = format!("{key}.side_velocity");
+            if w.shape != WallShape::Container {
+                return Err(self.error_at(&k2, format!("`{k2}` is for containers; this wall is a {:?}", w.shape)));
+            }
+            if w.moves {
+                return Err(self.error_at(
+                    &k2,
+                    format!("`{k2}` with `moves = true`: a moving container translates as one body at `velocity`"),
+                ));
+            }
+            let sides = w.sides.clone().unwrap_or_else(|| vec![Side::Bottom, Side::Top, Side::Left, Side::Right]);
+            for side in [Side::Bottom, Side::Top, Side::Left, Side::Right] {
+                if sv.of(side).is_some() && !sides.contains(&side) {
+                    return Err(self.error_at(
+                        &k2,
+                        format!("`{k2}` sets the {side:?} side, which this container does not have (`sides`)"),
+                    ));
+                }
+            }
+        }
         // A wall that stays put and lies beyond the reach of every fluid particle (fluid farther
         // than 8 h outside a closed domain stops the run as unstable; a wall acts within 2 h) does
         // nothing but stretch the neighbour grid over the gap: a unit mistake, refused.
@@ -795,7 +816,7 @@ impl Scene {
             for x in geometry::wall_points(w, dx, w.layers_for(self.resolution.h_over_dx)) {
                 parts.push(NewParticle {
                     x: domain.wrap(x),
-                    v: DVec2::from(w.velocity),
+                    v: DVec2::from(w.velocity_at(x.to_array())),
                     rho: self.fluid.rho0,
                     m: self.fluid.rho0 * dx * dx,
                     h,

@@ -273,6 +273,36 @@ pub enum Side {
     Right,
 }
 
+/// Per-side velocities of a container (m/s); an absent side takes the wall's `velocity`.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SideVelocity {
+    /// The side at y = min.y, corners included.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bottom: Option<[f64; 2]>,
+    /// The side at y = max.y, corners included.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub top: Option<[f64; 2]>,
+    /// The side at x = min.x.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub left: Option<[f64; 2]>,
+    /// The side at x = max.x.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub right: Option<[f64; 2]>,
+}
+
+impl SideVelocity {
+    /// The velocity set for `side`, if any.
+    pub fn of(&self, side: Side) -> Option<[f64; 2]> {
+        match side {
+            Side::Bottom => self.bottom,
+            Side::Top => self.top,
+            Side::Left => self.left,
+            Side::Right => self.right,
+        }
+    }
+}
+
 /// `[[wall]]`.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -304,6 +334,11 @@ pub struct WallCfg {
     /// Prescribed wall velocity (m/s): the no-slip condition's wall speed.
     #[serde(default)]
     pub velocity: [f64; 2],
+    /// Containers: a velocity (m/s) for single sides, overriding `velocity` there (a lid-driven
+    /// cavity's lid: `side_velocity = { top = [1.0, 0.0] }`). Corner particles belong to the
+    /// bottom and top sides.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub side_velocity: Option<SideVelocity>,
     /// Whether the wall's particles translate with `velocity` (a moving plate) or stay put
     /// (a lid whose surface slides).
     #[serde(default)]
@@ -311,6 +346,25 @@ pub struct WallCfg {
 }
 
 impl WallCfg {
+    /// The prescribed velocity (m/s) of the wall particle at `x`: the side's own velocity on a
+    /// container side that has one (points beyond the top or bottom edge belong to that side,
+    /// corners included), else `velocity`.
+    pub fn velocity_at(&self, x: [f64; 2]) -> [f64; 2] {
+        let (Some(sv), Some(min), Some(max)) = (self.side_velocity, self.min, self.max) else {
+            return self.velocity;
+        };
+        let side = if x[1] > max[1] {
+            Side::Top
+        } else if x[1] < min[1] {
+            Side::Bottom
+        } else if x[0] < min[0] {
+            Side::Left
+        } else {
+            Side::Right
+        };
+        sv.of(side).unwrap_or(self.velocity)
+    }
+
     /// The wall's layers: as set, or the fewest that cover the kernel support `2 h`.
     pub fn layers_for(&self, h_over_dx: f64) -> u32 {
         self.layers.unwrap_or_else(|| (crate::sim::kernel::SUPPORT * h_over_dx - 1e-9).ceil() as u32)
