@@ -195,6 +195,14 @@ fn a_wall_no_fluid_can_reach_is_refused() {
     let text = GOOD.replace("periodic = [true, true]", "periodic = [false, true]").replacen("[[block]]", far, 1);
     let err = check(&text).expect_err("accepted a box 1000 m away");
     assert!(err.starts_with("bad.toml:16:1") && err.contains("wall[0]") && err.contains("along x"), "{err}");
+    // A moving wall that can arrive within the run is accepted; one that cannot is refused.
+    let open_x = GOOD.replace("periodic = [true, true]", "periodic = [false, true]");
+    // (3 m from x = 1 less its 3 layers: a 1.85 m gap; reach 10 h = 0.65 m plus |v| x 0.1 s.)
+    let coming = "[[wall]]\nshape = \"box\"\nmin = [3.0, 0.4]\nmax = [3.1, 0.6]\nvelocity = [-20.0, 0.0]\nmoves = true\n[[block]]";
+    check(&open_x.replacen("[[block]]", coming, 1)).unwrap();
+    let too_far = coming.replace("velocity = [-20.0, 0.0]", "velocity = [-10.0, 0.0]");
+    let err = check(&open_x.replacen("[[block]]", &too_far, 1)).unwrap_err();
+    assert!(err.contains("during the run"), "{err}");
     // Along a periodic x the same wall is accepted: its particles wrap into the domain.
     check(&GOOD.replacen("[[block]]", far, 1)).unwrap();
     let far = "[[wall]]\nshape = \"circle\"\ncenter = [0.5, -300.0]\nradius = 0.1\n[[block]]";

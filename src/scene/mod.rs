@@ -605,14 +605,16 @@ impl SceneSource {
                 }
             }
         }
-        // A wall that stays put and lies beyond the reach of every fluid particle (fluid farther
-        // than 8 h outside a closed domain stops the run as unstable; a wall acts within 2 h) does
-        // nothing but stretch the neighbour grid over the gap: a unit mistake, refused.
+        // A wall beyond the reach of every fluid particle for the whole run (fluid farther than
+        // 8 h outside a closed domain stops the run as unstable, a wall acts within 2 h, a moving
+        // wall travels |v| time.end) does nothing but stretch the neighbour grid over the gap: a
+        // unit mistake, refused. So the particles' bounding box, which sizes the cell grid, stays
+        // within the domain grown by 10 h plus the walls' travel on closed axes.
         let s = &self.scene;
-        if !w.moves
-            && let Some((lo, hi)) = wall_bounds(w, s.resolution.dx, w.layers_for(s.resolution.h_over_dx))
-        {
-            let reach = (2.0 + 8.0) * h;
+        if let Some((lo, hi)) = wall_bounds(w, s.resolution.dx, w.layers_for(s.resolution.h_over_dx)) {
+            // A moving wall may come within reach during the run: allow its travel too.
+            let travel = if w.moves { DVec2::from(w.velocity).length() * s.time.end } else { 0.0 };
+            let reach = (2.0 + 8.0) * h + travel;
             for ax in 0..2 {
                 if s.domain.periodic[ax] {
                     continue;
@@ -623,8 +625,9 @@ impl SceneSource {
                         &key,
                         format!(
                             "`{key}` lies {gap:.4e} m outside the domain [{:?}, {:?}] along {}: no fluid particle can \
-                             reach it (fluid more than 8 h outside stops the run), and it would stretch the neighbour \
-                             grid over the gap; move it next to the fluid or remove it (is it in the scene's units, m?)",
+                             reach it during the run (fluid more than 8 h outside stops the run), and it would stretch \
+                             the neighbour grid over the gap; move it next to the fluid or remove it (is it in the \
+                             scene's units, m?)",
                             s.domain.min,
                             s.domain.max,
                             ["x", "y"][ax]
