@@ -256,7 +256,7 @@ fn scenes_beyond_the_particle_budget_are_refused_before_allocating() {
     let dir = tempfile::tempdir().unwrap();
     let case = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/dam_break.toml")).unwrap();
     let bad = dir.path().join("long_wall.toml");
-    std::fs::write(&bad, format!("{case}\n[[wall]]\nshape = \"polyline\"\npoints = [[0.0, -0.5], [1.0e9, -0.5]]\n"))
+    std::fs::write(&bad, format!("{case}\n[[wall]]\nshape = \"polyline\"\npoints = [[0.0, 0.0], [1.0e9, 0.0]]\n"))
         .unwrap();
     let out = vrsph().arg("check").arg(&bad).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
