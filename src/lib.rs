@@ -11,12 +11,14 @@
 //! - [`scene`]: scene files (`cases/*.toml`), the parameter declarations, validation and the
 //!   analytic solutions of the validation cases.
 //! - [`run`]: the headless runner behind `vrsph run` (summary, metrics).
-//!
+//! - [`colormap`]: the colour maps of the fields (viridis, blue-white-red).
+//! - [`log`]: logging to a rerun stream (feature `rerun`; without it, the message saying so).
 //! - [`app`], [`render`] (feature `gui`, default): the egui/eframe explorer and its wgpu
 //!   particle renderer.
 //!
 //! Feature flags: `gui` (default) builds the desktop explorer; without it
 //! (`--no-default-features`) only the solver, the scenes and the headless runner are built.
+//! `rerun` adds logging to rerun, `rrd-read` reading recordings back (the rerun test).
 
 #[cfg(feature = "gui")]
 pub mod app;

@@ -23,7 +23,7 @@ use crate::sim::refinement::zones::{Zone, ZoneShape};
 use crate::sim::{SimParams, Simulation};
 use analytic::Analytic;
 use glam::DVec2;
-use params::{PARAMS, ParamValue};
+use params::PARAMS;
 use std::path::Path;
 
 /// A scene error with its location.
@@ -840,10 +840,5 @@ impl Scene {
     /// The scene as TOML text that `vrsph run` accepts.
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_else(|e| format!("# could not serialise the scene: {e}\n"))
-    }
-
-    /// Reads a declared parameter's current value.
-    pub fn get_param(&self, key: &str) -> Option<ParamValue> {
-        params::param(key).and_then(|d| (d.get)(self))
     }
 }

@@ -428,7 +428,8 @@ pub struct RefinementCfg {
     /// Merged h: "spacing" (keep h/dx) or "kernel" (kernel matching, the paper).
     #[serde(default)]
     pub merge_h: MergeH,
-    /// Merged density: "volume" or "mean".
+    /// Merged density: "volume" (the default: the pair's volume is kept), "mean" or
+    /// "summation" (Shepard re-summation at the merged position).
     #[serde(default)]
     pub merge_density: MergeDensity,
     /// Merge candidates have mass below this fraction of the target.

@@ -21,11 +21,6 @@ impl Tait {
         Tait { rho0, c0, gamma, p_background, b: c0 * c0 * rho0 / gamma }
     }
 
-    /// The stiffness `B` (Pa).
-    pub fn b(&self) -> f64 {
-        self.b
-    }
-
     /// Pressure (Pa) at density `rho` (kg/m^3).
     #[inline(always)]
     pub fn pressure(&self, rho: f64) -> f64 {

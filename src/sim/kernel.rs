@@ -133,12 +133,6 @@ impl Kernel {
     pub fn w0(&self, h: f64) -> f64 {
         self.sigma / (h * h)
     }
-
-    /// Support radius `2h` in m.
-    #[inline]
-    pub fn radius(&self, h: f64) -> f64 {
-        SUPPORT * h
-    }
 }
 
 /// Interaction radius of a pair (m): a pair interacts within *either* particle's support,

@@ -2,7 +2,8 @@
 //! and out, with no knowledge of its viewers.
 //!
 //! [`Simulation::step`] runs a short list of timed stages: drift (integrate), neighbours,
-//! boundary, rates (density rate and forces, fused), kick (integrate), check.
+//! boundary, rates (density rate and forces, fused), kick (integrate), check, then moves the
+//! attached zones and runs the refinement pass (refine) when it is due.
 
 pub mod boundary;
 pub mod continuity;

@@ -215,11 +215,6 @@ impl NeighborList {
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }
-
-    /// Total number of (directed) neighbour entries.
-    pub fn total_pairs(&self) -> usize {
-        self.chunks.iter().map(|c| c.idx.len()).sum()
-    }
 }
 
 /// The O(N^2) oracle: the same pair rule as [`NeighborList`], each list sorted by slot.

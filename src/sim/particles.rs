@@ -176,9 +176,4 @@ impl Particles {
     pub fn h_min_fluid(&self) -> f64 {
         self.h.iter().zip(&self.kind).filter(|(_, k)| **k == Kind::Fluid).map(|(h, _)| *h).fold(f64::INFINITY, f64::min)
     }
-
-    /// Slot of the particle with this stable id, if it still exists.
-    pub fn slot_of(&self, id: u64) -> Option<usize> {
-        self.id.iter().position(|&k| k == id)
-    }
 }
