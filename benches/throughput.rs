@@ -4,7 +4,8 @@
 //!
 //! `cargo bench --bench throughput` (add `-- --quick` for fewer repetitions, `-- --skin X` to
 //! set the neighbour lists' Verlet skin in units of h_min; the scene default is 0.3, 0 rebuilds
-//! the lists every step).
+//! the lists every step; `-- --set KEY=VALUE` (repeatable) to override a declared parameter of
+//! the case, e.g. `--set physics.shifting.beta=0` for the case without shifting).
 
 use std::path::Path;
 use std::time::Instant;
@@ -21,9 +22,10 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let skin: Option<f64> =
         args.iter().position(|a| a == "--skin").and_then(|k| args.get(k + 1)).and_then(|v| v.parse().ok());
+    let sets: Vec<String> = args.windows(2).filter(|w| w[0] == "--set").map(|w| w[1].clone()).collect();
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/taylor_green.toml");
     println!(
-        "# Taylor-Green, Wendland C2, h/dx 1.3; median of {reps} runs each; skin {}",
+        "# Taylor-Green, Wendland C2, h/dx 1.3; median of {reps} runs each; skin {}; sets {sets:?}",
         skin.map_or("0.3 (default)".to_string(), |s| s.to_string())
     );
     println!(
@@ -32,7 +34,9 @@ fn main() {
     );
     let mut per_n = Vec::new();
     for (dx, steps) in [(0.01, 60), (0.005, 30), (0.0025, 12)] {
-        let src = SceneSource::open(&path, &[format!("resolution.dx={dx}")]).expect("scene");
+        let mut all = vec![format!("resolution.dx={dx}")];
+        all.extend(sets.iter().cloned());
+        let src = SceneSource::open(&path, &all).expect("scene");
         let mut rates = [0.0; 2];
         for (k, threads) in [1usize, 2].into_iter().enumerate() {
             let mut ps = Vec::new();

@@ -42,11 +42,11 @@ fn run_writes_summary_and_metrics() {
     }
     let row = |key: &str| doc.iter().find(|(n, _)| n[0] == key).map(|(_, names)| names.clone()).unwrap();
     let errors: Vec<String> = s["errors"].as_object().unwrap().keys().cloned().collect();
-    for k in ["velocity_l2_rel", "velocity_linf_rel", "decay_rel", "amplitude", "amplitude_exact"] {
+    for k in ["velocity_l2_rel", "velocity_linf_rel", "decay_rel", "decay_max_rel", "amplitude", "amplitude_exact"] {
         assert!(s["errors"][k].as_f64().unwrap().is_finite(), "errors.{k}");
         assert!(row("errors").iter().any(|d| d == k), "errors.{k} undocumented");
     }
-    assert_eq!(errors.len(), 5, "{errors:?}");
+    assert_eq!(errors.len(), 6, "{errors:?}");
     let mut stages: Vec<String> = s["stage_secs"].as_object().unwrap().keys().cloned().collect();
     let mut doc_stages = row("stage_secs");
     stages.sort();
@@ -65,7 +65,7 @@ fn run_writes_summary_and_metrics() {
     let mut lines = m.lines();
     let header = lines.next().unwrap();
     assert!(header.starts_with("time,step,dt,particles,kinetic_energy,mass,momentum_x,momentum_y,v_max"), "{header}");
-    assert!(header.ends_with("decay_rel,amplitude,amplitude_exact"));
+    assert!(header.ends_with("decay_rel,decay_max_rel,amplitude,amplitude_exact"));
     let cols = header.split(',').count();
     let rows: Vec<&str> = lines.collect();
     assert!(rows.len() >= 3);
@@ -275,7 +275,12 @@ fn a_scene_whose_fluid_is_all_inside_a_wall_is_refused() {
         let out = vrsph().arg(cmd).arg(&bad).output().unwrap();
         assert_eq!(out.status.code(), Some(2), "{cmd}");
         let err = String::from_utf8_lossy(&out.stderr);
-        assert!(err.contains("no fluid particle is left") && err.contains("buried.toml:36:1"), "{cmd}: {err}");
+        // Located at the first block of the case.
+        let line = case.lines().position(|l| l.starts_with("[[block]]")).unwrap() + 1;
+        assert!(
+            err.contains("no fluid particle is left") && err.contains(&format!("buried.toml:{line}:1")),
+            "{cmd}: {err}"
+        );
     }
 }
 

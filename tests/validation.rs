@@ -131,11 +131,38 @@ fn taylor_green_with_a_refinement_zone() {
         assert!(rf.splits > 100 && rf.merges > 50 && rf.particles_per_level.len() >= 2, "{rf:?}");
         s.errors.as_ref().unwrap()["velocity_l2_rel"]
     };
+    // The uniform references with the refined case's shifting (Fickian, A = 10), not the
+    // uniform case's own (Xu): like against like.
+    let fickian = "physics.shifting.model=fickian";
     let uniform =
-        |dx: &str| errors_at(&jittered(case("taylor_green.toml", &[dx, shift]), 0.05), 0.5)["velocity_l2_rel"];
+        |dx: &str| errors_at(&jittered(case("taylor_green.toml", &[dx, fickian, shift]), 0.05), 0.5)["velocity_l2_rel"];
     let coarse = uniform("resolution.dx=0.04");
     let fine = uniform("resolution.dx=0.02");
     eprintln!("Taylor-Green t = 0.5, L2: refined {r:.4}, uniform 25^2 {coarse:.4}, uniform 50^2 {fine:.4}");
     assert!(r < 0.85 * coarse, "refined {r} vs uniform coarse {coarse}");
     assert!(r < 1.75 * fine, "refined {r} vs uniform fine {fine}");
+}
+
+#[test]
+fn the_default_case_is_accurate_from_a_lattice_and_from_a_jittered_start() {
+    // cases/taylor_green.toml as shipped (100 x 100, Re 100, Xu shifting with beta = 1) to its
+    // end, t = 0.5, from its lattice and from the lattice jittered by 0.1 dx (PySPH's start).
+    // Measured: lattice decay 0.09%, velocity L2 0.96%, max-speed decay 0.93%; jittered 0.29%,
+    // 0.92%, 0.88% (without shifting the lattice start ends 65% off). Bounds: the accuracy
+    // goals of the best WCSPH codes on this case (PySPH EDAC: 0.63% max-speed decay, 0.9% L1
+    // velocity): decay 0.5%, L2 1%. The max-speed decay is above PySPH's 0.63%: held at 1.2%,
+    // so that it does not get worse (it is the largest particle speed, so particle noise adds
+    // to it directly).
+    let shipped = case("taylor_green.toml", &[]);
+    assert!(shipped.scene.physics.shifting.is_some(), "the default case ships with shifting");
+    for (name, src) in [("lattice", shipped.clone()), ("jittered 0.1 dx", jittered(shipped, 0.1))] {
+        let e = errors_at(&src, 0.5);
+        eprintln!(
+            "default Taylor-Green, {name}: decay {:.4}, max-speed decay {:.4}, L2 {:.4}",
+            e["decay_rel"], e["decay_max_rel"], e["velocity_l2_rel"]
+        );
+        assert!(e["decay_rel"] < 5e-3, "{name}: decay {}", e["decay_rel"]);
+        assert!(e["velocity_l2_rel"] < 1e-2, "{name}: L2 {}", e["velocity_l2_rel"]);
+        assert!(e["decay_max_rel"] < 1.2e-2, "{name}: max-speed decay {}", e["decay_max_rel"]);
+    }
 }

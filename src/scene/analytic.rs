@@ -82,7 +82,7 @@ impl Analytic {
     pub fn error_keys(&self) -> &'static [&'static str] {
         match self {
             Analytic::TaylorGreen { .. } => {
-                &["velocity_l2_rel", "velocity_linf_rel", "decay_rel", "amplitude", "amplitude_exact"]
+                &["velocity_l2_rel", "velocity_linf_rel", "decay_rel", "decay_max_rel", "amplitude", "amplitude_exact"]
             }
             Analytic::Poiseuille { .. } => &["velocity_l2_rel", "velocity_linf_rel"],
             Analytic::Hydrostatic { .. } => &["pressure_l2_rel", "pressure_linf_rel", "velocity_max"],
@@ -158,6 +158,10 @@ impl Analytic {
                 out.insert("velocity_l2_rel".into(), (n.err2 / n.ref2).sqrt());
                 out.insert("velocity_linf_rel".into(), n.err_max / amp);
                 out.insert("decay_rel".into(), (vs / ss / amp - 1.0).abs());
+                // PySPH's definition: the largest particle speed against the exact amplitude
+                // (the exact field's largest speed), |max |v| - A| / A.
+                let vmax = fluid.iter().map(|&i| p.v[i].length()).fold(0.0, f64::max);
+                out.insert("decay_max_rel".into(), (vmax / amp - 1.0).abs());
                 out.insert("amplitude".into(), vs / ss);
                 out.insert("amplitude_exact".into(), amp);
             }

@@ -657,12 +657,15 @@ impl Scene {
             nu: self.physics.viscosity.as_ref().map(|v| v.nu),
             body_force: self.physics.body_force.as_ref().map(|b| DVec2::new(b.x, b.y)),
             xi: self.physics.density_diffusion.as_ref().map(|d| d.xi),
-            shift: self.physics.shifting.as_ref().map(|c| crate::sim::shifting::ShiftParams {
-                model: c.model,
-                a: c.a,
-                beta: c.beta,
-                u_ref: self.fluid.u_max,
-                surface_c: crate::sim::shifting::SURFACE_C,
+            // A zero coefficient turns the term off (it then costs nothing).
+            shift: self.physics.shifting.as_ref().filter(|c| c.coefficient() > 0.0).map(|c| {
+                crate::sim::shifting::ShiftParams {
+                    model: c.model,
+                    a: c.a,
+                    beta: c.beta,
+                    u_ref: self.fluid.u_max,
+                    surface_c: crate::sim::shifting::SURFACE_C,
+                }
             }),
             cfl: self.time.cfl,
             density_bound: self.time.density_bound,

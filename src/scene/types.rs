@@ -164,6 +164,16 @@ pub struct ShiftingCfg {
     pub beta: f64,
 }
 
+impl ShiftingCfg {
+    /// The active model's coefficient: `a` for Fickian, `beta` for Xu (0: shifting off).
+    pub fn coefficient(&self) -> f64 {
+        match self.model {
+            ShiftModel::Fickian => self.a,
+            ShiftModel::Xu => self.beta,
+        }
+    }
+}
+
 fn default_shift_a() -> f64 {
     crate::sim::shifting::A_DEFAULT
 }
