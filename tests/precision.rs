@@ -1,8 +1,8 @@
 //! The state is f64. This test shows that round-off does not limit accuracy at the finest
 //! resolution of the validation cases: re-running with the state rounded to f32 after every
-//! step changes the analytic error by less than 1e-4 of itself (measured: 8e-7 Poiseuille,
-//! 1.1e-5 Taylor-Green; the bound leaves ten times the larger), so f64 (with 2^29 times smaller
-//! round-off) is certainly not the limit. The Poiseuille case is the demanding one:
+//! step changes the analytic error by less than 1e-4 of itself (measured: 8.2e-6 Poiseuille,
+//! 1.2e-5 Taylor-Green, both as shipped; the bound leaves eight times the larger), so f64 (with
+//! 2^29 times smaller round-off) is certainly not the limit. The Poiseuille case is the demanding one:
 //! positions ~1e-3 m move ~1.6e-9 m a step, only ~14 f32 ulps.
 
 mod common;

@@ -54,10 +54,13 @@ fn poiseuille_profile_matches_the_series() {
     // -sum V_j y^2 F is 0.974 of its continuum value and the 0.01 h^2 regularisation removes
     // about 1.3% more, so the viscosity is about 4% low and the profile about 4% high
     // (measured 2.9% at t = 0.225, volume-weighted, 3.9% at steady state). Tolerance 5%. With the cubic spline
-    // (lattice sum 1.0105) the two effects cancel: measured 0.21%, tolerance 1%.
-    let w = errors_at(&poiseuille(&[]), 0.225);
+    // (lattice sum 1.0105) the two effects cancel: measured 0.21%, tolerance 1%. The case ships
+    // with the cubic spline.
+    let w = errors_at(&poiseuille(&["resolution.kernel=wendland_c2"]), 0.225);
     assert!(w["velocity_l2_rel"] < 0.05, "Wendland L2 {}", w["velocity_l2_rel"]);
-    let c = errors_at(&poiseuille(&["resolution.kernel=cubic_spline"]), 0.225);
+    let shipped = poiseuille(&[]);
+    assert_eq!(shipped.scene.resolution.kernel, vrsph::sim::kernel::KernelKind::CubicSpline);
+    let c = errors_at(&shipped, 0.225);
     assert!(c["velocity_l2_rel"] < 0.01, "cubic L2 {}", c["velocity_l2_rel"]);
     assert!(c["velocity_linf_rel"] < 0.01, "cubic Linf {}", c["velocity_linf_rel"]);
 }
@@ -70,8 +73,9 @@ fn poiseuille_with_a_refined_wall_band() {
     // uniform; cubic spline 0.28% refined against 0.21% uniform (the paper's hexagon with
     // h = 0.9 h: 1.29%, docs/refinement-study.md). Tolerances: the uniform ones (Wendland 5%,
     // cubic 1%), and within 0.5 points of the uniform Wendland run.
-    let uniform = errors_at(&poiseuille(&[]), 0.225)["velocity_l2_rel"];
-    let refined_src = poiseuille_case("poiseuille_refined.toml", &[]);
+    let wendland = "resolution.kernel=wendland_c2";
+    let uniform = errors_at(&poiseuille(&[wendland]), 0.225)["velocity_l2_rel"];
+    let refined_src = poiseuille_case("poiseuille_refined.toml", &[wendland]);
     let out = run(&refined_src, &RunOptions { until: Some(0.225), threads: 2, ..Default::default() }).expect("run");
     let s = &out.summary;
     assert!(s.stable, "{:?}", s.error);
@@ -79,7 +83,8 @@ fn poiseuille_with_a_refined_wall_band() {
     let rf = s.refinement.as_ref().expect("refinement summary");
     assert!(rf.splits >= 80 && rf.particles_per_level.len() == 2, "{rf:?}");
     let refined = s.errors.as_ref().unwrap()["velocity_l2_rel"];
-    let cubic = errors_at(&poiseuille_case("poiseuille_refined.toml", &["resolution.kernel=cubic_spline"]), 0.225)["velocity_l2_rel"];
+    // The refined case as shipped (cubic spline).
+    let cubic = errors_at(&poiseuille_case("poiseuille_refined.toml", &[]), 0.225)["velocity_l2_rel"];
     eprintln!(
         "Poiseuille t = 0.225, L2: Wendland refined {refined:.4}, uniform {uniform:.4}; cubic refined {cubic:.4}"
     );
@@ -93,12 +98,15 @@ fn hydrostatic_column_pressure() {
     // 0.4 m of water, walls below and at the sides, free surface on top, started hydrostatic.
     // Wendland C2 at h/dx = 1.3: the pressure gradient's lattice moment is 0.974, so the
     // equilibrium pressure is 2.7% above rho0 g depth, plus an undamped acoustic oscillation of
-    // 1-2% (measured up to 5.0% at t <= 1 s); tolerance 6%. Cubic spline (moment 1.0105,
-    // measured <= 1.5%): tolerance 2.5%.
-    let w = errors_at(&case("hydrostatic_tank.toml", &[]), 0.5);
+    // 1-2% (measured up to 5.0% at t <= 1 s); tolerance 6%. Cubic spline (moment 1.0105), as
+    // the case ships: measured 0.40% at t = 0.5 and 0.52% at t = 1; tolerance 1% (the
+    // start-up's acoustic oscillation reaches 1.8% near t = 0.1-0.25, below 1.5% after).
+    let w = errors_at(&case("hydrostatic_tank.toml", &["resolution.kernel=wendland_c2"]), 0.5);
     assert!(w["pressure_l2_rel"] < 0.06, "Wendland {}", w["pressure_l2_rel"]);
-    let c = errors_at(&case("hydrostatic_tank.toml", &["resolution.kernel=cubic_spline"]), 0.5);
-    assert!(c["pressure_l2_rel"] < 0.025, "cubic {}", c["pressure_l2_rel"]);
+    let shipped = case("hydrostatic_tank.toml", &[]);
+    assert_eq!(shipped.scene.resolution.kernel, vrsph::sim::kernel::KernelKind::CubicSpline);
+    let c = errors_at(&shipped, 0.5);
+    assert!(c["pressure_l2_rel"] < 0.01, "cubic {}", c["pressure_l2_rel"]);
     // The water stays essentially at rest: spurious speeds below 2% of sqrt(g H) = 2 m/s.
     assert!(c["velocity_max"] < 0.04, "spurious speed {}", c["velocity_max"]);
 }
