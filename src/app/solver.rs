@@ -261,14 +261,7 @@ impl SolverCore {
         let src = Arc::make_mut(&mut self.src);
         (decl.set)(&mut src.scene, &v);
         if decl.live {
-            let s = &src.scene;
-            let p = &mut self.sim.params;
-            p.nu = s.physics.viscosity.as_ref().map(|v| v.nu);
-            p.xi = s.physics.density_diffusion.as_ref().map(|d| d.xi);
-            p.body_force = s.physics.body_force.as_ref().map(|b| DVec2::new(b.x, b.y));
-            p.shift = s.sim_params().shift;
-            p.cfl = s.time.cfl;
-            p.density_bound = s.time.density_bound;
+            src.scene.apply_live(&mut self.sim.params);
         } else {
             self.notice = Some(format!("`{key}` applies on reset"));
         }

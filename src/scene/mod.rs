@@ -649,6 +649,20 @@ impl SceneSource {
 }
 
 impl Scene {
+    /// Applies the live parameters (those declared `live` in [`params::PARAMS`]) to a running
+    /// simulation's parameters: every field of [`SimParams`] that a live key feeds, taken from
+    /// [`Scene::sim_params`], the one mapping. `tests/params.rs` checks that after any live key
+    /// changes, the result equals the parameters of a simulation built afresh.
+    pub fn apply_live(&self, p: &mut SimParams) {
+        let fresh = self.sim_params();
+        p.nu = fresh.nu;
+        p.xi = fresh.xi;
+        p.body_force = fresh.body_force;
+        p.shift = fresh.shift;
+        p.cfl = fresh.cfl;
+        p.density_bound = fresh.density_bound;
+    }
+
     /// The solver parameters of this scene.
     pub fn sim_params(&self) -> SimParams {
         SimParams {

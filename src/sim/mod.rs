@@ -34,7 +34,7 @@ use std::time::Instant;
 
 /// Everything the step needs besides the particles. Fields marked *live* may be changed between
 /// steps; the others fix the particle set and need a rebuild.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct SimParams {
     /// Smoothing kernel (restart).
     pub kernel: Kernel,
