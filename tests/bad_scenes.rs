@@ -101,7 +101,7 @@ fn a_negative_refinement_band_is_refused() {
     // band < 0 made the target spacing vanish near a zone and splitting cascade (200 -> 35 749
     // particles in 9 steps).
     let zone = "[refinement]\nband = -0.01\n[[zone]]\nshape = \"box\"\nmin = [0.2, 0.2]\nmax = [0.4, 0.4]\ndx = 0.025\n[[block]]";
-    expect(("[[block]]", zone), &["bad.toml:17:8", "refinement.band", ">= 0"]);
+    expect(("[[block]]", zone), &["bad.toml:17:8", "refinement.band", "out of range", "[0, 1000000] m"]);
 }
 
 #[test]

@@ -445,15 +445,10 @@ impl ExplorerApp {
         ui.heading("Parameters");
         for decl in PARAMS {
             let Some(value) = (decl.get)(&s.scene.scene) else {
-                if let ParamKind::Real { .. } = decl.kind {
+                if let Some(v) = decl.on {
                     ui.horizontal(|ui| {
                         ui.weak(decl.key).on_hover_text(decl.help);
-                        if ui.small_button("enable").on_hover_text("switch this term on").clicked() {
-                            let v = match decl.key {
-                                "physics.density_diffusion.xi" => 0.2,
-                                "physics.shifting.a" => 2.0,
-                                _ => 0.0,
-                            };
+                        if ui.small_button("enable").on_hover_text(format!("switch this term on at {v}")).clicked() {
                             self.send(Command::SetParam(decl.key.into(), ParamValue::Real(v)));
                         }
                     });

@@ -447,23 +447,7 @@ impl SceneSource {
                     self.error_at("refinement.eps", format!("`refinement.eps` = {eps}: expected a value in (0, 1]"))
                 );
             }
-            if let Some(b) = r.band
-                && !(b >= 0.0 && b.is_finite())
-            {
-                return Err(self.error_at(
-                    "refinement.band",
-                    format!(
-                        "`refinement.band` = {b}: expected a length >= 0 (m), the distance over which the target \
-                         spacing doubles outside a zone (0: no transition)"
-                    ),
-                ));
-            }
-            if !(r.alpha >= 0.3 && r.alpha <= 1.5) {
-                return Err(self.error_at(
-                    "refinement.alpha",
-                    format!("`refinement.alpha` = {}: expected a value in [0.3, 1.5]", r.alpha),
-                ));
-            }
+            // The ranges of single keys (band, alpha, r_merge, ...) are checked by the parameter table.
             if !(r.r_merge > 0.0
                 && r.r_merge < 1.0
                 && r.r_merge_max.is_finite()

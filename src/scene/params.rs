@@ -2,8 +2,10 @@
 //! while a run goes on. The declarations drive validation of scene files, `--set key=value`,
 //! `vrsph params`, and the explorer's parameter panel.
 
-use super::types::{BodyForceCfg, DiffusionCfg, Scene, ShiftModel, ShiftingCfg, ViscosityCfg};
+use super::types::{BodyForceCfg, DiffusionCfg, RefinementCfg, Scene, ShiftModel, ShiftingCfg, ViscosityCfg};
 use crate::sim::kernel::KernelKind;
+use serde::Serialize;
+use serde::de::DeserializeOwned;
 
 /// The kind of value and its allowed range.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,6 +52,10 @@ pub struct ParamDecl {
     pub help: &'static str,
     /// True when it may change during a run; false when it applies on reset.
     pub live: bool,
+    /// The value that switches its term on from the explorer's "enable" button when the term
+    /// is off (`get` gives `None`); `None`: no such button (refinement is switched on by drawing
+    /// a zone, optional keys by their defaults).
+    pub on: Option<f64>,
     /// Reads it from a scene (`None`: the term it belongs to is off).
     pub get: fn(&Scene) -> Option<ParamValue>,
     /// Writes it into a scene (turning its term on if needed). The value has been checked
@@ -122,6 +128,25 @@ fn quote_list(names: &[&str]) -> String {
     names.iter().map(|n| format!("\"{n}\"")).collect::<Vec<_>>().join(", ")
 }
 
+/// The scene-file name of a choice (its serde name: `"hex_centre"`).
+fn choice_of<T: Serialize>(v: &T) -> ParamValue {
+    ParamValue::Choice(serde_json::to_value(v).ok().and_then(|x| x.as_str().map(str::to_string)).unwrap_or_default())
+}
+
+/// The choice named `v`, as the scene file would read it.
+pub fn parse_choice<T: DeserializeOwned>(v: &ParamValue) -> Option<T> {
+    match v {
+        ParamValue::Choice(name) => serde_json::from_value(serde_json::Value::String(name.clone())).ok(),
+        ParamValue::Real(_) => None,
+    }
+}
+
+/// The scene's `[refinement]` table, created with its defaults if absent (setting a refinement
+/// key turns refinement on, like any other term).
+fn refinement(s: &mut Scene) -> &mut RefinementCfg {
+    s.refinement.get_or_insert_with(RefinementCfg::default)
+}
+
 fn real(v: &ParamValue) -> f64 {
     match v {
         ParamValue::Real(x) => *x,
@@ -141,6 +166,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: r(1e-3, 1e5),
         help: "reference density",
         live: false,
+        on: None,
         get: |s| Some(ParamValue::Real(s.fluid.rho0)),
         set: |s, v| s.fluid.rho0 = real(v),
     },
@@ -150,6 +176,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: r(1e-12, 1e4),
         help: "largest expected speed; c0 defaults to 10 u_max",
         live: false,
+        on: None,
         get: |s| Some(ParamValue::Real(s.fluid.u_max)),
         set: |s, v| s.fluid.u_max = real(v),
     },
@@ -159,6 +186,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: r(1e-12, 1e5),
         help: "artificial speed of sound; at least 5 u_max (Mach <= 0.2)",
         live: false,
+        on: None,
         get: |s| Some(ParamValue::Real(s.fluid.c0())),
         set: |s, v| s.fluid.c0 = Some(real(v)),
     },
@@ -168,6 +196,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: r(1.0, 7.0),
         help: "Tait exponent",
         live: false,
+        on: None,
         get: |s| Some(ParamValue::Real(s.fluid.gamma)),
         set: |s, v| s.fluid.gamma = real(v),
     },
@@ -177,6 +206,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: r(0.0, 1e9),
         help: "constant added to the equation of state",
         live: false,
+        on: None,
         get: |s| Some(ParamValue::Real(s.fluid.background_pressure)),
         set: |s, v| s.fluid.background_pressure = real(v),
     },
@@ -186,6 +216,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: r(1e-7, 1e3),
         help: "base particle spacing",
         live: false,
+        on: None,
         get: |s| Some(ParamValue::Real(s.resolution.dx)),
         set: |s, v| s.resolution.dx = real(v),
     },
@@ -195,6 +226,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: r(1.0, 2.5),
         help: "smoothing length over spacing: below 1 too few neighbours, above 2.5 cost without accuracy",
         live: false,
+        on: None,
         get: |s| Some(ParamValue::Real(s.resolution.h_over_dx)),
         set: |s, v| s.resolution.h_over_dx = real(v),
     },
@@ -204,6 +236,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: ParamKind::Choice(KernelKind::NAMES),
         help: "smoothing kernel",
         live: false,
+        on: None,
         get: |s| Some(ParamValue::Choice(s.resolution.kernel.name().to_string())),
         set: |s, v| {
             if let ParamValue::Choice(n) = v {
@@ -217,6 +250,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: r(1e-12, 1e6),
         help: "simulated end time",
         live: true,
+        on: None,
         get: |s| Some(ParamValue::Real(s.time.end)),
         set: |s, v| s.time.end = real(v),
     },
@@ -226,6 +260,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: r(0.01, 0.5),
         help: "CFL number of the acoustic time-step limit",
         live: true,
+        on: None,
         get: |s| Some(ParamValue::Real(s.time.cfl)),
         set: |s, v| s.time.cfl = real(v),
     },
@@ -235,6 +270,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: r(0.001, 0.9),
         help: "largest |rho/rho0 - 1| before the run stops as unstable",
         live: true,
+        on: None,
         get: |s| Some(ParamValue::Real(s.time.density_bound)),
         set: |s, v| s.time.density_bound = real(v),
     },
@@ -244,6 +280,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: r(0.0, 1e3),
         help: "kinematic viscosity (laminar, Morris 1997)",
         live: true,
+        on: Some(1e-3),
         get: |s| s.physics.viscosity.as_ref().map(|v| ParamValue::Real(v.nu)),
         set: |s, v| s.physics.viscosity = Some(ViscosityCfg { nu: real(v) }),
     },
@@ -253,6 +290,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: r(0.0, 1.0),
         help: "density diffusion coefficient (0.2 = Molteni-Colagrossi delta 0.1)",
         live: true,
+        on: Some(0.2),
         get: |s| s.physics.density_diffusion.as_ref().map(|d| ParamValue::Real(d.xi)),
         set: |s, v| s.physics.density_diffusion = Some(DiffusionCfg { xi: real(v) }),
     },
@@ -262,6 +300,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: ParamKind::Choice(ShiftModel::NAMES),
         help: "shifting model: fickian (delta = -A h u_max grad C) or xu (delta = beta u_max sum V_j x_ij/r^3)",
         live: true,
+        on: None,
         get: |s| s.physics.shifting.as_ref().map(|d| ParamValue::Choice(d.model.name().into())),
         set: |s, v| {
             if let ParamValue::Choice(name) = v
@@ -277,6 +316,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: r(0.0, 10.0),
         help: "Fickian shifting coefficient A (Lind 2012: 1-6); delta = -A h u_max grad C",
         live: true,
+        on: Some(2.0),
         get: |s| s.physics.shifting.as_ref().map(|d| ParamValue::Real(d.a)),
         set: |s, v| s.physics.shifting.get_or_insert_with(ShiftingCfg::default).a = real(v),
     },
@@ -286,6 +326,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: r(0.0, 2.0),
         help: "Xu shifting coefficient beta (0.1-1); delta = beta u_max sum_j V_j x_ij / r^3",
         live: true,
+        on: Some(1.0),
         get: |s| s.physics.shifting.as_ref().map(|d| ParamValue::Real(d.beta)),
         set: |s, v| s.physics.shifting.get_or_insert_with(ShiftingCfg::default).beta = real(v),
     },
@@ -295,6 +336,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: r(-1e6, 1e6),
         help: "body force, x component",
         live: true,
+        on: Some(0.0),
         get: |s| s.physics.body_force.as_ref().map(|b| ParamValue::Real(b.x)),
         set: |s, v| s.physics.body_force.get_or_insert_with(BodyForceCfg::default).x = real(v),
     },
@@ -304,8 +346,149 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: r(-1e6, 1e6),
         help: "body force, y component (gravity: -9.81)",
         live: true,
+        on: Some(-9.81),
         get: |s| s.physics.body_force.as_ref().map(|b| ParamValue::Real(b.y)),
         set: |s, v| s.physics.body_force.get_or_insert_with(BodyForceCfg::default).y = real(v),
+    },
+    ParamDecl {
+        key: "refinement.pattern",
+        unit: "1",
+        kind: ParamKind::Choice(&["square", "square_centre", "hex_centre"]),
+        help: "split pattern: square (4 daughters, the default), square_centre (5), hex_centre (7, the paper)",
+        live: false,
+        on: None,
+        get: |s| s.refinement.as_ref().map(|r| choice_of(&r.pattern)),
+        set: |s, v| {
+            if let Some(x) = parse_choice(v) {
+                refinement(s).pattern = x;
+            }
+        },
+    },
+    ParamDecl {
+        key: "refinement.eps",
+        unit: "1",
+        kind: r(0.01, 1.0),
+        help: "daughter distance over the mother's h (default: the pattern's, lattice-filling for square)",
+        live: false,
+        on: None,
+        get: |s| s.refinement.as_ref().and_then(|r| r.eps).map(ParamValue::Real),
+        set: |s, v| refinement(s).eps = Some(real(v)),
+    },
+    ParamDecl {
+        key: "refinement.alpha",
+        unit: "1",
+        kind: r(0.3, 1.5),
+        help: "daughter h over mother h in the density-error functional and for split_h = alpha (paper: 0.9)",
+        live: false,
+        on: None,
+        get: |s| s.refinement.as_ref().map(|r| ParamValue::Real(r.alpha)),
+        set: |s, v| refinement(s).alpha = real(v),
+    },
+    ParamDecl {
+        key: "refinement.split_h",
+        unit: "1",
+        kind: ParamKind::Choice(&["spacing", "alpha"]),
+        help: "daughters' h: spacing (keep h/dx, equal masses; the default) or alpha (alpha h, the paper)",
+        live: false,
+        on: None,
+        get: |s| s.refinement.as_ref().map(|r| choice_of(&r.split_h)),
+        set: |s, v| {
+            if let Some(x) = parse_choice(v) {
+                refinement(s).split_h = x;
+            }
+        },
+    },
+    ParamDecl {
+        key: "refinement.orient",
+        unit: "1",
+        kind: ParamKind::Choice(&["velocity", "axes"]),
+        help: "split pattern turned to the mother's velocity (the paper; default) or to the axes",
+        live: false,
+        on: None,
+        get: |s| s.refinement.as_ref().map(|r| choice_of(&r.orient)),
+        set: |s, v| {
+            if let Some(x) = parse_choice(v) {
+                refinement(s).orient = x;
+            }
+        },
+    },
+    ParamDecl {
+        key: "refinement.merge_h",
+        unit: "1",
+        kind: ParamKind::Choice(&["spacing", "kernel"]),
+        help: "merged h: spacing (keep h/dx; default) or kernel (kernel matching, the paper)",
+        live: false,
+        on: None,
+        get: |s| s.refinement.as_ref().map(|r| choice_of(&r.merge_h)),
+        set: |s, v| {
+            if let Some(x) = parse_choice(v) {
+                refinement(s).merge_h = x;
+            }
+        },
+    },
+    ParamDecl {
+        key: "refinement.merge_density",
+        unit: "1",
+        kind: ParamKind::Choice(&["volume", "mean", "summation"]),
+        help: "merged density: volume (keep the pair's volume; default), mean, summation (Shepard re-summation)",
+        live: false,
+        on: None,
+        get: |s| s.refinement.as_ref().map(|r| choice_of(&r.merge_density)),
+        set: |s, v| {
+            if let Some(x) = parse_choice(v) {
+                refinement(s).merge_density = x;
+            }
+        },
+    },
+    ParamDecl {
+        key: "refinement.r_merge",
+        unit: "1",
+        kind: r(0.01, 0.99),
+        help: "merge candidates: mass below this fraction of the target (default 0.6)",
+        live: false,
+        on: None,
+        get: |s| s.refinement.as_ref().map(|r| ParamValue::Real(r.r_merge)),
+        set: |s, v| refinement(s).r_merge = real(v),
+    },
+    ParamDecl {
+        key: "refinement.r_split",
+        unit: "1",
+        kind: r(1.0, 100.0),
+        help: "split when the mass exceeds this multiple of the target (default 1.02 r_merge / lightest daughter)",
+        live: false,
+        on: None,
+        get: |s| s.refinement.as_ref().and_then(|r| r.r_split).map(ParamValue::Real),
+        set: |s, v| refinement(s).r_split = Some(real(v)),
+    },
+    ParamDecl {
+        key: "refinement.r_merge_max",
+        unit: "1",
+        kind: r(0.02, 100.0),
+        help: "a merged particle's mass stays below this multiple of the target, at least 2 r_merge (default 1.2)",
+        live: false,
+        on: None,
+        get: |s| s.refinement.as_ref().map(|r| ParamValue::Real(r.r_merge_max)),
+        set: |s, v| refinement(s).r_merge_max = real(v),
+    },
+    ParamDecl {
+        key: "refinement.band",
+        unit: "m",
+        kind: r(0.0, 1e6),
+        help: "distance over which the target spacing doubles outside a zone (default 4 h; 0: no transition)",
+        live: false,
+        on: None,
+        get: |s| s.refinement.as_ref().and_then(|r| r.band).map(ParamValue::Real),
+        set: |s, v| refinement(s).band = Some(real(v)),
+    },
+    ParamDecl {
+        key: "refinement.every",
+        unit: "steps",
+        kind: r(0.0, 1e6),
+        help: "steps between refinement passes, a whole number (default 1; 0: no passes)",
+        live: false,
+        on: None,
+        get: |s| s.refinement.as_ref().map(|r| ParamValue::Real(r.every as f64)),
+        set: |s, v| refinement(s).every = real(v).round() as u64,
     },
     ParamDecl {
         key: "output.metrics_every",
@@ -313,6 +496,7 @@ pub const PARAMS: &[ParamDecl] = &[
         kind: r(0.0, 1e6),
         help: "simulated time between metrics rows (0: every step)",
         live: true,
+        on: None,
         get: |s| Some(ParamValue::Real(s.output.metrics_every)),
         set: |s, v| s.output.metrics_every = real(v),
     },
