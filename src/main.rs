@@ -28,8 +28,7 @@ struct Cli {
 
 /// Opens and validates a scene, checks it against the particle budget and that it has fluid
 /// left after the walls; on failure prints the error and returns exit code 2.
-fn open_scene(case: &std::path::Path, sets: &[String], max_particles: Option<u64>) -> Result<SceneSource, ExitCode> {
-    let max = max_particles.unwrap_or_else(vrsph::scene::default_max_particles);
+fn open_scene(case: &std::path::Path, sets: &[String], max: u64) -> Result<SceneSource, ExitCode> {
     SceneSource::open(case, sets)
         .and_then(|s| s.check_budget(max).and_then(|()| s.check_fluid_left()).map(|()| s))
         .map_err(|e| {
@@ -149,10 +148,11 @@ fn parse_threads(text: &str) -> Result<usize, String> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let max = cli.max_particles;
+    // The particle budget, read once for the command that needs it.
+    let max = || cli.max_particles.unwrap_or_else(vrsph::scene::default_max_particles);
     match cli.command {
-        None => explore(None, "speed".into(), max),
-        Some(Command::Explore { case, field }) => explore(case, field, max),
+        None => explore(None, "speed".into(), max()),
+        Some(Command::Explore { case, field }) => explore(case, field, max()),
         Some(Command::Params) => {
             for p in PARAMS {
                 println!("{}", p.describe());
@@ -165,7 +165,7 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
-        Some(Command::Check { case, sets }) => match open_scene(&case, &sets, max) {
+        Some(Command::Check { case, sets }) => match open_scene(&case, &sets, max()) {
             Ok(src) => {
                 let n = src.scene.particles();
                 println!("{}: ok ({} particles, {} fluid)", case.display(), n.len(), n.fluid_count());
@@ -178,14 +178,14 @@ fn main() -> ExitCode {
                 eprintln!("error: {}", vrsph::log::NOT_BUILT);
                 return ExitCode::from(2);
             }
-            run_case(RunArgs { case, until, steps, sets, threads, summary, metrics, quiet, rerun }, max)
+            run_case(RunArgs { case, until, steps, sets, threads, summary, metrics, quiet, rerun }, max())
         }
     }
 }
 
 /// Opens the explorer on a case (the default case when none is given).
 #[cfg(feature = "gui")]
-fn explore(case: Option<PathBuf>, field: String, max_particles: Option<u64>) -> ExitCode {
+fn explore(case: Option<PathBuf>, field: String, max_particles: u64) -> ExitCode {
     let case = case.unwrap_or_else(|| PathBuf::from(DEFAULT_CASE));
     let src = match open_scene(&case, &[], max_particles) {
         Ok(s) => s,
@@ -207,7 +207,7 @@ fn explore(case: Option<PathBuf>, field: String, max_particles: Option<u64>) -> 
 }
 
 #[cfg(not(feature = "gui"))]
-fn explore(_case: Option<PathBuf>, _field: String, _max_particles: Option<u64>) -> ExitCode {
+fn explore(_case: Option<PathBuf>, _field: String, _max_particles: u64) -> ExitCode {
     eprintln!("this vrsph was built without the explorer (feature `gui`); use `vrsph run CASE`");
     ExitCode::from(2)
 }
@@ -226,13 +226,12 @@ struct RunArgs {
 }
 
 /// `vrsph run`: validates, runs, writes the summary and metrics, maps the outcome to an exit code.
-fn run_case(a: RunArgs, max_particles: Option<u64>) -> ExitCode {
+fn run_case(a: RunArgs, budget: u64) -> ExitCode {
     let RunArgs { case, until, steps, sets, threads, summary, metrics, quiet, rerun } = a;
-    let src = match open_scene(&case, &sets, max_particles) {
+    let src = match open_scene(&case, &sets, budget) {
         Ok(s) => s,
         Err(code) => return code,
     };
-    let budget = max_particles.unwrap_or_else(vrsph::scene::default_max_particles);
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();

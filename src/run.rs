@@ -105,6 +105,18 @@ pub struct RefinementSummary {
     pub particles_per_level: Vec<usize>,
 }
 
+impl RefinementSummary {
+    /// The summary of a run's refinement totals and its particles per level at the end.
+    pub fn new(total: &crate::sim::refinement::RefineCounts, particles_per_level: Vec<usize>) -> Self {
+        RefinementSummary {
+            splits: total.splits,
+            merges: total.merges,
+            splits_refused: total.refused,
+            particles_per_level,
+        }
+    }
+}
+
 /// The result of a run: the summary and the simulation in its final state.
 pub struct RunOutcome {
     /// The summary (also written to `--summary`).
@@ -317,12 +329,11 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
         errors: analytic.as_ref().filter(|_| stable).map(|a| a.errors(&sim)),
         stage_secs: sim.total_times,
         rerun_frames,
-        refinement: sim.params.refine.as_ref().map(|_| RefinementSummary {
-            splits: sim.total_refine.splits,
-            merges: sim.total_refine.merges,
-            splits_refused: sim.total_refine.refused,
-            particles_per_level: sim.particles_per_level(),
-        }),
+        refinement: sim
+            .params
+            .refine
+            .as_ref()
+            .map(|_| RefinementSummary::new(&sim.total_refine, sim.particles_per_level())),
     };
     if let Some(p) = &opts.summary {
         let text = serde_json::to_string_pretty(&summary)?;

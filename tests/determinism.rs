@@ -46,17 +46,8 @@ fn bitwise_equal_with_refinement_shifting_and_a_moving_wall() {
     // The refined Taylor-Green at half its resolution (base 25 x 25, zone at dx/2), a 5%-jittered
     // start, and a box wall moving through the zone at 1 m/s (it pushes particles across the
     // zone's edge, so they split and merge).
-    let base = case("taylor_green_refined.toml", &[]);
-    let text = format!(
-        "{}\n[[wall]]\nshape = \"box\"\nmin = [0.1, 0.45]\nmax = [0.2, 0.55]\nvelocity = [1.0, 0.0]\nmoves = true\n",
-        base.text
-    );
-    let src = SceneSource::parse(&text, "taylor_green_refined.toml").unwrap();
-    let src = edited(jittered(src, 0.05), |s| {
-        assert_eq!((s.resolution.dx, s.zones[0].dx), (0.02, 0.01));
-        s.resolution.dx = 0.04;
-        s.zones[0].dx = 0.02;
-    });
+    let walled = case_with("taylor_green_refined.toml", &moving_box([0.1, 0.45], [0.2, 0.55]));
+    let src = half_resolution_refined(jittered(walled, 0.05));
     assert!(src.scene.physics.shifting.is_some());
     let [splits, merges] = same_with_one_and_two_threads("refined Taylor-Green", &src, 80);
     assert!(splits > 100 && merges > 0, "the run must split and merge: {splits} splits, {merges} merges");

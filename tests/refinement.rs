@@ -311,16 +311,8 @@ fn an_attached_zone_follows_its_wall_across_a_periodic_edge() {
     // the zone (0.2 x 0.2 around it) attached to it. Between t = 0.05 and t = 0.3 the wall
     // crosses x = 1 and comes back in at x = 0; the zone must come with it and keep refining
     // (before the fix: about 1000 refined particles before the crossing, 2 after).
-    let base = case("taylor_green_refined.toml", &[]);
-    let text = format!(
-        "{}\n[[wall]]\nshape = \"box\"\nmin = [0.78, 0.47]\nmax = [0.84, 0.53]\nvelocity = [1.0, 0.0]\nmoves = true\n",
-        base.text
-    );
-    let src = vrsph::scene::SceneSource::parse(&text, "taylor_green_refined.toml").unwrap();
-    let src = edited(src, |s| {
-        assert_eq!((s.resolution.dx, s.zones.len()), (0.02, 1));
-        s.resolution.dx = 0.04;
-        s.zones[0].dx = 0.02;
+    let walled = case_with("taylor_green_refined.toml", &moving_box([0.78, 0.47], [0.84, 0.53]));
+    let src = edited(half_resolution_refined(walled), |s| {
         s.zones[0].min = Some([0.71, 0.4]);
         s.zones[0].max = Some([0.91, 0.6]);
         s.zones[0].attach = Some(0);

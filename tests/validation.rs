@@ -124,11 +124,7 @@ fn taylor_green_with_a_refinement_zone() {
     // (The cost side is in docs/refinement-study.md: the refined run is not cheaper than the
     // uniform fine one at this size.)
     let shift = "physics.shifting.a=10";
-    let refined = edited(jittered(case("taylor_green_refined.toml", &[shift]), 0.05), |s| {
-        assert_eq!((s.resolution.dx, s.zones.len(), s.zones[0].dx), (0.02, 1, 0.01));
-        s.resolution.dx = 0.04;
-        s.zones[0].dx = 0.02;
-    });
+    let refined = half_resolution_refined(jittered(case("taylor_green_refined.toml", &[shift]), 0.05));
     let r = {
         let src = refined;
         let out = run(&src, &RunOptions { until: Some(0.5), threads: 2, ..Default::default() }).expect("run");

@@ -145,8 +145,7 @@ pub struct SolverCore {
 impl SolverCore {
     /// Builds the core for a validated scene.
     pub fn new(src: SceneSource, threads: usize) -> Self {
-        let mut sim = src.scene.build(threads);
-        sim.set_particle_budget(crate::scene::default_max_particles() as usize);
+        let sim = Self::build(&src, threads);
         let analytic = src.scene.analytic();
         SolverCore {
             src: Arc::new(src),
@@ -200,9 +199,15 @@ impl SolverCore {
         }
     }
 
+    /// The scene's simulation, with refinement held to the default particle budget.
+    fn build(src: &SceneSource, threads: usize) -> Simulation {
+        let mut sim = src.scene.build(threads);
+        sim.set_particle_budget(crate::scene::default_max_particles() as usize);
+        sim
+    }
+
     fn rebuild(&mut self) {
-        self.sim = self.src.scene.build(self.threads);
-        self.sim.set_particle_budget(crate::scene::default_max_particles() as usize);
+        self.sim = Self::build(&self.src, self.threads);
         self.analytic = self.src.scene.analytic();
         self.error = None;
         self.notice = None;
@@ -358,12 +363,7 @@ impl SolverCore {
             range: [lo, hi],
             zones: self.sim.zones().to_vec(),
             diag: self.sim.diagnostics(),
-            refinement: self.sim.params.refine.as_ref().map(|_| RefinementSummary {
-                splits: tr.splits,
-                merges: tr.merges,
-                splits_refused: tr.refused,
-                particles_per_level: per_level.clone(),
-            }),
+            refinement: self.sim.params.refine.as_ref().map(|_| RefinementSummary::new(&tr, per_level.clone())),
             per_level,
             stage_ms: self.sim.last_times.entries().iter().map(|(n, s)| (*n, s * 1e3)).collect(),
             errors: self.analytic.as_ref().filter(|_| self.error.is_none()).map(|a| a.errors(&self.sim)),

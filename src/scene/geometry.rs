@@ -14,7 +14,7 @@ pub fn wall_points(w: &WallCfg, dx: f64, layers: u32) -> Vec<DVec2> {
     match w.shape {
         WallShape::Container => {
             let (lo, hi) = (DVec2::from(w.min.unwrap_or_default()), DVec2::from(w.max.unwrap_or_default()));
-            let sides = w.sides.clone().unwrap_or_else(|| vec![Side::Bottom, Side::Top, Side::Left, Side::Right]);
+            let sides = w.sides_or_all();
             let has = |s: Side| sides.contains(&s);
             let nx = ((hi.x - lo.x) / dx).round() as i64;
             let ny = ((hi.y - lo.y) / dx).round() as i64;

@@ -122,6 +122,11 @@ fn wall_bounds(w: &WallCfg, dx: f64, layers: u32) -> Option<(DVec2, DVec2)> {
     }
 }
 
+/// Lattice sites of spacing `dx` in the rectangle `[lo, hi]`, one more per axis (an upper count).
+fn lattice_sites(lo: DVec2, hi: DVec2, dx: f64) -> f64 {
+    ((hi.x - lo.x) / dx + 1.0) * ((hi.y - lo.y) / dx + 1.0)
+}
+
 /// The first float literal in the document that is not finite (`nan`, `inf`, `-inf`): its dotted
 /// key path (`wall[0].max[0]`), its text and its byte span. Every number a scene holds is a
 /// length, a speed, a coefficient or a time, so none may be non-finite.
@@ -170,15 +175,11 @@ impl SceneSource {
     /// Refuses a scene whose [`Scene::particle_estimate`] exceeds `max` particles, before any
     /// particle is made, with the estimate, its memory and how to proceed.
     pub fn check_budget(&self, max: u64) -> Result<(), SceneError> {
-        let n = self.scene.particle_estimate();
+        let (fluid, walls) = (self.scene.fluid_estimate(), self.scene.wall_estimate());
+        let n = fluid + walls;
         if n <= max as f64 {
             return Ok(());
         }
-        let fluid: f64 = {
-            let mut only_fluid = self.scene.clone();
-            only_fluid.walls.clear();
-            only_fluid.particle_estimate()
-        };
         Err(self.error_at(
             "resolution.dx",
             format!(
@@ -186,7 +187,7 @@ impl SceneSource {
                  bytes at {BYTES_PER_PARTICLE} B each; the limit is {max} particles (--max-particles; by default \
                  half the available memory): coarsen dx, shrink the blocks or walls, or raise the limit with --max-particles",
                 self.scene.resolution.dx,
-                n - fluid,
+                walls,
                 n * BYTES_PER_PARTICLE
             ),
         ))
@@ -194,9 +195,8 @@ impl SceneSource {
 
     /// Refuses a scene with no fluid particle left once the walls' solids are cut out of its
     /// blocks (every block inside a box or circle wall): such a run has nothing to compute.
-    /// Builds the particles, so call it after [`SceneSource::check_budget`].
     pub fn check_fluid_left(&self) -> Result<(), SceneError> {
-        if self.scene.particles().fluid_count() > 0 {
+        if self.scene.has_fluid() {
             return Ok(());
         }
         Err(self.error_at(
@@ -579,7 +579,7 @@ impl SceneSource {
                     format!("`{k2}` with `moves = true`: a moving container translates as one body at `velocity`"),
                 ));
             }
-            let sides = w.sides.clone().unwrap_or_else(|| vec![Side::Bottom, Side::Top, Side::Left, Side::Right]);
+            let sides = w.sides_or_all();
             for side in [Side::Bottom, Side::Top, Side::Left, Side::Right] {
                 if sv.of(side).is_some() && !sides.contains(&side) {
                     return Err(self.error_at(
@@ -742,33 +742,53 @@ impl Scene {
     /// fit in memory is refused before anything is allocated. Refinement zones are not counted
     /// (they add particles while the run goes on).
     pub fn particle_estimate(&self) -> f64 {
+        self.fluid_estimate() + self.wall_estimate()
+    }
+
+    /// Lattice sites in the fluid blocks (an upper estimate of the fluid particles).
+    fn fluid_estimate(&self) -> f64 {
+        self.blocks.iter().map(|b| lattice_sites(DVec2::from(b.min), DVec2::from(b.max), self.resolution.dx)).sum()
+    }
+
+    /// An upper estimate of the wall particles: the sites in each container's or box's grown
+    /// rectangle, in each circle, along each polyline's layers.
+    fn wall_estimate(&self) -> f64 {
         let dx = self.resolution.dx;
-        let cells = |min: [f64; 2], max: [f64; 2]| ((max[0] - min[0]) / dx + 1.0) * ((max[1] - min[1]) / dx + 1.0);
-        let blocks: f64 = self.blocks.iter().map(|b| cells(b.min, b.max)).sum();
-        let walls: f64 = self
-            .walls
-            .iter()
-            .map(|w| {
-                let l = w.layers_for(self.resolution.h_over_dx) as f64;
-                match w.shape {
-                    WallShape::Container | WallShape::Box => {
-                        let (min, max) = (w.min.unwrap_or([0.0; 2]), w.max.unwrap_or([0.0; 2]));
-                        let grown = [[min[0] - l * dx, min[1] - l * dx], [max[0] + l * dx, max[1] + l * dx]];
-                        cells(grown[0], grown[1])
-                    }
-                    WallShape::Circle => {
-                        let r = w.radius.unwrap_or(0.0) / dx + 1.0;
-                        std::f64::consts::PI * r * r
-                    }
-                    WallShape::Polyline => {
-                        let pts = w.points.as_deref().unwrap_or(&[]);
-                        let len: f64 = pts.windows(2).map(|s| DVec2::from(s[0]).distance(DVec2::from(s[1]))).sum();
-                        (len / dx + 2.0 * l + 1.0) * l
-                    }
+        let wall = |w: &WallCfg| {
+            let layers = w.layers_for(self.resolution.h_over_dx);
+            match w.shape {
+                WallShape::Container | WallShape::Box => {
+                    wall_bounds(w, dx, layers).map_or(0.0, |(lo, hi)| lattice_sites(lo, hi, dx))
                 }
-            })
-            .sum();
-        blocks + walls
+                WallShape::Circle => {
+                    let r = w.radius.unwrap_or(0.0) / dx + 1.0;
+                    std::f64::consts::PI * r * r
+                }
+                WallShape::Polyline => {
+                    let pts = w.points.as_deref().unwrap_or(&[]);
+                    let len: f64 = pts.windows(2).map(|s| DVec2::from(s[0]).distance(DVec2::from(s[1]))).sum();
+                    (len / dx + 2.0 * layers as f64 + 1.0) * layers as f64
+                }
+            }
+        };
+        self.walls.iter().map(wall).sum()
+    }
+
+    /// The lattice sites of block `bi` that hold fluid: jittered as the block asks, outside
+    /// every solid wall (a site also inside an earlier block is the caller's to drop).
+    fn fluid_sites<'a>(&'a self, bi: usize, b: &'a BlockCfg) -> impl Iterator<Item = DVec2> + 'a {
+        let dx = self.resolution.dx;
+        geometry::block_points(b.min, b.max, dx)
+            .into_iter()
+            .enumerate()
+            .map(move |(k, x)| if b.jitter > 0.0 { x + b.jitter * dx * geometry::jitter_offset(bi, k) } else { x })
+            .filter(move |&x| !self.walls.iter().any(|w| geometry::inside_solid(w, x)))
+    }
+
+    /// Whether any fluid is left once the solid walls are cut out of the blocks (stops at the
+    /// first fluid site; makes no particles).
+    pub fn has_fluid(&self) -> bool {
+        self.blocks.iter().enumerate().any(|(bi, b)| self.fluid_sites(bi, b).next().is_some())
     }
 
     /// Generates the particles: fluid blocks (minus anything inside solid walls), then walls.
@@ -781,11 +801,7 @@ impl Scene {
         let mut parts = Particles::new();
         let mut seen = Vec::new();
         for (bi, b) in self.blocks.iter().enumerate() {
-            for (k, x) in geometry::block_points(b.min, b.max, dx).into_iter().enumerate() {
-                let x = if b.jitter > 0.0 { x + b.jitter * dx * geometry::jitter_offset(bi, k) } else { x };
-                if self.walls.iter().any(|w| geometry::inside_solid(w, x)) {
-                    continue;
-                }
+            for x in self.fluid_sites(bi, b) {
                 // Overlapping blocks: keep the first particle at a lattice site.
                 if seen.iter().any(|&(lo, hi): &(DVec2, DVec2)| x.x > lo.x && x.x < hi.x && x.y > lo.y && x.y < hi.y) {
                     continue;

@@ -356,6 +356,11 @@ pub struct WallCfg {
 }
 
 impl WallCfg {
+    /// A container's sides that get a wall: `sides`, or all four.
+    pub fn sides_or_all(&self) -> Vec<Side> {
+        self.sides.clone().unwrap_or_else(|| vec![Side::Bottom, Side::Top, Side::Left, Side::Right])
+    }
+
     /// The prescribed velocity (m/s) of the wall particle at `x`: the side's own velocity on a
     /// container side that has one (points beyond the top or bottom edge belong to that side,
     /// corners included), else `velocity`.

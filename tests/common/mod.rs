@@ -120,3 +120,26 @@ pub fn jittered(src: SceneSource, jitter: f64) -> SceneSource {
         s.blocks[0].jitter = jitter;
     })
 }
+
+/// A case file as it is, with `extra` TOML appended (a `[[wall]]`, for example).
+pub fn case_with(name: &str, extra: &str) -> SceneSource {
+    let base = case(name, &[]);
+    let src = SceneSource::parse(&format!("{}\n{extra}", base.text), name).unwrap_or_else(|e| panic!("{e}"));
+    src.validate().unwrap_or_else(|e| panic!("{e}"));
+    src
+}
+
+/// A box wall from `min` to `max` moving along x at 1 m/s.
+pub fn moving_box(min: [f64; 2], max: [f64; 2]) -> String {
+    format!("[[wall]]\nshape = \"box\"\nmin = {min:?}\nmax = {max:?}\nvelocity = [1.0, 0.0]\nmoves = true\n")
+}
+
+/// `taylor_green_refined.toml` (or a variant of it) at half its resolution: base 25 x 25 and the
+/// zone at dx/2 = 0.02.
+pub fn half_resolution_refined(src: SceneSource) -> SceneSource {
+    edited(src, |s| {
+        assert_eq!((s.resolution.dx, s.zones.len(), s.zones[0].dx), (0.02, 1, 0.01));
+        s.resolution.dx = 0.04;
+        s.zones[0].dx = 0.02;
+    })
+}
