@@ -51,6 +51,7 @@ fn zone(min: [f64; 2], max: [f64; 2], dx: f64) -> ZoneCfg {
         dx,
         enabled: true,
         attach: None,
+        body: None,
     }
 }
 

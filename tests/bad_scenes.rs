@@ -142,6 +142,7 @@ fn saved_scenes_round_trip() {
             dx: src.scene.resolution.dx / 2.0,
             enabled: false,
             attach: None,
+            body: None,
         });
         let text = src.scene.to_toml();
         let back = SceneSource::parse(&text, "saved.toml").unwrap_or_else(|e| panic!("{}: {e}\n{text}", p.display()));
@@ -229,4 +230,40 @@ fn side_velocities_only_on_a_container_side_that_exists() {
     let typo = "[[wall]]\nshape = \"container\"\nmin = [0.0, 0.0]\nmax = [1.0, 1.0]\nside_velocity = { lid = [1.0, 0.0] }\n[[block]]";
     let err = check(&closed.replacen("[[block]]", typo, 1)).unwrap_err();
     assert!(err.contains("unknown field `lid`"), "{err}");
+}
+
+#[test]
+fn bad_bodies_are_refused_where_they_are_written() {
+    // The body table starts on line 19, after the GOOD text, so line numbers are fixed.
+    let body = |lines: &str| {
+        format!("{GOOD}[[body]]\nname = \"b\"\nshape = \"circle\"\ncenter = [0.5, 0.5]\nradius = 0.1\n{lines}")
+    };
+    let err = check(&body("[body.motion]\nlaw = \"ramp\"\nvelocity = [1.0, 0.0]\n")).unwrap_err();
+    assert!(err.starts_with("bad.toml:24:1") && err.contains("needs a positive start time `ramp`"), "{err}");
+    let err = check(&body("[body.motion]\nlaw = \"warp\"\n")).unwrap_err();
+    assert!(err.starts_with("bad.toml:25:7") && err.contains("unknown variant `warp`"), "{err}");
+    let err = check(&body("[body.motion]\nlaw = \"table\"\ntable = [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0]]\n")).unwrap_err();
+    assert!(err.starts_with("bad.toml:26:9") && err.contains("row 1: t = 0 must exceed"), "{err}");
+    let err = check(&body("[body.motion]\nlaw = \"fixed\"\nvelocity = [1.0, 0.0]\n")).unwrap_err();
+    assert!(err.starts_with("bad.toml:26:12") && err.contains("not used by law = fixed"), "{err}");
+    let err = check(&body("d_ref = -1.0\n")).unwrap_err();
+    assert!(err.starts_with("bad.toml:24:9") && err.contains("positive length"), "{err}");
+    let twice = format!("{}[[body]]\nname = \"b\"\nshape = \"box\"\nmin = [0.1, 0.1]\nmax = [0.2, 0.2]\n", body(""));
+    let err = check(&twice).unwrap_err();
+    assert!(err.contains("body[1].name") && err.contains("another body"), "{err}");
+    let err = check(&body("").replace("radius = 0.1\n", "")).unwrap_err();
+    assert!(err.contains("a circle body needs `radius`"), "{err}");
+    // A body towed out of a closed domain before the end is refused; along a periodic axis it wraps.
+    let closed = GOOD.replace("periodic = [true, true]", "periodic = [false, false]");
+    let towed = format!(
+        "{closed}[[body]]\nname = \"b\"\nshape = \"circle\"\ncenter = [0.5, 0.5]\nradius = 0.1\n[body.motion]\nlaw = \"ramp\"\nvelocity = [5.0, 0.0]\nramp = 0.01\n"
+    );
+    let err = check(&towed).unwrap_err();
+    assert!(err.contains("body[0]") && err.contains("along x") && err.contains("stay inside"), "{err}");
+    check(&format!("{GOOD}{}", &towed[closed.len()..])).unwrap();
+    // A zone names a body that exists.
+    let zone = "[[zone]]\nshape = \"box\"\nmin = [0.3, 0.3]\nmax = [0.7, 0.7]\ndx = 0.025\nbody = \"c\"\n";
+    let err = check(&format!("{}{zone}", body(""))).unwrap_err();
+    assert!(err.contains("zone[0].body") && err.contains("no such body") && err.contains("[\"b\"]"), "{err}");
+    check(&format!("{}{}", body(""), zone.replace("\"c\"", "\"b\""))).unwrap();
 }

@@ -29,13 +29,16 @@ fn run_writes_summary_and_metrics() {
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
-    // Every key the README documents is there, and nothing undocumented (the refinement block
-    // only in scenes that refine: checked below).
+    // Every key the README documents is there, and nothing undocumented (the refinement and
+    // bodies blocks only in scenes that refine or have bodies: checked below).
     let doc = documented_summary();
     let top: Vec<&str> = doc.iter().flat_map(|(names, _)| names.iter().map(String::as_str)).collect();
     let obj = s.as_object().unwrap();
     for k in &top {
-        assert!(*k == "refinement" || obj.contains_key(*k), "summary lacks the documented `{k}`: {s}");
+        assert!(
+            *k == "refinement" || *k == "bodies" || obj.contains_key(*k),
+            "summary lacks the documented `{k}`: {s}"
+        );
     }
     for k in obj.keys() {
         assert!(top.contains(&k.as_str()), "summary key `{k}` is not documented in README.md");
@@ -112,6 +115,38 @@ fn refined_run_reports_the_documented_refinement_block() {
         assert!(rf.contains_key(k), "refinement lacks {k}");
     }
     assert!(rf["splits"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn a_body_case_reports_the_documented_bodies_block_and_metrics_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let (sum, met) = (dir.path().join("s.json"), dir.path().join("m.csv"));
+    let out = vrsph()
+        .args(["run", "cases/moving_square.toml", "--steps", "20", "--quiet", "--summary"])
+        .arg(&sum)
+        .arg("--metrics")
+        .arg(&met)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
+    let doc = documented_summary();
+    let (_, names) = doc.iter().find(|(n, _)| n[0] == "bodies").expect("bodies row");
+    let b = s["bodies"].as_array().expect("bodies list");
+    assert_eq!(b.len(), 1);
+    let keys: Vec<&String> = b[0].as_object().unwrap().keys().collect();
+    for k in &keys {
+        assert!(names.contains(k), "bodies[].{k} undocumented");
+    }
+    for k in ["name", "cd_mean", "cd_rms", "cl_mean", "cl_amplitude", "strouhal", "average_from", "average_to"] {
+        assert!(keys.iter().any(|x| *x == k), "bodies[] lacks {k}");
+    }
+    assert_eq!(b[0]["name"], "square");
+    // 20 steps end long before the window (t >= 5 s): no means yet, and null says so.
+    assert!(b[0]["cd_mean"].is_null() && b[0]["strouhal"].is_null(), "{}", b[0]);
+    let m = std::fs::read_to_string(&met).unwrap();
+    let header = m.lines().next().unwrap();
+    assert!(header.ends_with(",body.square.fx,body.square.fy,body.square.cd,body.square.cl"), "{header}");
 }
 
 #[test]

@@ -111,3 +111,26 @@ fn a_blow_up_is_shown_and_reset_recovers() {
     let snap = h.state().snapshot().unwrap();
     assert!(snap.error.is_none() && snap.steps == 5, "{:?} after {} steps", snap.error, snap.steps);
 }
+
+#[test]
+fn a_body_is_drawn_moving_with_its_loads() {
+    let src = common::edited(common::case("moving_square.toml", &[]), |s| {
+        assert_eq!(s.resolution.dx, 0.1);
+        s.resolution.dx = 0.25;
+        s.zones[0].dx = 0.125;
+    });
+    let mut app = ExplorerApp::inline(src);
+    app.step_inline(200);
+    let mut h = harness(app);
+    h.run();
+    let snap = h.state().snapshot().unwrap();
+    let b = &snap.bodies[0];
+    // The square has moved: its outline's left edge is past x = 1.
+    let left = b.outline.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
+    assert!(left > 1.0 + 1e-3, "outline {:?}", b.outline);
+    assert!(b.cd.is_finite() && b.force[0] < 0.0, "the fluid pushes back: {b:?}");
+    // The Bodies panel lists it (the outline and its label are painted, not widgets: checked by
+    // eye in docs/bodies.md's screenshot).
+    h.get_by_label("Bodies");
+    h.get_by_label("square");
+}

@@ -225,6 +225,7 @@ fn coarsening_zone() -> vrsph::scene::ZoneCfg {
         dx: 0.1,
         enabled: true,
         attach: None,
+        body: None,
     }
 }
 

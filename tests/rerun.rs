@@ -71,3 +71,26 @@ fn recording_reads_back() {
     assert_eq!(rows["/metrics/kinetic_energy"], 4, "{rows:?}");
     assert_eq!(particle_points, vec![400; 4], "points per frame");
 }
+
+#[test]
+fn bodies_are_logged_with_their_loads() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("ms.rrd");
+    let out = vrsph()
+        .args(["run", "cases/moving_square.toml", "--steps", "20", "--quiet", "--rerun-every", "10", "--rerun"])
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let file = std::io::BufReader::new(std::fs::File::open(&rrd).unwrap());
+    let mut rows: BTreeMap<String, usize> = BTreeMap::new();
+    for msg in re_log_encoding::DecoderApp::decode_eager(file).unwrap() {
+        if let rerun::external::re_log_types::LogMsg::ArrowMsg(_, am) = msg.unwrap() {
+            let chunk = re_chunk::Chunk::from_arrow_msg(&am).unwrap();
+            *rows.entry(chunk.entity_path().to_string()).or_default() += chunk.num_rows();
+        }
+    }
+    for e in ["/bodies/square/outline", "/bodies/square/cd", "/bodies/square/cl", "/bodies/square/fx", "/walls"] {
+        assert_eq!(rows.get(e), Some(&3), "{e}: one row per frame (steps 0, 10, 20); have {rows:?}");
+    }
+}

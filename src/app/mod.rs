@@ -56,6 +56,8 @@ struct History {
     ke: Vec<f64>,
     count: Vec<f64>,
     err: Vec<f64>,
+    /// Per body: (C_D, C_L) at each recorded time.
+    coeffs: Vec<Vec<[f64; 2]>>,
 }
 
 /// The explorer app.
@@ -199,9 +201,16 @@ impl ExplorerApp {
                 .and_then(|e| e.get("velocity_l2_rel").or(e.get("pressure_l2_rel")).copied())
                 .unwrap_or(f64::NAN),
         );
+        h.coeffs.resize(s.bodies.len(), Vec::new());
+        for (c, b) in h.coeffs.iter_mut().zip(&s.bodies) {
+            c.push([b.cd, b.cl]);
+        }
         if h.t.len() > 4000 {
             for v in [&mut h.t, &mut h.ke, &mut h.count, &mut h.err] {
                 v.drain(..2000);
+            }
+            for c in &mut h.coeffs {
+                c.drain(..2000.min(c.len()));
             }
         }
     }
@@ -605,7 +614,14 @@ impl ExplorerApp {
             Some(p) => {
                 egui::Grid::new("probe").num_columns(2).show(ui, |ui| {
                     let rows = [
-                        ("id", format!("{}{}", p.id, if p.wall { " (wall)" } else { "" })),
+                        (
+                            "id",
+                            match (&p.body, p.wall) {
+                                (Some(b), _) => format!("{} (body {b})", p.id),
+                                (None, true) => format!("{} (wall)", p.id),
+                                _ => format!("{}", p.id),
+                            },
+                        ),
                         ("x", format!("({:.4e}, {:.4e}) m", p.x[0], p.x[1])),
                         ("v", format!("({:.4e}, {:.4e}) m/s", p.v[0], p.v[1])),
                         ("mass", format!("{:.4e} kg/m", p.m)),
@@ -625,6 +641,24 @@ impl ExplorerApp {
             None => {
                 ui.weak("hover a particle");
             }
+        }
+        if !s.bodies.is_empty() {
+            ui.separator();
+            ui.heading("Bodies");
+            egui::Grid::new("bodies").num_columns(5).striped(true).show(ui, |ui| {
+                for k in ["body", "C_D", "C_L", "F (N/m)", "M (N m/m)"] {
+                    ui.strong(k);
+                }
+                ui.end_row();
+                for b in &s.bodies {
+                    ui.label(&b.name);
+                    ui.label(format!("{:.3}", b.cd));
+                    ui.label(format!("{:.3}", b.cl));
+                    ui.label(format!("({:.3e}, {:.3e})", b.force[0], b.force[1]));
+                    ui.label(format!("{:.3e}", b.moment));
+                    ui.end_row();
+                }
+            });
         }
         if let Some(e) = &s.errors {
             ui.separator();
@@ -653,6 +687,24 @@ impl ExplorerApp {
             egui_plot::Plot::new(name).height(110.0).allow_scroll(false).show(ui, |p| {
                 p.line(egui_plot::Line::new(name, egui_plot::PlotPoints::from(pts)));
             });
+        }
+        for (k, b) in s.bodies.iter().enumerate() {
+            let Some(c) = h.coeffs.get(k) else { continue };
+            let n = c.len().min(h.t.len());
+            let t = &h.t[h.t.len() - n..];
+            let line = |i: usize| -> Vec<[f64; 2]> {
+                t.iter().zip(&c[c.len() - n..]).filter(|(_, v)| v[i].is_finite()).map(|(t, v)| [*t, v[i]]).collect()
+            };
+            let title = format!("{}: C_D and C_L", b.name);
+            ui.label(&title);
+            egui_plot::Plot::new(title.clone())
+                .height(110.0)
+                .allow_scroll(false)
+                .legend(egui_plot::Legend::default())
+                .show(ui, |p| {
+                    p.line(egui_plot::Line::new("C_D", egui_plot::PlotPoints::from(line(0))));
+                    p.line(egui_plot::Line::new("C_L", egui_plot::PlotPoints::from(line(1))));
+                });
         }
         ui.separator();
         ui.collapsing("Help", |ui| {
@@ -723,6 +775,21 @@ impl ExplorerApp {
             Stroke::new(1.0, Color32::from_gray(90)),
             egui::StrokeKind::Middle,
         );
+        // Bodies: filled outlines over their particles.
+        for b in &s.bodies {
+            let pts: Vec<Pos2> = b.outline.iter().map(|p| self.view.to_screen(rect, DVec2::from(*p))).collect();
+            let fill = Color32::from_rgba_unmultiplied(150, 155, 170, 200);
+            painter.add(egui::Shape::convex_polygon(pts.clone(), fill, Stroke::new(1.5, Color32::from_gray(230))));
+            if let Some(top) = pts.iter().min_by(|a, b| a.y.total_cmp(&b.y)) {
+                painter.text(
+                    Pos2::new(top.x, top.y - 4.0),
+                    egui::Align2::CENTER_BOTTOM,
+                    format!("{}  C_D {:.2}", b.name, b.cd),
+                    egui::FontId::proportional(12.0),
+                    Color32::from_gray(230),
+                );
+            }
+        }
         // Zones.
         for (k, z) in self.zones().iter().enumerate() {
             let col = if z.enabled { Color32::from_rgb(255, 200, 60) } else { Color32::from_gray(120) };

@@ -72,6 +72,25 @@ pub struct ParticleInfo {
     pub level: u8,
     /// Fluid or wall.
     pub wall: bool,
+    /// The body the particle belongs to, if it is a body's.
+    pub body: Option<String>,
+}
+
+/// A body as the explorer shows it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyView {
+    /// Name.
+    pub name: String,
+    /// Outline where the body is now (m).
+    pub outline: Vec<[f64; 2]>,
+    /// Force from the fluid (N/m), the last rate pass's.
+    pub force: [f64; 2],
+    /// Moment about its centre (N m/m).
+    pub moment: f64,
+    /// Drag coefficient.
+    pub cd: f64,
+    /// Lift coefficient.
+    pub cl: f64,
 }
 
 /// What the UI draws: a self-contained copy of the state, made once per publish.
@@ -119,6 +138,8 @@ pub struct Snapshot {
     pub notice: Option<String>,
     /// Whether the run is being streamed to rerun.
     pub logging: bool,
+    /// The bodies, their outlines and loads.
+    pub bodies: Vec<BodyView>,
 }
 
 /// The solver state machine, independent of threads.
@@ -238,7 +259,8 @@ impl SolverCore {
             }
             Command::SetZones(z) => {
                 let src = Arc::make_mut(&mut self.src);
-                src.scene.zones = z.iter().map(crate::scene::ZoneCfg::from_zone).collect();
+                let zones = z.iter().map(|z| crate::scene::ZoneCfg::from_zone(z, &src.scene)).collect();
+                src.scene.zones = zones;
                 if self.sim.params.refine.is_none() {
                     // The scene had no refinement: switch it on with the defaults.
                     self.sim.params.refine = src.scene.refine_params();
@@ -372,7 +394,28 @@ impl SolverCore {
             probe,
             notice: self.notice.clone(),
             logging: self.logging(),
+            bodies: self.body_views(),
         }
+    }
+
+    fn body_views(&self) -> Vec<BodyView> {
+        let scene = &self.src.scene;
+        let rho0 = self.sim.params.eos.rho0;
+        (self.sim.params.bodies.iter().zip(&scene.bodies).enumerate())
+            .map(|(k, (bp, cfg))| {
+                let load = self.sim.loads.get(k).copied().unwrap_or_default();
+                let state = self.sim.rigid.get(bp.group as usize).copied().unwrap_or_default();
+                let (cd, cl) = bp.coefficients(load.force, rho0);
+                BodyView {
+                    name: bp.name.clone(),
+                    outline: cfg.outline_at(&state).iter().map(|p| p.to_array()).collect(),
+                    force: load.force.to_array(),
+                    moment: load.moment,
+                    cd,
+                    cl,
+                }
+            })
+            .collect()
     }
 
     fn probe_at(&self, q: DVec2) -> Option<ParticleInfo> {
@@ -396,6 +439,7 @@ impl SolverCore {
             vorticity: self.sim.vorticity_of(i),
             level: p.level[i],
             wall,
+            body: self.sim.params.bodies.iter().find(|b| wall && b.group == p.group[i]).map(|b| b.name.clone()),
         })
     }
 

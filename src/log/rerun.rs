@@ -33,6 +33,7 @@ pub struct RerunLogger {
     mass0: f64,
     walls_move: bool,
     frames: u64,
+    bodies: Vec<crate::scene::BodyCfg>,
 }
 
 impl RerunLogger {
@@ -60,6 +61,7 @@ impl RerunLogger {
             mass0: 0.0,
             walls_move: false,
             frames: 0,
+            bodies: Vec::new(),
         })
     }
 
@@ -71,7 +73,8 @@ impl RerunLogger {
     /// Logs what does not change: the scene text, the parameters, the domain, static walls.
     pub fn log_static(&mut self, src: &SceneSource, sim: &Simulation) -> anyhow::Result<()> {
         self.mass0 = sim.diagnostics().mass;
-        self.walls_move = sim.params.wall_moves.iter().any(|&m| m);
+        self.walls_move = sim.params.motions.iter().any(Option::is_some);
+        self.bodies = src.scene.bodies.clone();
         self.rec.log_static("scene/toml", &rerun::TextDocument::new(src.scene.to_toml()))?;
         let mut params = String::from("| key | value | unit |\n|---|---|---|\n");
         for d in PARAMS {
@@ -196,6 +199,25 @@ impl RerunLogger {
         s("metrics/mass_rel_drift", if self.mass0 > 0.0 { (d.mass - self.mass0) / self.mass0 } else { 0.0 })?;
         for (k, v) in errors.iter().flatten() {
             s(&format!("errors/{k}"), *v)?;
+        }
+        // Bodies: outline where they are, load and coefficients of the last rate pass.
+        for ((bp, cfg), load) in sim.params.bodies.iter().zip(&self.bodies).zip(&sim.loads) {
+            let state = sim.rigid.get(bp.group as usize).copied().unwrap_or_default();
+            let mut outline: Vec<[f32; 2]> = cfg.outline_at(&state).iter().map(|p| [p.x as f32, p.y as f32]).collect();
+            if let Some(first) = outline.first().copied() {
+                outline.push(first);
+            }
+            let name = &bp.name;
+            rec.log(
+                format!("bodies/{name}/outline"),
+                &rerun::LineStrips2D::new([outline]).with_colors([[230, 230, 235, 255]]),
+            )?;
+            let (cd, cl) = bp.coefficients(load.force, sim.params.eos.rho0);
+            s(&format!("bodies/{name}/fx"), load.force.x)?;
+            s(&format!("bodies/{name}/fy"), load.force.y)?;
+            s(&format!("bodies/{name}/moment"), load.moment)?;
+            s(&format!("bodies/{name}/cd"), cd)?;
+            s(&format!("bodies/{name}/cl"), cl)?;
         }
         for (k, v) in sim.last_times.entries() {
             s(&format!("timings/{k}_ms"), v * 1e3)?;

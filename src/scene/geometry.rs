@@ -4,7 +4,7 @@
 //! outward, so the first wall layer is `dx/2` outside the fluid edge and the wall surface lies
 //! exactly on the container's rectangle (Adami et al. 2012 placement).
 
-use super::types::{Side, WallCfg, WallShape};
+use super::types::{BodyCfg, BodyShape, Side, WallCfg, WallShape};
 use glam::DVec2;
 
 /// Wall particle positions of one wall, `layers` deep.
@@ -131,4 +131,149 @@ pub fn jitter_offset(block: usize, k: usize) -> DVec2 {
         (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
     };
     DVec2::new(next(), next())
+}
+
+/// The wall form of a circle or box body (same particles as a solid `[[wall]]`); `None` for a
+/// polygon.
+fn body_as_wall(b: &BodyCfg) -> Option<WallCfg> {
+    let shape = match b.shape {
+        BodyShape::Circle => WallShape::Circle,
+        BodyShape::Box => WallShape::Box,
+        BodyShape::Polygon => return None,
+    };
+    Some(WallCfg {
+        shape,
+        min: b.min,
+        max: b.max,
+        sides: None,
+        center: b.center,
+        radius: b.radius,
+        points: None,
+        layers: b.layers,
+        velocity: [0.0; 2],
+        side_velocity: None,
+        moves: false,
+    })
+}
+
+/// Wall particle positions of a body, `layers` deep inside its surface. Circles are rings at
+/// `(k + 1/2) dx` inside the surface, boxes the outer rings of their own lattice, polygons the
+/// sites of the lattice `origin + (i + 1/2) dx` inside the polygon and within `layers dx` of its
+/// edges (a staircase on slanted edges, as the fluid lattice beside it).
+pub fn body_points(b: &BodyCfg, dx: f64, layers: u32, origin: DVec2) -> Vec<DVec2> {
+    if let Some(w) = body_as_wall(b) {
+        return wall_points(&w, dx, layers);
+    }
+    let pts: Vec<DVec2> = b.points.iter().flatten().map(|p| DVec2::from(*p)).collect();
+    let (lo, hi) = bounds(&pts);
+    let (i0, i1) = (((lo.x - origin.x) / dx).floor() as i64, ((hi.x - origin.x) / dx).ceil() as i64);
+    let (j0, j1) = (((lo.y - origin.y) / dx).floor() as i64, ((hi.y - origin.y) / dx).ceil() as i64);
+    let depth = layers as f64 * dx;
+    let mut out = Vec::new();
+    for j in j0..j1 {
+        for i in i0..i1 {
+            let x = origin + DVec2::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
+            if in_polygon(&pts, x) && edge_distance(&pts, x) < depth {
+                out.push(x);
+            }
+        }
+    }
+    out
+}
+
+/// True when `x` lies inside the body, where no fluid is placed.
+pub fn inside_body(b: &BodyCfg, x: DVec2) -> bool {
+    match body_as_wall(b) {
+        Some(w) => inside_solid(&w, x),
+        None => {
+            let pts: Vec<DVec2> = b.points.iter().flatten().map(|p| DVec2::from(*p)).collect();
+            in_polygon(&pts, x)
+        }
+    }
+}
+
+/// A body's reference point (m): the centre of a circle or box, the area centroid of a polygon.
+pub fn body_center(b: &BodyCfg) -> DVec2 {
+    match b.shape {
+        BodyShape::Circle => DVec2::from(b.center.unwrap_or_default()),
+        BodyShape::Box => 0.5 * (DVec2::from(b.min.unwrap_or_default()) + DVec2::from(b.max.unwrap_or_default())),
+        BodyShape::Polygon => {
+            let pts: Vec<DVec2> = b.points.iter().flatten().map(|p| DVec2::from(*p)).collect();
+            let (mut a, mut c) = (0.0, DVec2::ZERO);
+            for k in 0..pts.len() {
+                let (p, q) = (pts[k], pts[(k + 1) % pts.len()]);
+                let cross = p.perp_dot(q);
+                a += cross;
+                c += (p + q) * cross;
+            }
+            if a.abs() > 0.0 { c / (3.0 * a) } else { pts.iter().copied().sum::<DVec2>() / pts.len().max(1) as f64 }
+        }
+    }
+}
+
+/// A body's bounding box (m); `None` when the shape lacks its keys.
+pub fn body_bounds(b: &BodyCfg) -> Option<(DVec2, DVec2)> {
+    match b.shape {
+        BodyShape::Circle => {
+            let (c, r) = (DVec2::from(b.center?), b.radius?);
+            Some((c - r, c + r))
+        }
+        BodyShape::Box => Some((DVec2::from(b.min?), DVec2::from(b.max?))),
+        BodyShape::Polygon => {
+            let pts: Vec<DVec2> = b.points.as_ref()?.iter().map(|p| DVec2::from(*p)).collect();
+            Some(bounds(&pts))
+        }
+    }
+}
+
+/// The body's extent (m) along the unit vector `n`.
+pub fn body_extent(b: &BodyCfg, n: DVec2) -> f64 {
+    match b.shape {
+        BodyShape::Circle => 2.0 * b.radius.unwrap_or(0.0),
+        BodyShape::Box => {
+            let d = DVec2::from(b.max.unwrap_or_default()) - DVec2::from(b.min.unwrap_or_default());
+            (n.x * d.x).abs() + (n.y * d.y).abs()
+        }
+        BodyShape::Polygon => {
+            let s = b.points.iter().flatten().map(|p| DVec2::from(*p).dot(n));
+            let (lo, hi) = s.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+            (hi - lo).max(0.0)
+        }
+    }
+}
+
+fn bounds(pts: &[DVec2]) -> (DVec2, DVec2) {
+    let lo = pts.iter().fold(DVec2::INFINITY, |a, p| a.min(*p));
+    let hi = pts.iter().fold(DVec2::NEG_INFINITY, |a, p| a.max(*p));
+    (lo, hi)
+}
+
+/// Even-odd point-in-polygon test.
+pub fn in_polygon(pts: &[DVec2], x: DVec2) -> bool {
+    let mut inside = false;
+    let n = pts.len();
+    for k in 0..n {
+        let (a, b) = (pts[k], pts[(k + 1) % n]);
+        if (a.y > x.y) != (b.y > x.y) {
+            let t = (x.y - a.y) / (b.y - a.y);
+            if x.x < a.x + t * (b.x - a.x) {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
+/// Distance (m) from `x` to the polygon's nearest edge.
+fn edge_distance(pts: &[DVec2], x: DVec2) -> f64 {
+    let n = pts.len();
+    (0..n)
+        .map(|k| {
+            let (a, b) = (pts[k], pts[(k + 1) % n]);
+            let ab = b - a;
+            let t =
+                if ab.length_squared() > 0.0 { ((x - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+            (a + t * ab - x).length()
+        })
+        .fold(f64::INFINITY, f64::min)
 }

@@ -7,6 +7,7 @@
 //! kernel support, ...), each error located at the offending key.
 
 pub mod analytic;
+pub mod bodies;
 pub mod geometry;
 pub mod params;
 pub mod types;
@@ -16,6 +17,7 @@ pub use types::*;
 use crate::sim::domain::Domain;
 use crate::sim::eos::Tait;
 use crate::sim::kernel::{Kernel, SUPPORT};
+use crate::sim::motion::RigidMotion;
 use crate::sim::particles::{Kind, NewParticle, Particles};
 use crate::sim::refinement::RefineParams;
 use crate::sim::refinement::split::SplitRule;
@@ -385,6 +387,7 @@ impl SceneSource {
         for (k, w) in s.walls.iter().enumerate() {
             self.validate_wall(k, w, h)?;
         }
+        self.validate_bodies()?;
         for (k, z) in s.zones.iter().enumerate() {
             let key = format!("zone[{k}]");
             let ok = match z.shape {
@@ -425,6 +428,21 @@ impl SceneSource {
                     return Err(self.error_at(
                         &format!("{key}.attach"),
                         format!("`{key}.attach` = {w}: the scene has {} walls", s.walls.len()),
+                    ));
+                }
+            }
+            if let Some(name) = &z.body {
+                if z.attach.is_some() {
+                    return Err(self.error_at(
+                        &format!("{key}.body"),
+                        format!("`{key}`: set `attach` (a wall) or `body` (a body's name), not both"),
+                    ));
+                }
+                if s.body_group(name).is_none() {
+                    let names: Vec<&str> = s.bodies.iter().map(|b| b.name.as_str()).collect();
+                    return Err(self.error_at(
+                        &format!("{key}.body"),
+                        format!("`{key}.body` = {name:?}: the scene has no such body (bodies: {names:?})"),
                     ));
                 }
             }
@@ -672,10 +690,15 @@ impl Scene {
                 max: DVec2::from(self.domain.max),
                 periodic: self.domain.periodic,
             },
-            wall_moves: self.walls.iter().map(|w| w.moves).collect(),
+            motions: self
+                .walls
+                .iter()
+                .map(|w| w.moves.then(|| RigidMotion::constant(DVec2::from(w.velocity))))
+                .chain(self.bodies.iter().map(BodyCfg::rigid_motion))
+                .collect(),
+            bodies: self.body_params(),
             resort_every: 20,
             skin: 0.3,
-            wall_velocity: self.walls.iter().map(|w| DVec2::from(w.velocity)).collect(),
             refine: self.refine_params(),
         }
     }
@@ -693,7 +716,7 @@ impl Scene {
                 },
                 dx: z.dx,
                 enabled: z.enabled,
-                attach: z.attach,
+                attach: z.attach.or_else(|| z.body.as_deref().and_then(|n| self.body_group(n))),
             })
             .collect()
     }
@@ -771,7 +794,9 @@ impl Scene {
                 }
             }
         };
-        self.walls.iter().map(wall).sum()
+        let bodies: f64 =
+            self.bodies.iter().filter_map(geometry::body_bounds).map(|(lo, hi)| lattice_sites(lo, hi, dx)).sum();
+        self.walls.iter().map(wall).sum::<f64>() + bodies
     }
 
     /// The lattice sites of block `bi` that hold fluid: jittered as the block asks, outside
@@ -783,6 +808,7 @@ impl Scene {
             .enumerate()
             .map(move |(k, x)| if b.jitter > 0.0 { x + b.jitter * dx * geometry::jitter_offset(bi, k) } else { x })
             .filter(move |&x| !self.walls.iter().any(|w| geometry::inside_solid(w, x)))
+            .filter(move |&x| !self.bodies.iter().any(|b| geometry::inside_body(b, x)))
     }
 
     /// Whether any fluid is left once the solid walls are cut out of the blocks (stops at the
@@ -846,7 +872,50 @@ impl Scene {
                 });
             }
         }
+        let origin = DVec2::from(self.domain.min);
+        for (k, b) in self.bodies.iter().enumerate() {
+            let motion = b.rigid_motion();
+            let group = (self.walls.len() + k) as u16;
+            let dx = self.body_dx(b);
+            let h = self.resolution.h_over_dx * dx;
+            for x in geometry::body_points(b, dx, b.layers.unwrap_or_else(|| self.default_layers()), origin) {
+                let v = motion.as_ref().map_or(DVec2::ZERO, |m| m.velocity_at(0.0, domain.delta(x, m.center)));
+                parts.push(NewParticle {
+                    x: domain.wrap(x),
+                    v,
+                    rho: self.fluid.rho0,
+                    m: self.fluid.rho0 * dx * dx,
+                    h,
+                    kind: Kind::Wall,
+                    level: 0,
+                    group,
+                });
+            }
+        }
         parts
+    }
+
+    /// The particle spacing of a body (m): the finest enabled zone that holds the body's centre
+    /// at t = 0 (the fluid around it will be split to that spacing), else the base `dx`. A
+    /// body at the base spacing under finer fluid would let the small particles through its
+    /// gaps and see a coarse, noisy wall.
+    pub fn body_dx(&self, b: &BodyCfg) -> f64 {
+        let c = geometry::body_center(b);
+        let domain = Domain {
+            min: DVec2::from(self.domain.min),
+            max: DVec2::from(self.domain.max),
+            periodic: self.domain.periodic,
+        };
+        self.sim_zones()
+            .iter()
+            .filter(|z| z.enabled && z.shape.distance_in(c, &domain) == 0.0)
+            .map(|z| z.dx)
+            .fold(self.resolution.dx, f64::min)
+    }
+
+    /// The fewest particle layers that cover the kernel support `2 h`.
+    pub fn default_layers(&self) -> u32 {
+        (SUPPORT * self.resolution.h_over_dx - 1e-9).ceil() as u32
     }
 
     /// Builds the simulation (`threads = 0`: all cores).

@@ -33,6 +33,9 @@ pub struct Scene {
     /// Walls of boundary particles.
     #[serde(default, rename = "wall")]
     pub walls: Vec<WallCfg>,
+    /// Bodies: solid shapes of wall particles with a prescribed motion and a measured load.
+    #[serde(default, rename = "body", skip_serializing_if = "Vec::is_empty")]
+    pub bodies: Vec<BodyCfg>,
     /// Splitting and coalescing settings (on when this table or any zone is present).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub refinement: Option<RefinementCfg>,
@@ -539,6 +542,10 @@ pub struct ZoneCfg {
     /// Index of a wall whose motion the zone follows.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub attach: Option<usize>,
+    /// Name of a body whose translation the zone follows (the zone keeps its offset from the
+    /// body: give its shape where it is at t = 0, around the body and its wake).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body: Option<String>,
 }
 
 fn default_true() -> bool {
@@ -546,13 +553,118 @@ fn default_true() -> bool {
 }
 
 impl ZoneCfg {
-    /// The scene-file form of a solver zone.
-    pub fn from_zone(z: &crate::sim::refinement::zones::Zone) -> Self {
+    /// The scene-file form of a solver zone of `scene` (an attachment to a group past the
+    /// walls is written as the body's name).
+    pub fn from_zone(z: &crate::sim::refinement::zones::Zone, scene: &Scene) -> Self {
         use crate::sim::refinement::zones::ZoneShape;
         let (shape, min, max, center, radius) = match z.shape {
             ZoneShape::Box { min, max } => (ZoneKind::Box, Some(min), Some(max), None, None),
             ZoneShape::Circle { center, radius } => (ZoneKind::Circle, None, None, Some(center), Some(radius)),
         };
-        ZoneCfg { shape, min, max, center, radius, dx: z.dx, enabled: z.enabled, attach: z.attach }
+        let n = scene.walls.len();
+        let (attach, body) = match z.attach {
+            Some(k) if k >= n => (None, scene.bodies.get(k - n).map(|b| b.name.clone())),
+            a => (a, None),
+        };
+        ZoneCfg { shape, min, max, center, radius, dx: z.dx, enabled: z.enabled, attach, body }
     }
+}
+
+/// Body shapes.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum BodyShape {
+    /// A disk of `radius` about `center`.
+    Circle,
+    /// The rectangle `[min, max]`.
+    Box,
+    /// The simple polygon through `points` (either orientation; closed automatically).
+    Polygon,
+}
+
+/// How a body's translation velocity evolves.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionLaw {
+    /// At rest (the default).
+    #[default]
+    Fixed,
+    /// `velocity sin^2(pi t / (2 ramp))` up to `ramp`, then `velocity` (a smooth start).
+    Ramp,
+    /// Piecewise-linear through `table = [[t, vx, vy], ...]`.
+    Table,
+    /// SPHERIC Test 6's moving square: `a(t) = |velocity| 2.8209512 exp(-(t - 0.525652151)^2 /
+    /// (2 0.14142151^2))` along `velocity`, integrated exactly.
+    Spheric6,
+}
+
+/// `[body.motion]`.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MotionCfg {
+    /// The translation law.
+    #[serde(default)]
+    pub law: MotionLaw,
+    /// Final velocity (m/s) of `ramp` and `spheric6`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<[f64; 2]>,
+    /// Duration of the `ramp` start (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ramp: Option<f64>,
+    /// `[t, vx, vy]` rows of the `table` law (s, m/s), `t` increasing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub table: Option<Vec<[f64; 3]>>,
+    /// Constant angular velocity about the body's centre (rad/s, counter-clockwise).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub angular_velocity: f64,
+}
+
+/// `[[body]]`: a solid body of wall particles (the same wall treatment as `[[wall]]`) with a
+/// prescribed motion, whose force and moment from the fluid are measured.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BodyCfg {
+    /// Name: the metrics columns `body.NAME.fx`, `.fy`, `.cd`, `.cl` and zones' `body`.
+    pub name: String,
+    /// The shape.
+    pub shape: BodyShape,
+    /// Centre (circle) (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center: Option<[f64; 2]>,
+    /// Radius (circle) (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Lower corner (box) (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<[f64; 2]>,
+    /// Upper corner (box) (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<[f64; 2]>,
+    /// Vertices (polygon) (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<Vec<[f64; 2]>>,
+    /// Particle layers inside the surface (default: enough for the kernel support,
+    /// `ceil(2 h/dx)`; a thinner body is filled).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub layers: Option<u32>,
+    /// The motion (default: fixed).
+    #[serde(default)]
+    pub motion: MotionCfg,
+    /// Reference speed of the coefficients (m/s); default: the motion's final speed, else
+    /// `fluid.u_max`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub u_ref: Option<f64>,
+    /// Reference length of the coefficients (m); default: the extent across the stream
+    /// (diameter, box side, polygon width).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub d_ref: Option<f64>,
+    /// Direction of the stream relative to the body (drag is measured along it, lift along its
+    /// left normal); default: opposite the motion's final velocity for a moving body, +x for a
+    /// fixed one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stream: Option<[f64; 2]>,
+    /// Start of the window (s) over which the summary averages the coefficients (default: half
+    /// the end time).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub average_from: Option<f64>,
 }

@@ -21,7 +21,8 @@ use glam::DVec2;
 use rayon::prelude::*;
 
 /// Updates `p`, `rho_eval` and `v_eval` of every wall particle from the fluid's evaluation state.
-/// `g` is the body force (m/s^2); walls are taken as unaccelerated (`a_w = 0`).
+/// `g` is the body force (m/s^2), `accel(group, x)` the acceleration of the wall particle of
+/// `group` at `x` (m/s^2; zero for fixed and uniformly moving walls).
 pub fn extrapolate_walls(
     parts: &mut Particles,
     nbrs: &NeighborList,
@@ -29,8 +30,9 @@ pub fn extrapolate_walls(
     kernel: &Kernel,
     eos: &Tait,
     g: DVec2,
+    accel: &(dyn Fn(u16, DVec2) -> DVec2 + Sync),
 ) {
-    let (x, h, kind, v) = (&parts.x, &parts.h, &parts.kind, &parts.v);
+    let (x, h, kind, v, group) = (&parts.x, &parts.h, &parts.kind, &parts.v, &parts.group);
     let (p_f, rho_f, v_f) = (&parts.p, &parts.rho_eval, &parts.v_eval);
     let out: Vec<(usize, f64, f64, DVec2)> = (0..parts.len())
         .into_par_iter()
@@ -48,7 +50,7 @@ pub fn extrapolate_walls(
                 sv += v_f[j] * w;
             }
             if sw > 0.0 {
-                let p = ((sp + g.dot(srx)) / sw).max(eos.p_background);
+                let p = ((sp + (g - accel(group[i], x[i])).dot(srx)) / sw).max(0.0);
                 (i, p, eos.density(p), 2.0 * v[i] - sv / sw)
             } else {
                 (i, eos.p_background, eos.rho0, v[i])

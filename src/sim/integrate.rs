@@ -60,11 +60,11 @@ pub fn dt_limits(parts: &Particles, cfl: f64, c0: f64, nu: Option<f64>) -> DtLim
 }
 
 /// First kick, drift and prediction: afterwards `v`, `rho` hold the half-step values, `x` the
-/// new positions, `v_eval`, `rho_eval` the predicted end-of-step state. Walls that `moves`
-/// translate with their prescribed velocity.
-pub fn kick_drift_predict(parts: &mut Particles, dt: f64, domain: &Domain, wall_moves: &[bool]) {
+/// new positions, `v_eval`, `rho_eval` the predicted end-of-step state. Walls are moved by their
+/// motion law (`Simulation::step`), not here.
+pub fn kick_drift_predict(parts: &mut Particles, dt: f64, domain: &Domain) {
     let half = 0.5 * dt;
-    let Particles { x, v, rho, a, drho, v_eval, rho_eval, shift, kind, group, .. } = parts;
+    let Particles { x, v, rho, a, drho, v_eval, rho_eval, shift, kind, .. } = parts;
     x.par_iter_mut()
         .zip(v.par_iter_mut())
         .zip(rho.par_iter_mut())
@@ -79,8 +79,6 @@ pub fn kick_drift_predict(parts: &mut Particles, dt: f64, domain: &Domain, wall_
                 *xi = domain.wrap(*xi + dt * (*vi + shift[i]));
                 *ve = *vi + half * a[i];
                 *re = *rhoi + half * drho[i];
-            } else if wall_moves.get(group[i] as usize).copied().unwrap_or(false) {
-                *xi = domain.wrap(*xi + dt * *vi);
             }
         });
 }

@@ -11,9 +11,11 @@ pub mod diagnostics;
 pub mod domain;
 pub mod eos;
 pub mod fields;
+pub mod forces;
 pub mod integrate;
 pub mod kernel;
 pub mod momentum;
+pub mod motion;
 pub mod neighbors;
 pub mod particles;
 pub mod rates;
@@ -54,16 +56,17 @@ pub struct SimParams {
     pub density_bound: f64,
     /// The domain (restart).
     pub domain: Domain,
-    /// Per wall group: whether its particles translate with the prescribed velocity.
-    pub wall_moves: Vec<bool>,
+    /// Per wall group (walls, then bodies): its prescribed rigid motion, or `None` when its
+    /// particles stay put (they may still carry a tangential velocity, a sliding lid).
+    pub motions: Vec<Option<motion::RigidMotion>>,
+    /// The bodies whose loads are computed after each rate pass (empty: no force pass).
+    pub bodies: Vec<forces::BodyParams>,
     /// Re-sort the particle store into cell order every this many steps (0: never).
     pub resort_every: u64,
     /// Verlet skin of the neighbour lists, as a fraction of the smallest h: lists hold pairs
     /// within `2 max(h_i, h_j) + skin h_min` and are rebuilt only when a particle has moved more
     /// than half the skin since the last build (or the particle set changed). 0: every step.
     pub skin: f64,
-    /// Per wall group: its prescribed velocity (m/s), which attached zones follow.
-    pub wall_velocity: Vec<DVec2>,
     /// Splitting and coalescing; `None`: off.
     pub refine: Option<refinement::RefineParams>,
 }
@@ -170,6 +173,10 @@ pub struct Simulation {
     margin_built: f64,
     /// Neighbour builds since the start.
     pub neighbour_builds: u64,
+    /// Per wall group: its reference point and rotation now.
+    pub rigid: Vec<motion::RigidState>,
+    /// Per body of `params.bodies`: the load of the last rate pass.
+    pub loads: Vec<forces::Load>,
     pool: Arc<rayon::ThreadPool>,
 }
 
@@ -198,8 +205,16 @@ impl Simulation {
             x_built: Vec::new(),
             margin_built: 0.0,
             neighbour_builds: 0,
+            rigid: Vec::new(),
+            loads: Vec::new(),
             pool: Arc::new(pool),
         };
+        sim.rigid = sim
+            .params
+            .motions
+            .iter()
+            .map(|m| motion::RigidState { center: m.as_ref().map_or(DVec2::ZERO, |m| m.center), ..Default::default() })
+            .collect();
         for i in 0..sim.parts.len() {
             sim.parts.v_eval[i] = sim.parts.v[i];
             sim.parts.rho_eval[i] = sim.parts.rho[i];
@@ -208,7 +223,7 @@ impl Simulation {
         pool.install(|| {
             let mut t = StageTimes::default();
             sim.sort_and_find_neighbours(true, &mut t);
-            sim.evaluate_rates(&mut t);
+            sim.evaluate_rates(&mut t, 0.0);
         });
         sim
     }
@@ -241,6 +256,13 @@ impl Simulation {
     /// Whole-system diagnostics now.
     pub fn diagnostics(&self) -> Diagnostics {
         self.pool.install(|| diagnostics::diagnostics(&self.parts, self.params.eos.rho0))
+    }
+
+    /// The loads of the last rate pass on any wall groups `(group, reference point)`: the body
+    /// loads the solver keeps in [`Simulation::loads`] use the same function.
+    pub fn loads_of(&self, groups: &[(u16, DVec2)]) -> Vec<forces::Load> {
+        let rp = self.rate_params();
+        self.pool.install(|| forces::group_loads(&self.parts, &self.nbrs, &self.params.domain, &rp, groups))
     }
 
     fn rate_params(&self) -> RateParams {
@@ -286,7 +308,9 @@ impl Simulation {
         t.neighbours += t0.elapsed().as_secs_f64();
     }
 
-    fn evaluate_rates(&mut self, t: &mut StageTimes) {
+    /// Equation of state, wall extrapolation (walls accelerated as at time `at`), rates and
+    /// body loads.
+    fn evaluate_rates(&mut self, t: &mut StageTimes, at: f64) {
         let t0 = Instant::now();
         let eos = self.params.eos;
         {
@@ -300,6 +324,19 @@ impl Simulation {
                 },
             );
         }
+        // Each moving group's acceleration enters its pressure extrapolation (g - a_w).
+        let accel: Vec<Option<(motion::RigidMotion, DVec2)>> = self
+            .params
+            .motions
+            .iter()
+            .zip(&self.rigid)
+            .map(|(m, r)| m.as_ref().filter(|m| m.law.is_accelerated()).map(|m| (m.clone(), r.center)))
+            .collect();
+        let (time, domain) = (at, self.params.domain);
+        let wall_accel = |group: u16, x: DVec2| match accel.get(group as usize) {
+            Some(Some((m, c))) => m.acceleration_at(time, domain.delta(x, *c)),
+            _ => DVec2::ZERO,
+        };
         boundary::extrapolate_walls(
             &mut self.parts,
             &self.nbrs,
@@ -307,24 +344,76 @@ impl Simulation {
             &self.params.kernel,
             &eos,
             self.params.body_force.unwrap_or(DVec2::ZERO),
+            &wall_accel,
         );
         let t1 = Instant::now();
         t.boundary += (t1 - t0).as_secs_f64();
         let rp = self.rate_params();
         rates::evaluate(&mut self.parts, &self.nbrs, &self.params.domain, &rp);
+        if !self.params.bodies.is_empty() {
+            let groups: Vec<(u16, DVec2)> = self
+                .params
+                .bodies
+                .iter()
+                .map(|b| (b.group, self.rigid.get(b.group as usize).map_or(DVec2::ZERO, |r| r.center)))
+                .collect();
+            self.loads = forces::group_loads(&self.parts, &self.nbrs, &self.params.domain, &rp, &groups);
+        }
         t.rates += t1.elapsed().as_secs_f64();
         let fluid_pairs: usize =
             (0..self.parts.len()).filter(|&i| self.parts.kind[i] == Kind::Fluid).map(|i| self.nbrs.of(i).len()).sum();
         self.interactions += fluid_pairs as u64;
     }
 
-    fn move_attached_zones(&mut self, dt: f64) {
+    /// Moves every group with a prescribed motion from `t` to `t + dt`: positions by the exact
+    /// displacement and rotation, velocities at `t + dt`. Returns each group's displacement.
+    fn move_rigid(&mut self, t: f64, dt: f64) -> Vec<DVec2> {
+        use rayon::prelude::*;
+        let domain = self.params.domain;
+        let steps: Vec<Option<(DVec2, DVec2, f64)>> = self
+            .params
+            .motions
+            .iter()
+            .zip(&self.rigid)
+            .map(|(m, r)| m.as_ref().map(|m| (r.center, m.displacement(t, dt), m.omega * dt)))
+            .collect();
+        let motions = &self.params.motions;
+        let Particles { x, v, kind, group, .. } = &mut self.parts;
+        x.par_iter_mut().zip(v.par_iter_mut()).enumerate().with_min_len(1024).for_each(|(i, (xi, vi))| {
+            if kind[i] != Kind::Wall {
+                return;
+            }
+            let g = group[i] as usize;
+            let (Some(Some((c, d, dth))), Some(Some(m))) = (steps.get(g), motions.get(g)) else { return };
+            if m.omega == 0.0 {
+                *xi = domain.wrap(*xi + *d);
+                *vi = m.law.velocity(t + dt);
+            } else {
+                let r = DVec2::from_angle(*dth).rotate(domain.delta(*xi, *c));
+                *xi = domain.wrap(*c + *d + r);
+                *vi = m.velocity_at(t + dt, r);
+            }
+        });
+        let mut out = vec![DVec2::ZERO; steps.len()];
+        for (k, s) in steps.iter().enumerate() {
+            if let Some((c, d, dth)) = s {
+                let r = &mut self.rigid[k];
+                r.center = domain.wrap(*c + *d);
+                r.angle += dth;
+                r.travel += *d;
+                out[k] = *d;
+            }
+        }
+        out
+    }
+
+    fn move_attached_zones(&mut self, moved: &[DVec2]) {
         let Some(rp) = self.params.refine.as_mut() else { return };
         for z in rp.zones.iter_mut() {
             let Some(k) = z.attach else { continue };
-            if self.params.wall_moves.get(k).copied().unwrap_or(false) {
-                z.shape.translate(dt * self.params.wall_velocity.get(k).copied().unwrap_or_default());
-                // The wall's particles wrap at a periodic edge; the zone goes with them.
+            if let Some(d) = moved.get(k).filter(|d| **d != DVec2::ZERO) {
+                z.shape.translate(*d);
+                // The group's particles wrap at a periodic edge; the zone goes with them.
                 z.shape.wrap(&self.params.domain);
             }
         }
@@ -343,7 +432,7 @@ impl Simulation {
             let mut inner = StageTimes::default();
             self.invalidate_neighbours();
             self.sort_and_find_neighbours(false, &mut inner);
-            self.evaluate_rates(&mut inner);
+            self.evaluate_rates(&mut inner, self.time);
         }
         self.last_refine = c;
         self.total_refine.splits += c.splits;
@@ -416,12 +505,13 @@ impl Simulation {
         let t0 = Instant::now();
         let lim = integrate::dt_limits(&self.parts, self.params.cfl, self.params.eos.c0, self.params.nu);
         let dt = lim.dt();
-        integrate::kick_drift_predict(&mut self.parts, dt, &self.params.domain, &self.params.wall_moves);
+        integrate::kick_drift_predict(&mut self.parts, dt, &self.params.domain);
+        let moved = self.move_rigid(self.time, dt);
         t.integrate += t0.elapsed().as_secs_f64();
 
         let resort = self.params.resort_every > 0 && (self.steps + 1).is_multiple_of(self.params.resort_every);
         self.sort_and_find_neighbours(resort, &mut t);
-        self.evaluate_rates(&mut t);
+        self.evaluate_rates(&mut t, self.time + dt);
 
         let t1 = Instant::now();
         integrate::final_kick(&mut self.parts, dt);
@@ -441,7 +531,7 @@ impl Simulation {
         );
         t.check += t2.elapsed().as_secs_f64();
         if bad.is_none() {
-            self.move_attached_zones(dt);
+            self.move_attached_zones(&moved);
             self.refine_pass(&mut t);
         }
         self.last_times = t;

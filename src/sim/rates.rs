@@ -15,7 +15,7 @@ use super::kernel::{Kernel, pair_radius};
 use super::momentum::{pressure_coeff, viscous_coeff};
 use super::neighbors::NeighborList;
 use super::particles::{Kind, Particles};
-use super::shifting::{ShiftModel, ShiftParams};
+use super::shifting::{SHIFT_CAP, ShiftModel, ShiftParams};
 use glam::DVec2;
 use rayon::prelude::*;
 
@@ -128,5 +128,10 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         } else {
             -sp.a * hi * sp.u_ref * grad_c
         };
+        // A near pair (1/r^2 in Xu's term) must not fling a particle (shifting.rs, SHIFT_CAP).
+        let cap = SHIFT_CAP * sp.u_ref;
+        if SHIFT && si.length_squared() > cap * cap {
+            *si *= cap / si.length();
+        }
     });
 }

@@ -31,8 +31,19 @@
 //! Near a free surface `grad C` points out of the fluid and shifting would pull particles off the
 //! surface, so it is switched off where the kernel sum `C_i = sum_j V_j W(r_ij, hbar_ij) + V_i
 //! W(0, h_i)` falls below `surface_c` (0.9 of a full support).
+//!
+//! The shifting velocity is capped at `|delta_i| <= 3 u_ref` ([`SHIFT_CAP`]), a displacement of
+//! at most `3 CFL h u_ref / c0` (0.075 h at c0 = 10 u_ref) per step. It stops a pair brought
+//! unusually close from flinging a particle through a wall by Xu's `1/r^2` pair term: without it
+//! the refined moving square lost a particle through the tank's lid at t = 1.72 s. It does not
+//! bind on the default Taylor-Green from its lattice or jittered by 0.1 dx (errors identical to
+//! the uncapped run); a cap at `u_ref` did (max-speed decay 0.88% became 1.22% from the
+//! jittered start).
 
 use serde::{Deserialize, Serialize};
+
+/// Largest shifting speed, in units of the reference speed `u_ref`.
+pub const SHIFT_CAP: f64 = 3.0;
 
 /// Shifting models.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]

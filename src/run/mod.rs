@@ -1,6 +1,10 @@
 //! The headless runner behind `vrsph run`: steps a scene to its end, writes the metrics time
 //! series and the JSON summary, and stops cleanly on instability or Ctrl-C.
 
+mod bodies;
+
+pub use bodies::{BodySummary, dominant_frequency};
+
 use crate::scene::SceneSource;
 use crate::scene::analytic::Analytic;
 use crate::sim::{SimError, Simulation, StageTimes};
@@ -89,6 +93,9 @@ pub struct Summary {
     /// Splitting and coalescing, when the scene refines.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub refinement: Option<RefinementSummary>,
+    /// Each body's load over its averaging window, when the scene has bodies.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub bodies: Vec<BodySummary>,
 }
 
 /// The `refinement` object of the summary.
@@ -128,10 +135,12 @@ pub struct RunOutcome {
 struct Metrics {
     out: Option<std::io::BufWriter<std::fs::File>>,
     keys: &'static [&'static str],
+    bodies: bodies::BodyLog,
 }
 
 impl Metrics {
-    fn new(path: Option<&PathBuf>, analytic: Option<&Analytic>) -> anyhow::Result<Self> {
+    fn new(path: Option<&PathBuf>, analytic: Option<&Analytic>, sim: &Simulation) -> anyhow::Result<Self> {
+        let bodies = bodies::BodyLog::new(sim);
         let keys = analytic.map_or(&[][..], |a| a.error_keys());
         let out = match path {
             Some(p) => {
@@ -145,15 +154,16 @@ impl Metrics {
                 for k in keys {
                     write!(w, ",{k}")?;
                 }
-                writeln!(w)?;
+                writeln!(w, "{}", bodies.header())?;
                 Some(w)
             }
             None => None,
         };
-        Ok(Metrics { out, keys })
+        Ok(Metrics { out, keys, bodies })
     }
 
     fn row(&mut self, sim: &Simulation, analytic: Option<&Analytic>) -> anyhow::Result<()> {
+        let body_cols = self.bodies.row(sim);
         let Some(w) = self.out.as_mut() else { return Ok(()) };
         let d = sim.diagnostics();
         write!(
@@ -178,7 +188,7 @@ impl Metrics {
                 None => write!(w, ",")?,
             }
         }
-        writeln!(w)?;
+        writeln!(w, "{body_cols}")?;
         Ok(())
     }
 }
@@ -191,8 +201,8 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
     }
     let scene = &src.scene;
     let analytic = scene.analytic();
-    let mut metrics = Metrics::new(opts.metrics.as_ref(), analytic.as_ref())?;
     let mut sim = scene.build(opts.threads);
+    let mut metrics = Metrics::new(opts.metrics.as_ref(), analytic.as_ref(), &sim)?;
     if let Some(max) = opts.max_particles {
         sim.set_particle_budget(usize::try_from(max).unwrap_or(usize::MAX));
     }
@@ -258,6 +268,7 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
             error = Some(e);
             break;
         }
+        metrics.bodies.step(&sim, sim.last_dt.dt());
         #[cfg(feature = "rerun")]
         if let Some(l) = logger.as_mut() {
             l.log_frame(&sim, analytic.as_ref(), false)?;
@@ -334,6 +345,7 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
             .refine
             .as_ref()
             .map(|_| RefinementSummary::new(&sim.total_refine, sim.particles_per_level())),
+        bodies: metrics.bodies.summaries(sim.time),
     };
     if let Some(p) = &opts.summary {
         let text = serde_json::to_string_pretty(&summary)?;

@@ -1,0 +1,310 @@
+//! `[[body]]`: checking a body's table and turning it into the solver's motion and load
+//! parameters. A body is wall group `walls.len() + k` of the particle store.
+
+use super::geometry;
+use super::types::{BodyCfg, BodyShape, MotionLaw, Scene};
+use super::{SceneError, SceneSource};
+use crate::sim::forces::BodyParams;
+use crate::sim::motion::{RigidMotion, VelocityLaw};
+use glam::DVec2;
+
+impl BodyCfg {
+    /// The prescribed motion; `None` for a fixed body that does not rotate.
+    pub fn rigid_motion(&self) -> Option<RigidMotion> {
+        let m = &self.motion;
+        let v = DVec2::from(m.velocity.unwrap_or([1.0, 0.0]));
+        let law = match m.law {
+            MotionLaw::Fixed if m.angular_velocity == 0.0 => return None,
+            MotionLaw::Fixed => VelocityLaw::Constant(DVec2::ZERO),
+            MotionLaw::Ramp => VelocityLaw::Ramp { velocity: v, ramp: m.ramp.unwrap_or(0.0) },
+            MotionLaw::Table => {
+                VelocityLaw::Table(m.table.iter().flatten().map(|r| (r[0], DVec2::new(r[1], r[2]))).collect())
+            }
+            MotionLaw::Spheric6 => VelocityLaw::Spheric6 { velocity: v },
+        };
+        Some(RigidMotion { law, omega: m.angular_velocity, center: geometry::body_center(self) })
+    }
+
+    /// The motion's characteristic velocity (m/s): the final velocity of `ramp` and `spheric6`,
+    /// the fastest row of a table, zero when fixed.
+    pub fn final_velocity(&self) -> DVec2 {
+        let m = &self.motion;
+        match m.law {
+            MotionLaw::Fixed => DVec2::ZERO,
+            MotionLaw::Ramp | MotionLaw::Spheric6 => DVec2::from(m.velocity.unwrap_or([1.0, 0.0])),
+            MotionLaw::Table => m
+                .table
+                .iter()
+                .flatten()
+                .map(|r| DVec2::new(r[1], r[2]))
+                .fold(DVec2::ZERO, |a, b| if b.length() > a.length() { b } else { a }),
+        }
+    }
+
+    /// The stream direction relative to the body (unit): `stream`, else opposite the motion's
+    /// characteristic velocity, else +x.
+    pub fn stream_dir(&self) -> DVec2 {
+        if let Some(s) = self.stream {
+            return DVec2::from(s).normalize_or(DVec2::X);
+        }
+        (-self.final_velocity()).normalize_or(DVec2::X)
+    }
+}
+
+impl Scene {
+    /// The solver's view of each body (group, reference values, stream direction).
+    pub fn body_params(&self) -> Vec<BodyParams> {
+        self.bodies
+            .iter()
+            .enumerate()
+            .map(|(k, b)| {
+                let stream = b.stream_dir();
+                let u = b.final_velocity().length();
+                BodyParams {
+                    name: b.name.clone(),
+                    group: (self.walls.len() + k) as u16,
+                    u_ref: b.u_ref.unwrap_or(if u > 0.0 { u } else { self.fluid.u_max }),
+                    d_ref: b.d_ref.unwrap_or_else(|| geometry::body_extent(b, stream.perp())),
+                    stream,
+                    average_from: b.average_from.unwrap_or(0.5 * self.time.end),
+                }
+            })
+            .collect()
+    }
+
+    /// The wall group of the body called `name`.
+    pub fn body_group(&self, name: &str) -> Option<usize> {
+        self.bodies.iter().position(|b| b.name == name).map(|k| self.walls.len() + k)
+    }
+}
+
+impl SceneSource {
+    /// Checks the `[[body]]` tables.
+    pub(super) fn validate_bodies(&self) -> Result<(), SceneError> {
+        let s = &self.scene;
+        for (k, b) in s.bodies.iter().enumerate() {
+            let key = format!("body[{k}]");
+            let err = |field: &str, msg: String| {
+                let at = if field.is_empty() { key.clone() } else { format!("{key}.{field}") };
+                Err(self.error_at(&at, msg))
+            };
+            if b.name.is_empty() || !b.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+                return err(
+                    "name",
+                    format!(
+                        "`{key}.name` = {:?}: expected letters, digits, '_' or '-' (it names metrics columns)",
+                        b.name
+                    ),
+                );
+            }
+            if s.bodies[..k].iter().any(|o| o.name == b.name) {
+                return err("name", format!("`{key}.name` = {:?}: another body has this name", b.name));
+            }
+            let need = |field: &str, ok: bool| {
+                if ok {
+                    Ok(())
+                } else {
+                    err("", format!("`{key}`: a {:?} body needs `{field}`", b.shape).to_lowercase())
+                }
+            };
+            match b.shape {
+                BodyShape::Circle => {
+                    need("center", b.center.is_some())?;
+                    need("radius", b.radius.is_some())?;
+                    let r = b.radius.unwrap_or(0.0);
+                    if r <= 0.0 {
+                        return err("radius", format!("`{key}.radius` = {r}: expected a positive radius in m"));
+                    }
+                }
+                BodyShape::Box => {
+                    need("min", b.min.is_some())?;
+                    need("max", b.max.is_some())?;
+                    let (a, c) = (b.min.unwrap_or_default(), b.max.unwrap_or_default());
+                    if !(c[0] > a[0] && c[1] > a[1]) {
+                        return err("max", format!("`{key}.max` must exceed `{key}.min` on both axes"));
+                    }
+                }
+                BodyShape::Polygon => {
+                    need("points", b.points.is_some())?;
+                    let pts = b.points.as_deref().unwrap_or(&[]);
+                    let area: f64 = (0..pts.len())
+                        .map(|i| DVec2::from(pts[i]).perp_dot(DVec2::from(pts[(i + 1) % pts.len()])))
+                        .sum();
+                    if pts.len() < 3 || area == 0.0 {
+                        return err("points", format!("`{key}.points` needs at least 3 vertices enclosing an area"));
+                    }
+                }
+            }
+            let h = s.resolution.h_over_dx * s.resolution.dx;
+            if let Some(layers) = b.layers
+                && (layers as f64 * s.resolution.dx < crate::sim::kernel::SUPPORT * h - 1e-9 * s.resolution.dx
+                    || layers > 16)
+            {
+                return err(
+                    "layers",
+                    format!("`{key}.layers` = {layers}: it must cover the kernel support 2h (and be at most 16)"),
+                );
+            }
+            let m = &b.motion;
+            let mkey = "motion";
+            if !m.angular_velocity.is_finite() {
+                return err(&format!("{mkey}.angular_velocity"), "expected a finite angular velocity (rad/s)".into());
+            }
+            let unused = |field: &str, set: bool| {
+                if set {
+                    err(
+                        &format!("{mkey}.{field}"),
+                        format!("`{key}.{mkey}.{field}` is not used by law = {:?}", m.law).to_lowercase(),
+                    )
+                } else {
+                    Ok(())
+                }
+            };
+            match m.law {
+                MotionLaw::Fixed => {
+                    unused("velocity", m.velocity.is_some())?;
+                    unused("ramp", m.ramp.is_some())?;
+                    unused("table", m.table.is_some())?;
+                }
+                MotionLaw::Ramp => {
+                    unused("table", m.table.is_some())?;
+                    if m.velocity.is_none() {
+                        return err(mkey, format!("`{key}.{mkey}`: law = \"ramp\" needs `velocity` (m/s)"));
+                    }
+                    let r = m.ramp.unwrap_or(f64::NAN);
+                    if !(r > 0.0 && r.is_finite()) {
+                        return err(
+                            &format!("{mkey}.ramp"),
+                            format!("`{key}.{mkey}.ramp`: law = \"ramp\" needs a positive start time `ramp` (s)"),
+                        );
+                    }
+                }
+                MotionLaw::Spheric6 => {
+                    unused("table", m.table.is_some())?;
+                    unused("ramp", m.ramp.is_some())?;
+                }
+                MotionLaw::Table => {
+                    unused("velocity", m.velocity.is_some())?;
+                    unused("ramp", m.ramp.is_some())?;
+                    let rows = m.table.as_deref().unwrap_or(&[]);
+                    if rows.is_empty() {
+                        return err(
+                            mkey,
+                            format!("`{key}.{mkey}`: law = \"table\" needs `table = [[t, vx, vy], ...]`"),
+                        );
+                    }
+                    if let Some(i) = rows.windows(2).position(|w| w[1][0] <= w[0][0]) {
+                        return err(
+                            &format!("{mkey}.table"),
+                            format!(
+                                "`{key}.{mkey}.table` row {}: t = {} must exceed the previous row's t = {}",
+                                i + 1,
+                                rows[i + 1][0],
+                                rows[i][0]
+                            ),
+                        );
+                    }
+                }
+            }
+            if let Some(u) = b.u_ref
+                && u <= 0.0
+            {
+                return err("u_ref", format!("`{key}.u_ref` = {u}: expected a positive speed (m/s)"));
+            }
+            if let Some(d) = b.d_ref
+                && d <= 0.0
+            {
+                return err("d_ref", format!("`{key}.d_ref` = {d}: expected a positive length (m)"));
+            }
+            if b.stream.is_some_and(|v| DVec2::from(v).length() == 0.0) {
+                return err("stream", format!("`{key}.stream` must be a non-zero direction"));
+            }
+            if b.u_ref.is_none() && b.final_velocity().length() == 0.0 && s.fluid.u_max <= 0.0 {
+                return err("u_ref", format!("`{key}`: a fixed body needs `u_ref` (m/s)"));
+            }
+            if let Some(a) = b.average_from
+                && !(a >= 0.0 && a < s.time.end)
+            {
+                return err(
+                    "average_from",
+                    format!("`{key}.average_from` = {a}: expected a time in [0, time.end = {}) s", s.time.end),
+                );
+            }
+            self.check_body_stays_inside(k, b)?;
+        }
+        Ok(())
+    }
+
+    /// A body must start inside the domain and, on closed axes, stay there until `time.end`
+    /// (its travel integrated from the motion law).
+    fn check_body_stays_inside(&self, k: usize, b: &BodyCfg) -> Result<(), SceneError> {
+        let s = &self.scene;
+        let Some((lo, hi)) = geometry::body_bounds(b) else { return Ok(()) };
+        let travel = b.rigid_motion().map_or((DVec2::ZERO, DVec2::ZERO), |m| {
+            let n = 2000;
+            let dt = s.time.end / n as f64;
+            let (mut d, mut dmin, mut dmax) = (DVec2::ZERO, DVec2::ZERO, DVec2::ZERO);
+            for i in 0..n {
+                d += m.displacement(i as f64 * dt, dt);
+                dmin = dmin.min(d);
+                dmax = dmax.max(d);
+            }
+            (dmin, dmax)
+        });
+        // A rotating body sweeps the circle through its farthest point.
+        let (lo, hi) = if b.motion.angular_velocity != 0.0 {
+            let c = geometry::body_center(b);
+            let r = (lo - c).length().max((hi - c).length()).max((DVec2::new(lo.x, hi.y) - c).length());
+            (c - r, c + r)
+        } else {
+            (lo, hi)
+        };
+        for ax in 0..2 {
+            if s.domain.periodic[ax] {
+                continue;
+            }
+            let (a, z) = (lo[ax] + travel.0[ax], hi[ax] + travel.1[ax]);
+            if lo[ax] < s.domain.min[ax] || hi[ax] > s.domain.max[ax] || a < s.domain.min[ax] || z > s.domain.max[ax] {
+                return Err(self.error_at(
+                    &format!("body[{k}]"),
+                    format!(
+                        "`body[{k}]` (\"{}\") spans [{a:.4}, {z:.4}] m along {} between t = 0 and time.end = {} s, \
+                         outside the domain's [{}, {}] m: the body must stay inside the fluid domain",
+                        b.name,
+                        ["x", "y"][ax],
+                        s.time.end,
+                        s.domain.min[ax],
+                        s.domain.max[ax]
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl BodyCfg {
+    /// The body's outline (m) at t = 0: 48 points round a circle, the 4 corners of a box, a
+    /// polygon's vertices.
+    pub fn outline(&self) -> Vec<DVec2> {
+        match self.shape {
+            BodyShape::Circle => {
+                let (c, r) = (DVec2::from(self.center.unwrap_or_default()), self.radius.unwrap_or(0.0));
+                (0..48).map(|k| c + r * DVec2::from_angle(k as f64 * std::f64::consts::TAU / 48.0)).collect()
+            }
+            BodyShape::Box => {
+                let (a, b) = (self.min.unwrap_or_default(), self.max.unwrap_or_default());
+                vec![DVec2::new(a[0], a[1]), DVec2::new(b[0], a[1]), DVec2::new(b[0], b[1]), DVec2::new(a[0], b[1])]
+            }
+            BodyShape::Polygon => self.points.iter().flatten().map(|p| DVec2::from(*p)).collect(),
+        }
+    }
+
+    /// The outline (m) where the body is now: turned by `state.angle` about its centre, which
+    /// is at `state.center`.
+    pub fn outline_at(&self, state: &crate::sim::motion::RigidState) -> Vec<DVec2> {
+        let c0 = geometry::body_center(self);
+        let rot = DVec2::from_angle(state.angle);
+        self.outline().into_iter().map(|p| state.center + rot.rotate(p - c0)).collect()
+    }
+}

@@ -1,0 +1,254 @@
+//! Bodies: prescribed motion, the load from the fluid, and its balance with the fluid's
+//! momentum.
+
+mod common;
+
+use common::{case, edited, scene};
+use glam::DVec2;
+use vrsph::sim::particles::Kind;
+
+/// A closed 1 x 1 m tank of water under gravity with a disk of radius `r` at (0.5, 0.5) and
+/// the body table `motion` (TOML lines after `[body.motion]`).
+fn tank_with_disk(dx: f64, r: f64, motion: &str, extra: &str) -> String {
+    format!(
+        r#"version = 1
+name = "disk"
+[domain]
+min = [0.0, 0.0]
+max = [1.0, 1.0]
+[fluid]
+rho0 = 1000.0
+u_max = 3.2
+c0 = 32.0
+[resolution]
+dx = {dx}
+kernel = "cubic_spline"
+[time]
+end = 1.0
+[physics.viscosity]
+nu = 1.0e-3
+[physics.body_force]
+y = -9.81
+[physics.density_diffusion]
+xi = 0.2
+[[block]]
+min = [0.0, 0.0]
+max = [1.0, 0.7]
+initial = "hydrostatic"
+[[wall]]
+shape = "container"
+min = [0.0, 0.0]
+max = [1.0, 1.0]
+[[body]]
+name = "disk"
+shape = "circle"
+center = [0.5, 0.35]
+radius = {r}
+u_ref = 1.0
+[body.motion]
+{motion}
+{extra}
+"#
+    )
+}
+
+fn fluid_momentum_rate(sim: &vrsph::sim::Simulation) -> (DVec2, DVec2, f64) {
+    let p = &sim.parts;
+    let (mut ma, mut m, mut scale) = (DVec2::ZERO, 0.0, 0.0);
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid {
+            ma += p.m[i] * p.a[i];
+            m += p.m[i];
+            scale += p.m[i] * p.a[i].length();
+        }
+    }
+    (ma, m * sim.params.body_force.unwrap_or_default(), scale)
+}
+
+/// Fluid plus walls conserve momentum: the fluid's momentum rate is its weight minus the loads
+/// on every wall group (container and body), to round-off, also while the body accelerates and
+/// turns.
+#[test]
+fn loads_balance_the_fluid_momentum_to_round_off() {
+    let motion = "law = \"ramp\"\nvelocity = [0.5, 0.2]\nramp = 0.05\nangular_velocity = 3.0";
+    let src = scene(&tank_with_disk(0.02, 0.1, motion, "").replace("end = 1.0", "end = 0.1"));
+    let mut sim = src.scene.build(2);
+    for _ in 0..40 {
+        sim.step().expect("stable");
+    }
+    let body = sim.rigid[1].center;
+    let loads = sim.loads_of(&[(0, DVec2::ZERO), (1, body)]);
+    let (ma, weight, scale) = fluid_momentum_rate(&sim);
+    let residual = ma - weight + loads[0].force + loads[1].force;
+    assert!(loads[1].force.length() > 1.0, "the body feels the fluid: {:?}", loads[1]);
+    assert!(residual.length() < 1e-12 * scale, "residual {residual:?} against sum |m a| = {scale:.3e}");
+    // The solver's own body load is the same sum.
+    assert_eq!(sim.loads[0], loads[1]);
+}
+
+/// Archimedes: a submerged disk at rest in water at rest feels its displaced weight,
+/// `rho0 g pi r^2` upward, and no sideways force. 3% covers the disk's staircase of rings at 10
+/// particles per radius (the area of the rings' Voronoi cells differs from pi r^2 by about 1%)
+/// and the wall pressure extrapolation's error (0.4-0.5% on the hydrostatic tank).
+#[test]
+fn a_submerged_disk_feels_its_buoyancy() {
+    let (dx, r) = (0.01, 0.1);
+    let src = scene(&tank_with_disk(dx, r, "law = \"fixed\"", ""));
+    let mut sim = src.scene.build(0);
+    while sim.time < 0.3 {
+        sim.step().expect("stable");
+    }
+    // Average over the last 0.1 s to see through the settling's acoustic ringing.
+    let (mut f, mut t) = (DVec2::ZERO, 0.0);
+    while sim.time < 0.4 {
+        sim.step().expect("stable");
+        f += sim.last_dt.dt() * sim.loads[0].force;
+        t += sim.last_dt.dt();
+    }
+    let f = f / t;
+    let want = 1000.0 * 9.81 * std::f64::consts::PI * r * r;
+    assert!((f.y - want).abs() < 0.03 * want, "buoyancy {:.3} N/m, expected {want:.3}", f.y);
+    assert!(f.x.abs() < 0.01 * want, "sideways {:.3e} N/m", f.x);
+}
+
+/// A prescribed motion moves the body exactly: after any number of steps its particles' mean is
+/// the start plus the integrated velocity, the particles keep their distances (rigid), and
+/// they move with `V + omega x r`.
+#[test]
+fn a_body_follows_its_motion_law() {
+    let table =
+        "law = \"table\"\ntable = [[0.0, 0.0, 0.0], [0.02, 0.4, 0.0], [0.05, 0.4, -0.3]]\nangular_velocity = -2.0";
+    let src = scene(&tank_with_disk(0.02, 0.1, table, "").replace("end = 1.0", "end = 0.1"));
+    let mut sim = src.scene.build(2);
+    let of_body = |sim: &vrsph::sim::Simulation| {
+        let p = &sim.parts;
+        let mut pts: Vec<(u64, DVec2, DVec2)> = (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Wall && p.group[i] == 1)
+            .map(|i| (p.id[i], p.x[i], p.v[i]))
+            .collect();
+        pts.sort_by_key(|q| q.0);
+        pts
+    };
+    let start = of_body(&sim);
+    let mean0 = start.iter().map(|q| q.1).sum::<DVec2>() / start.len() as f64;
+    while sim.time < 0.06 {
+        sim.step().expect("stable");
+    }
+    let t = sim.time;
+    // int V dt of the table: 0.004 + 0.012 + 0.4 (t - 0.05) along x; -0.0045 - 0.3 (t - 0.05) along y.
+    let want = DVec2::new(0.004 + 0.012 + 0.4 * (t - 0.05), -0.0045 - 0.3 * (t - 0.05));
+    let now = of_body(&sim);
+    let mean = now.iter().map(|q| q.1).sum::<DVec2>() / now.len() as f64;
+    assert!((mean - mean0 - want).length() < 1e-9, "moved {:?}, expected {want:?}", mean - mean0);
+    assert!((sim.rigid[1].center - DVec2::new(0.5, 0.35) - want).length() < 1e-12);
+    assert!((sim.rigid[1].angle - (-2.0 * t)).abs() < 1e-12);
+    for k in [0, now.len() / 3, now.len() - 1] {
+        let (r0, r1) = (start[k].1 - mean0, now[k].1 - mean);
+        assert!((r0.length() - r1.length()).abs() < 1e-9, "rigid");
+        let v = DVec2::new(0.4, -0.3) + -2.0 * r1.perp();
+        assert!((now[k].2 - v).length() < 1e-9, "particle velocity {:?}, expected {v:?}", now[k].2);
+    }
+}
+
+/// A disk spun up in fluid at rest is braked by it: the moment opposes the rotation.
+#[test]
+fn a_spinning_disk_is_braked() {
+    let src = scene(&tank_with_disk(0.02, 0.1, "law = \"fixed\"\nangular_velocity = 5.0", ""));
+    let mut sim = src.scene.build(2);
+    let mut m = 0.0;
+    while sim.time < 0.1 {
+        sim.step().expect("stable");
+        m += sim.last_dt.dt() * sim.loads[0].moment;
+    }
+    assert!(m < 0.0, "angular impulse {m:.3e} N m s per m");
+}
+
+/// The same loads with 1 and 2 threads (the moving square, coarse).
+#[test]
+fn body_loads_are_deterministic() {
+    let src = edited(case("moving_square.toml", &[]), |s| {
+        assert_eq!(s.resolution.dx, 0.1);
+        s.resolution.dx = 0.25;
+        s.zones[0].dx = 0.125;
+    });
+    let run = |threads| {
+        let mut sim = src.scene.build(threads);
+        let mut out = Vec::new();
+        for _ in 0..150 {
+            sim.step().expect("stable");
+            out.push(sim.loads[0]);
+        }
+        out
+    };
+    assert_eq!(run(1), run(2));
+}
+
+/// The moving square at a quarter of its resolution (D/5 outside the zone, D/10 in it) to
+/// t = 3: the drag history is smooth, no metrics row (a 0.02 s mean) after the start-up (t >= 1)
+/// strays from the mean by more than the mean itself (the issue's criterion: no pressure-noise
+/// spike larger than the drag), and the metrics and summary carry the body's columns and keys.
+#[test]
+fn the_coarse_moving_square_has_a_smooth_drag_history() {
+    let src = edited(case("moving_square.toml", &[]), |s| {
+        assert_eq!((s.resolution.dx, s.zones[0].dx), (0.1, 0.05));
+        s.resolution.dx = 0.2;
+        s.zones[0].dx = 0.1;
+        s.bodies[0].average_from = Some(1.0);
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let metrics = dir.path().join("m.csv");
+    let opts =
+        vrsph::run::RunOptions { until: Some(3.0), threads: 2, metrics: Some(metrics.clone()), ..Default::default() };
+    let out = vrsph::run::run(&src, &opts).unwrap();
+    assert!(out.summary.stable, "{:?}", out.summary.error);
+    let text = std::fs::read_to_string(&metrics).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name}"));
+    let (t, cd, fx) = (col("time"), col("body.square.cd"), col("body.square.fx"));
+    col("body.square.fy");
+    col("body.square.cl");
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap_or(f64::NAN)).collect()).collect();
+    let late: Vec<&Vec<f64>> = rows.iter().filter(|r| r[t] >= 1.0).collect();
+    let mean = late.iter().map(|r| r[cd]).sum::<f64>() / late.len() as f64;
+    let b = &out.summary.bodies[0];
+    eprintln!("coarse moving square: C_D mean over [1, 3] {mean:.3}, summary {:?}", b);
+    for r in &late {
+        assert!((r[cd] - mean).abs() < mean, "t = {:.3}: C_D {:.3} against the mean {mean:.3}", r[t], r[cd]);
+        // C_D = 2 F_drag / (rho0 U^2 D) with rho0 = U = D = 1, the stream along -x.
+        assert!((r[cd] + 2.0 * r[fx]).abs() < 1e-5 * r[cd].abs().max(1.0));
+    }
+    // The summary's time mean agrees with the rows' mean (they average the same loads).
+    let cd_mean = b.cd_mean.unwrap();
+    assert!((cd_mean - mean).abs() < 0.05 * mean, "summary {cd_mean} against rows {mean}");
+    assert!((1.0..4.0).contains(&cd_mean), "a bluff body's drag at Re 100 (1.3-2.5): {cd_mean}");
+    assert_eq!((b.name.as_str(), b.average_from), ("square", 1.0));
+}
+
+/// The cylinder at Re 20, coarse and uniform: D/5 everywhere (no zones) in a 20 x 10 D tank
+/// (blockage 10%), towed to t = 10 (10 diameters). The literature's steady, unbounded C_D is
+/// 2.00-2.19 (Fornberg 1980 2.00, Dennis & Chang 1970 2.05, Tritton 1959 2.09, Calhoun 2002
+/// 2.19); 10% blockage raises it and at t = 10 a towed start is still above its steady value,
+/// so the bound is one-sided loose: [2.0, 2.8]. Measured 2.38 (D/10: 2.40, the same).
+#[test]
+fn the_coarse_cylinder_at_re_20_has_the_literature_drag() {
+    let src = edited(case("cylinder_re20.toml", &[]), |s| {
+        assert_eq!((s.domain.max, s.bodies[0].center), ([40.0, 20.0], Some([4.0, 10.0])));
+        s.domain.max = [20.0, 10.0];
+        s.blocks[0].max = [20.0, 10.0];
+        s.walls[0].max = Some([20.0, 10.0]);
+        s.bodies[0].center = Some([4.0, 5.0]);
+        s.bodies[0].average_from = Some(8.0);
+        s.time.end = 10.0;
+        s.zones.clear();
+        s.refinement = None;
+    });
+    let out = vrsph::run::run(&src, &vrsph::run::RunOptions { threads: 2, ..Default::default() }).unwrap();
+    assert!(out.summary.stable, "{:?}", out.summary.error);
+    let b = &out.summary.bodies[0];
+    eprintln!("coarse cylinder, Re 20: {b:?}");
+    let cd = b.cd_mean.unwrap();
+    assert!((2.0..2.8).contains(&cd), "C_D {cd}");
+    assert!(b.cl_mean.unwrap().abs() < 0.05 * cd, "a symmetric wake has no mean lift: {:?}", b.cl_mean);
+    assert!(b.strouhal.is_none(), "no shedding at Re 20: {:?}", b.strouhal);
+}
