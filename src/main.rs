@@ -72,6 +72,8 @@ impl RerunArgs {
     }
 }
 
+// Parsed once per process: the size of the `run` variant does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum Command {
     /// Run a case headless and report its accuracy and cost.
@@ -96,6 +98,15 @@ enum Command {
         /// Write the metrics time series (CSV) here.
         #[arg(long)]
         metrics: Option<PathBuf>,
+        /// Write each [[probe]] line of the scene to DIR/NAME.csv.
+        #[arg(long, value_name = "DIR")]
+        probes: Option<PathBuf>,
+        /// Write ParaView frames (DIR/frame_STEP.vtu) and their collection DIR/run.pvd.
+        #[arg(long, value_name = "DIR")]
+        vtk: Option<PathBuf>,
+        /// Steps between ParaView frames (also written at the first and last step).
+        #[arg(long, default_value_t = 100, value_name = "N")]
+        vtk_every: u64,
         /// No progress bar and no summary on standard output.
         #[arg(long)]
         quiet: bool,
@@ -173,12 +184,28 @@ fn main() -> ExitCode {
             }
             Err(code) => code,
         },
-        Some(Command::Run { case, until, steps, sets, threads, summary, metrics, quiet, rerun }) => {
+        Some(Command::Run {
+            case,
+            until,
+            steps,
+            sets,
+            threads,
+            summary,
+            metrics,
+            probes,
+            vtk,
+            vtk_every,
+            quiet,
+            rerun,
+        }) => {
             if rerun.target().is_some() && !cfg!(feature = "rerun") {
                 eprintln!("error: {}", vrsph::log::NOT_BUILT);
                 return ExitCode::from(2);
             }
-            run_case(RunArgs { case, until, steps, sets, threads, summary, metrics, quiet, rerun }, max())
+            run_case(
+                RunArgs { case, until, steps, sets, threads, summary, metrics, probes, vtk, vtk_every, quiet, rerun },
+                max(),
+            )
         }
     }
 }
@@ -221,13 +248,16 @@ struct RunArgs {
     threads: usize,
     summary: Option<PathBuf>,
     metrics: Option<PathBuf>,
+    probes: Option<PathBuf>,
+    vtk: Option<PathBuf>,
+    vtk_every: u64,
     quiet: bool,
     rerun: RerunArgs,
 }
 
 /// `vrsph run`: validates, runs, writes the summary and metrics, maps the outcome to an exit code.
 fn run_case(a: RunArgs, budget: u64) -> ExitCode {
-    let RunArgs { case, until, steps, sets, threads, summary, metrics, quiet, rerun } = a;
+    let RunArgs { case, until, steps, sets, threads, summary, metrics, probes, vtk, vtk_every, quiet, rerun } = a;
     let src = match open_scene(&case, &sets, budget) {
         Ok(s) => s,
         Err(code) => return code,
@@ -251,6 +281,9 @@ fn run_case(a: RunArgs, budget: u64) -> ExitCode {
         rerun_every: rerun.rerun_every,
         rerun_field: Some(rerun.rerun_field.clone()),
         max_particles: Some(budget),
+        probes,
+        vtk,
+        vtk_every,
     };
     match run(&src, &opts) {
         Ok(out) => {

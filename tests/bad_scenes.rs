@@ -266,4 +266,10 @@ fn bad_bodies_are_refused_where_they_are_written() {
     let err = check(&format!("{}{zone}", body(""))).unwrap_err();
     assert!(err.contains("zone[0].body") && err.contains("no such body") && err.contains("[\"b\"]"), "{err}");
     check(&format!("{}{}", body(""), zone.replace("\"c\"", "\"b\""))).unwrap();
+    // A probe names a body that exists and has a sane number of points.
+    let probe = "[[probe]]\nname = \"p\"\na = [0.1, 0.1]\nb = [0.9, 0.1]\nn = 0\n";
+    let err = check(&format!("{GOOD}{probe}")).unwrap_err();
+    assert!(err.contains("probe[0].n") && err.contains("1 to 10000"), "{err}");
+    let err = check(&format!("{GOOD}{}", probe.replace("n = 0", "body = \"x\""))).unwrap_err();
+    assert!(err.contains("probe[0].body") && err.contains("no such body"), "{err}");
 }

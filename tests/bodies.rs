@@ -252,3 +252,46 @@ fn the_coarse_cylinder_at_re_20_has_the_literature_drag() {
     assert!(b.cl_mean.unwrap().abs() < 0.05 * cd, "a symmetric wake has no mean lift: {:?}", b.cl_mean);
     assert!(b.strouhal.is_none(), "no shedding at Re 20: {:?}", b.strouhal);
 }
+
+/// A probe line samples the fluid by Shepard-normalised interpolation: across the Taylor-Green
+/// vortex at t = 0 (50 x 50, particle velocities exact there) the sampled velocity is the
+/// analytic one to the interpolation's smoothing error, `1 - W^(k)` for the mode `k = 2 pi`:
+/// about 1% of the amplitude at h = 0.026 m; the bound is 2%. A probe also writes its rows
+/// where `--probes` says, one per point and sample.
+#[test]
+fn a_probe_line_samples_the_analytic_field() {
+    let probe = "[[probe]]\nname = \"mid\"\na = [0.0, 0.25]\nb = [1.0, 0.25]\nn = 41\nevery = 0.01\n";
+    let src = common::case_with("taylor_green.toml", probe);
+    let src = edited(src, |s| {
+        assert_eq!(s.resolution.dx, 0.01);
+        s.resolution.dx = 0.02;
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let opts = vrsph::run::RunOptions {
+        until: Some(0.02),
+        threads: 2,
+        probes: Some(dir.path().join("probes")),
+        ..Default::default()
+    };
+    let out = vrsph::run::run(&src, &opts).unwrap();
+    let text = std::fs::read_to_string(dir.path().join("probes/mid.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "time,s,x,y,vx,vy,p,vorticity,shepard");
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let times: std::collections::BTreeSet<u64> = rows.iter().map(|r| (r[0] * 1e9) as u64).collect();
+    // t = 0, 0.01, 0.02 and the end (the end may coincide with the last sample).
+    assert!((3..=4).contains(&times.len()), "{times:?}");
+    assert_eq!(rows.len(), 41 * times.len());
+    let analytic = src.scene.analytic().unwrap();
+    let (mut worst, mut amp) = (0.0f64, 0.0f64);
+    for r in rows.iter().filter(|r| r[0] == 0.0) {
+        let x = glam::DVec2::new(r[2], r[3]);
+        let v = analytic.velocity(x, 0.0).unwrap();
+        worst = worst.max((glam::DVec2::new(r[4], r[5]) - v).length());
+        amp = amp.max(v.length());
+        assert!((r[8] - 1.0).abs() < 0.02, "Shepard sum {} inside the fluid", r[8]);
+    }
+    eprintln!("probe against Taylor-Green at t = 0: worst {:.4} of the amplitude", worst / amp);
+    assert!(worst < 0.02 * amp, "worst {worst:.4e} against amplitude {amp:.3}");
+    assert!(out.summary.stable);
+}

@@ -30,13 +30,14 @@ fn run_writes_summary_and_metrics() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
     // Every key the README documents is there, and nothing undocumented (the refinement and
-    // bodies blocks only in scenes that refine or have bodies: checked below).
+    // bodies blocks only in scenes that refine or have bodies, checked below; the frame counts
+    // only with --rerun or --vtk).
     let doc = documented_summary();
     let top: Vec<&str> = doc.iter().flat_map(|(names, _)| names.iter().map(String::as_str)).collect();
     let obj = s.as_object().unwrap();
     for k in &top {
         assert!(
-            *k == "refinement" || *k == "bodies" || obj.contains_key(*k),
+            ["refinement", "bodies", "rerun_frames", "vtk_frames"].contains(k) || obj.contains_key(*k),
             "summary lacks the documented `{k}`: {s}"
         );
     }
@@ -368,4 +369,42 @@ fn refinement_stops_at_the_particle_budget_and_says_so() {
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
     assert_eq!(s["refinement"]["splits_refused"], 0);
     assert!(s["particles"].as_u64().unwrap() > 4000);
+}
+
+#[test]
+fn vtk_frames_and_their_collection_are_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = vrsph()
+        .args(["run", "cases/taylor_green.toml", "--steps", "10", "--quiet", "--set", "resolution.dx=0.05"])
+        .args(["--vtk-every", "5", "--vtk"])
+        .arg(dir.path().join("vtk"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let pvd = std::fs::read_to_string(dir.path().join("vtk/run.pvd")).unwrap();
+    let files: Vec<&str> = pvd.split("file=\"").skip(1).map(|s| &s[..s.find('"').unwrap()]).collect();
+    assert_eq!(files, ["frame_00000000.vtu", "frame_00000005.vtu", "frame_00000010.vtu"], "{pvd}");
+    let vtu = std::fs::read_to_string(dir.path().join("vtk").join(files[2])).unwrap();
+    assert!(vtu.contains("NumberOfPoints=\"400\""));
+    // Every array holds one value (three for vectors) per particle; the registered fields are all there.
+    let arrays: Vec<(&str, usize, usize)> = vtu
+        .split("<DataArray ")
+        .skip(1)
+        .map(|a| {
+            let name = a.split("Name=\"").nth(1).map_or("points", |s| &s[..s.find('"').unwrap()]);
+            let comps =
+                a.split("NumberOfComponents=\"").nth(1).map_or(1, |s| s[..s.find('"').unwrap()].parse().unwrap());
+            let body = &a[a.find('>').unwrap() + 1..a.find("</DataArray>").unwrap()];
+            (name, comps, body.split_whitespace().count())
+        })
+        .collect();
+    for (name, comps, count) in &arrays {
+        assert_eq!(*count, 400 * comps, "{name}");
+    }
+    for f in vrsph::sim::fields::FIELDS {
+        assert!(arrays.iter().any(|a| a.0 == f.name), "field {} missing", f.name);
+    }
+    for f in ["velocity", "points", "connectivity", "offsets", "types", "level", "mass"] {
+        assert!(arrays.iter().any(|a| a.0 == f), "{f} missing");
+    }
 }

@@ -1,8 +1,9 @@
-//! Logging a run to rerun (feature `rerun`): a `.rrd` file for headless inspection in CI, or a
-//! live viewer.
+//! Logging a run: to rerun (feature `rerun`), a `.rrd` file for headless inspection in CI or a
+//! live viewer; to ParaView (`vtk`, always built).
 
 #[cfg(feature = "rerun")]
 pub mod rerun;
+pub mod vtk;
 
 /// Where a recording goes.
 #[derive(Clone, Debug, PartialEq)]

@@ -2,6 +2,7 @@
 //! series and the JSON summary, and stops cleanly on instability or Ctrl-C.
 
 mod bodies;
+mod probes;
 
 pub use bodies::{BodySummary, dominant_frequency};
 
@@ -42,6 +43,12 @@ pub struct RunOptions {
     pub rerun_field: Option<String>,
     /// Particle budget for refinement (splits beyond it are refused and counted); None: none.
     pub max_particles: Option<u64>,
+    /// Write each `[[probe]]` to `DIR/NAME.csv`.
+    pub probes: Option<PathBuf>,
+    /// Write ParaView frames (`.vtu`) and `run.pvd` to this directory.
+    pub vtk: Option<PathBuf>,
+    /// A ParaView frame every this many steps (0 counts as 1), and at the end.
+    pub vtk_every: u64,
 }
 
 /// The JSON summary of a run (every key is documented in the README).
@@ -90,6 +97,9 @@ pub struct Summary {
     /// Frames logged to rerun, when logging.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rerun_frames: Option<u64>,
+    /// ParaView frames written, with `--vtk`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub vtk_frames: Option<usize>,
     /// Splitting and coalescing, when the scene refines.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub refinement: Option<RefinementSummary>,
@@ -201,8 +211,14 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
     }
     let scene = &src.scene;
     let analytic = scene.analytic();
+    let mut probes = probes::Probes::new(opts.probes.as_deref(), scene)?;
+    let mut vtk = opts.vtk.as_deref().map(|d| crate::log::vtk::VtkWriter::new(d, opts.vtk_every)).transpose()?;
     let mut sim = scene.build(opts.threads);
     let mut metrics = Metrics::new(opts.metrics.as_ref(), analytic.as_ref(), &sim)?;
+    probes.sample(&sim, true)?;
+    if let Some(v) = vtk.as_mut() {
+        v.frame(&sim, true)?;
+    }
     if let Some(max) = opts.max_particles {
         sim.set_particle_budget(usize::try_from(max).unwrap_or(usize::MAX));
     }
@@ -269,6 +285,10 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
             break;
         }
         metrics.bodies.step(&sim, sim.last_dt.dt());
+        probes.sample(&sim, false)?;
+        if let Some(v) = vtk.as_mut() {
+            v.frame(&sim, false)?;
+        }
         #[cfg(feature = "rerun")]
         if let Some(l) = logger.as_mut() {
             l.log_frame(&sim, analytic.as_ref(), false)?;
@@ -309,6 +329,10 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
     if let Some(w) = metrics.out.as_mut() {
         w.flush()?;
     }
+    probes.finish()?;
+    if let Some(v) = vtk.as_mut() {
+        v.frame(&sim, true)?;
+    }
 
     let d = sim.diagnostics();
     // A run whose own totals are not finite did not produce a result, whatever the step said.
@@ -340,6 +364,7 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
         errors: analytic.as_ref().filter(|_| stable).map(|a| a.errors(&sim)),
         stage_secs: sim.total_times,
         rerun_frames,
+        vtk_frames: vtk.as_ref().map(|v| v.frames()),
         refinement: sim
             .params
             .refine

@@ -232,6 +232,35 @@ impl SceneSource {
             }
             self.check_body_stays_inside(k, b)?;
         }
+        for (k, pr) in s.probes.iter().enumerate() {
+            let key = format!("probe[{k}]");
+            if pr.name.is_empty() || !pr.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+                return Err(self.error_at(
+                    &format!("{key}.name"),
+                    format!("`{key}.name` = {:?}: expected letters, digits, '_' or '-' (it names a file)", pr.name),
+                ));
+            }
+            if s.probes[..k].iter().any(|o| o.name == pr.name) {
+                return Err(self.error_at(&format!("{key}.name"), format!("`{key}.name`: another probe has this name")));
+            }
+            if !(1..=10_000).contains(&pr.n) {
+                return Err(
+                    self.error_at(&format!("{key}.n"), format!("`{key}.n` = {}: expected 1 to 10000 points", pr.n))
+                );
+            }
+            if let Some(e) = pr.every
+                && e < 0.0
+            {
+                return Err(
+                    self.error_at(&format!("{key}.every"), format!("`{key}.every` = {e}: expected a time >= 0 s"))
+                );
+            }
+            if let Some(name) = &pr.body
+                && s.body_group(name).is_none()
+            {
+                return Err(self.error_at(&format!("{key}.body"), format!("`{key}.body` = {name:?}: no such body")));
+            }
+        }
         Ok(())
     }
 

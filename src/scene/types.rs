@@ -36,6 +36,9 @@ pub struct Scene {
     /// Bodies: solid shapes of wall particles with a prescribed motion and a measured load.
     #[serde(default, rename = "body", skip_serializing_if = "Vec::is_empty")]
     pub bodies: Vec<BodyCfg>,
+    /// Probe lines sampled during a run (`vrsph run --probes DIR`).
+    #[serde(default, rename = "probe", skip_serializing_if = "Vec::is_empty")]
+    pub probes: Vec<ProbeCfg>,
     /// Splitting and coalescing settings (on when this table or any zone is present).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub refinement: Option<RefinementCfg>,
@@ -667,4 +670,43 @@ pub struct BodyCfg {
     /// the end time).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub average_from: Option<f64>,
+}
+
+/// `[[probe]]`: `n` points evenly from `a` to `b` (one point: `a`), sampled every `every` s with
+/// Shepard-normalised SPH interpolation of the fluid's velocity, pressure and vorticity.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeCfg {
+    /// Name: the output file `NAME.csv`.
+    pub name: String,
+    /// First point (m).
+    pub a: [f64; 2],
+    /// Last point (m).
+    pub b: [f64; 2],
+    /// Number of points (1 to 10 000).
+    #[serde(default = "default_probe_n")]
+    pub n: u32,
+    /// Simulated time between samples (s); default: `output.metrics_every`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub every: Option<f64>,
+    /// A body whose translation the line follows (give it where it is at t = 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body: Option<String>,
+}
+
+fn default_probe_n() -> u32 {
+    1
+}
+
+impl ProbeCfg {
+    /// The probe's points at t = 0 (m).
+    pub fn points(&self) -> Vec<[f64; 2]> {
+        let n = self.n.max(1);
+        (0..n)
+            .map(|k| {
+                let t = if n == 1 { 0.0 } else { k as f64 / (n - 1) as f64 };
+                [self.a[0] + t * (self.b[0] - self.a[0]), self.a[1] + t * (self.b[1] - self.a[1])]
+            })
+            .collect()
+    }
 }

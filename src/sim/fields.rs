@@ -3,6 +3,7 @@
 
 use super::Simulation;
 use super::particles::Kind;
+use glam::DVec2;
 use rayon::prelude::*;
 
 /// A colourable field.
@@ -87,5 +88,57 @@ impl Simulation {
             w += p.m[j] / p.rho[j] * (g.x * dv.y - g.y * dv.x);
         }
         w
+    }
+}
+
+/// Shepard-normalised SPH interpolation of the fluid at a point.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sample {
+    /// Velocity (m/s).
+    pub v: DVec2,
+    /// Pressure (Pa).
+    pub p: f64,
+    /// Vorticity (1/s).
+    pub vorticity: f64,
+    /// The Shepard sum `sum_j V_j W(x - x_j, h_j)` (about 1 inside the fluid, 0 outside it).
+    pub shepard: f64,
+}
+
+impl Simulation {
+    /// Samples the fluid at `points` (m): `f(x) = sum_j f_j V_j W(x - x_j, h_j) / sum_j V_j
+    /// W(x - x_j, h_j)` over fluid particles (`V_j = m_j / rho_j`). A point no fluid particle
+    /// reaches gets NaN fields and `shepard = 0`. Each point scans every particle (O(points x
+    /// particles): meant for probe lines of tens to hundreds of points); deterministic.
+    pub fn sample(&self, points: &[DVec2]) -> Vec<Sample> {
+        let vort = self.vorticity();
+        let (p, k, dom, eos) = (&self.parts, &self.params.kernel, &self.params.domain, &self.params.eos);
+        self.pool.install(|| {
+            points
+                .par_iter()
+                .map(|&x| {
+                    let (mut sw, mut sv, mut sp, mut so) = (0.0, DVec2::ZERO, 0.0, 0.0);
+                    for (j, vort_j) in vort.iter().enumerate() {
+                        if p.kind[j] != Kind::Fluid {
+                            continue;
+                        }
+                        let r2 = dom.delta(x, p.x[j]).length_squared();
+                        let rad = super::kernel::SUPPORT * p.h[j];
+                        if r2 >= rad * rad {
+                            continue;
+                        }
+                        let w = p.m[j] / p.rho[j] * k.w(r2.sqrt(), p.h[j]);
+                        sw += w;
+                        sv += w * p.v[j];
+                        sp += w * eos.pressure(p.rho[j]);
+                        so += w * vort_j;
+                    }
+                    if sw > 0.0 {
+                        Sample { v: sv / sw, p: sp / sw, vorticity: so / sw, shepard: sw }
+                    } else {
+                        Sample { v: DVec2::NAN, p: f64::NAN, vorticity: f64::NAN, shepard: 0.0 }
+                    }
+                })
+                .collect()
+        })
     }
 }

@@ -1,0 +1,78 @@
+//! Probe lines in the runner: one CSV per `[[probe]]` (`time, s, x, y, vx, vy, p, vorticity,
+//! shepard`), a row per point every `every` seconds of simulated time.
+
+use crate::scene::Scene;
+use crate::sim::Simulation;
+use glam::DVec2;
+use std::io::Write;
+use std::path::Path;
+
+struct Probe {
+    points: Vec<DVec2>,
+    /// Distance of each point from the first (m).
+    s: Vec<f64>,
+    group: Option<usize>,
+    every: f64,
+    next: f64,
+    out: std::io::BufWriter<std::fs::File>,
+}
+
+/// The scene's probes and their files.
+pub(super) struct Probes {
+    probes: Vec<Probe>,
+}
+
+impl Probes {
+    /// Creates `DIR/NAME.csv` for every probe (and `DIR`), before any work is done.
+    pub(super) fn new(dir: Option<&Path>, scene: &Scene) -> anyhow::Result<Self> {
+        let Some(dir) = dir else { return Ok(Probes { probes: Vec::new() }) };
+        std::fs::create_dir_all(dir).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
+        let mut probes = Vec::new();
+        for p in &scene.probes {
+            let path = dir.join(format!("{}.csv", p.name));
+            let f =
+                std::fs::File::create(&path).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", path.display()))?;
+            let mut out = std::io::BufWriter::new(f);
+            writeln!(out, "time,s,x,y,vx,vy,p,vorticity,shepard")?;
+            let points: Vec<DVec2> = p.points().into_iter().map(DVec2::from).collect();
+            let s = points.iter().map(|x| x.distance(points[0])).collect();
+            probes.push(Probe {
+                points,
+                s,
+                group: p.body.as_deref().and_then(|n| scene.body_group(n)),
+                every: p.every.unwrap_or(scene.output.metrics_every),
+                next: 0.0,
+                out,
+            });
+        }
+        Ok(Probes { probes })
+    }
+
+    /// Samples the probes that are due at `sim.time` (all of them with `force`).
+    pub(super) fn sample(&mut self, sim: &Simulation, force: bool) -> anyhow::Result<()> {
+        for p in &mut self.probes {
+            if !force && sim.time < p.next - 1e-12 * p.every.max(1e-300) {
+                continue;
+            }
+            let shift = p.group.and_then(|g| sim.rigid.get(g)).map_or(DVec2::ZERO, |r| r.travel);
+            let pts: Vec<DVec2> = p.points.iter().map(|x| sim.params.domain.wrap(*x + shift)).collect();
+            for ((x, s), q) in pts.iter().zip(&p.s).zip(sim.sample(&pts)) {
+                writeln!(
+                    p.out,
+                    "{:.9e},{s:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.4}",
+                    sim.time, x.x, x.y, q.v.x, q.v.y, q.p, q.vorticity, q.shepard
+                )?;
+            }
+            p.next = if p.every > 0.0 { (sim.time / p.every).floor() * p.every + p.every } else { sim.time };
+        }
+        Ok(())
+    }
+
+    /// Flushes the files.
+    pub(super) fn finish(&mut self) -> anyhow::Result<()> {
+        for p in &mut self.probes {
+            p.out.flush()?;
+        }
+        Ok(())
+    }
+}
