@@ -458,6 +458,32 @@ impl SceneSource {
                 ));
             }
         }
+        // A zone finer than the base that no particle would ever split for is a silent no-op:
+        // a base particle splits when its mass exceeds r_split times the zone's target mass,
+        // (dx / dx_zone)^2 times smaller.
+        if s.zones.iter().any(|z| z.enabled && z.dx < s.resolution.dx)
+            && let Some(rp) = s.refine_params()
+        {
+            for (k, z) in s.zones.iter().enumerate().filter(|(_, z)| z.enabled && z.dx < s.resolution.dx) {
+                let ratio = (s.resolution.dx / z.dx).powi(2);
+                if ratio <= rp.r_split {
+                    return Err(self.error_at(
+                        &format!("zone[{k}].dx"),
+                        format!(
+                            "`zone[{k}].dx` = {}: a base particle (dx = {}) has {ratio:.3} times the zone's target mass, \
+                             but it splits only above r_split = {:.3} times (the lightest of the pattern's daughters \
+                             carries {:.3} of the mass), so no particle would split; ask for dx <= {:.4e} m, or set \
+                             `refinement.r_split` below {ratio:.3}, or use the square pattern",
+                            z.dx,
+                            s.resolution.dx,
+                            rp.r_split,
+                            rp.rule.lambda_min(),
+                            s.resolution.dx / rp.r_split.sqrt() * (1.0 - 1e-9)
+                        ),
+                    ));
+                }
+            }
+        }
         if let Some(r) = &s.refinement {
             let eps = r.eps_for(s.resolution.h_over_dx);
             if !(eps > 0.0 && eps <= 1.0) {
