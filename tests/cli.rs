@@ -5,30 +5,29 @@
 mod common;
 use common::vrsph;
 
-#[test]
-fn run_writes_summary_and_metrics() {
+/// `vrsph run ARGS --summary S --metrics M` in a temporary directory: the summary and the metrics
+/// text (the run must succeed).
+fn run_with_summary_and_metrics(args: &[&str]) -> (serde_json::Value, String) {
     let dir = tempfile::tempdir().unwrap();
     let (sum, met) = (dir.path().join("s.json"), dir.path().join("m.csv"));
-    let out = vrsph()
-        .args([
-            "run",
-            "cases/taylor_green.toml",
-            "--until",
-            "0.02",
-            "--set",
-            "resolution.dx=0.05",
-            "--threads",
-            "2",
-            "--quiet",
-        ])
-        .arg("--summary")
-        .arg(&sum)
-        .arg("--metrics")
-        .arg(&met)
-        .output()
-        .unwrap();
+    let out = vrsph().arg("run").args(args).arg("--summary").arg(&sum).arg("--metrics").arg(&met).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
+    let s = serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
+    (s, std::fs::read_to_string(&met).unwrap())
+}
+
+#[test]
+fn run_writes_summary_and_metrics() {
+    let (s, m) = run_with_summary_and_metrics(&[
+        "cases/taylor_green.toml",
+        "--until",
+        "0.02",
+        "--set",
+        "resolution.dx=0.05",
+        "--threads",
+        "2",
+        "--quiet",
+    ]);
     // Every key the README documents is there, and nothing undocumented (the refinement and
     // bodies blocks only in scenes that refine or have bodies, checked below; the frame counts
     // only with --rerun or --vtk).
@@ -65,7 +64,6 @@ fn run_writes_summary_and_metrics() {
     for k in ["velocity_l2_rel", "velocity_linf_rel", "decay_rel"] {
         assert!(s["errors"][k].as_f64().unwrap().is_finite(), "errors.{k}");
     }
-    let m = std::fs::read_to_string(&met).unwrap();
     let mut lines = m.lines();
     let header = lines.next().unwrap();
     assert!(header.starts_with("time,step,dt,particles,kinetic_energy,mass,momentum_x,momentum_y,v_max"), "{header}");
@@ -120,17 +118,7 @@ fn refined_run_reports_the_documented_refinement_block() {
 
 #[test]
 fn a_body_case_reports_the_documented_bodies_block_and_metrics_columns() {
-    let dir = tempfile::tempdir().unwrap();
-    let (sum, met) = (dir.path().join("s.json"), dir.path().join("m.csv"));
-    let out = vrsph()
-        .args(["run", "cases/moving_square.toml", "--steps", "20", "--quiet", "--summary"])
-        .arg(&sum)
-        .arg("--metrics")
-        .arg(&met)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
+    let (s, m) = run_with_summary_and_metrics(&["cases/moving_square.toml", "--steps", "20", "--quiet"]);
     let doc = documented_summary();
     let (_, names) = doc.iter().find(|(n, _)| n[0] == "bodies").expect("bodies row");
     let b = s["bodies"].as_array().expect("bodies list");
@@ -145,7 +133,6 @@ fn a_body_case_reports_the_documented_bodies_block_and_metrics_columns() {
     assert_eq!(b[0]["name"], "square");
     // 20 steps end long before the window (t >= 5 s): no means yet, and null says so.
     assert!(b[0]["cd_mean"].is_null() && b[0]["strouhal"].is_null(), "{}", b[0]);
-    let m = std::fs::read_to_string(&met).unwrap();
     let header = m.lines().next().unwrap();
     assert!(header.ends_with(",body.square.fx,body.square.fy,body.square.cd,body.square.cl"), "{header}");
 }

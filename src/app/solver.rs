@@ -399,21 +399,15 @@ impl SolverCore {
     }
 
     fn body_views(&self) -> Vec<BodyView> {
-        let scene = &self.src.scene;
-        let rho0 = self.sim.params.eos.rho0;
-        (self.sim.params.bodies.iter().zip(&scene.bodies).enumerate())
-            .map(|(k, (bp, cfg))| {
-                let load = self.sim.loads.get(k).copied().unwrap_or_default();
-                let state = self.sim.rigid.get(bp.group as usize).copied().unwrap_or_default();
-                let (cd, cl) = bp.coefficients(load.force, rho0);
-                BodyView {
-                    name: bp.name.clone(),
-                    outline: cfg.outline_at(&state).iter().map(|p| p.to_array()).collect(),
-                    force: load.force.to_array(),
-                    moment: load.moment,
-                    cd,
-                    cl,
-                }
+        crate::scene::bodies::bodies_now(&self.src.scene.bodies, &self.sim)
+            .into_iter()
+            .map(|b| BodyView {
+                outline: b.outline.iter().map(|p| p.to_array()).collect(),
+                force: b.load.force.to_array(),
+                moment: b.load.moment,
+                cd: b.cd,
+                cl: b.cl,
+                name: b.name,
             })
             .collect()
     }

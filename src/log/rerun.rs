@@ -201,23 +201,21 @@ impl RerunLogger {
             s(&format!("errors/{k}"), *v)?;
         }
         // Bodies: outline where they are, load and coefficients of the last rate pass.
-        for ((bp, cfg), load) in sim.params.bodies.iter().zip(&self.bodies).zip(&sim.loads) {
-            let state = sim.rigid.get(bp.group as usize).copied().unwrap_or_default();
-            let mut outline: Vec<[f32; 2]> = cfg.outline_at(&state).iter().map(|p| [p.x as f32, p.y as f32]).collect();
+        for b in crate::scene::bodies::bodies_now(&self.bodies, sim) {
+            let mut outline: Vec<[f32; 2]> = b.outline.iter().map(|p| [p.x as f32, p.y as f32]).collect();
             if let Some(first) = outline.first().copied() {
                 outline.push(first);
             }
-            let name = &bp.name;
+            let name = &b.name;
             rec.log(
                 format!("bodies/{name}/outline"),
                 &rerun::LineStrips2D::new([outline]).with_colors([[230, 230, 235, 255]]),
             )?;
-            let (cd, cl) = bp.coefficients(load.force, sim.params.eos.rho0);
-            s(&format!("bodies/{name}/fx"), load.force.x)?;
-            s(&format!("bodies/{name}/fy"), load.force.y)?;
-            s(&format!("bodies/{name}/moment"), load.moment)?;
-            s(&format!("bodies/{name}/cd"), cd)?;
-            s(&format!("bodies/{name}/cl"), cl)?;
+            s(&format!("bodies/{name}/fx"), b.load.force.x)?;
+            s(&format!("bodies/{name}/fy"), b.load.force.y)?;
+            s(&format!("bodies/{name}/moment"), b.load.moment)?;
+            s(&format!("bodies/{name}/cd"), b.cd)?;
+            s(&format!("bodies/{name}/cl"), b.cl)?;
         }
         for (k, v) in sim.last_times.entries() {
             s(&format!("timings/{k}_ms"), v * 1e3)?;

@@ -48,15 +48,25 @@ impl Probes {
         Ok(Probes { probes })
     }
 
-    /// Samples the probes that are due at `sim.time` (all of them with `force`).
+    /// Samples the probes that are due at `sim.time` (all of them with `force`), in one pass
+    /// of [`Simulation::sample`] (it computes the vorticity of every particle once).
     pub(super) fn sample(&mut self, sim: &Simulation, force: bool) -> anyhow::Result<()> {
-        for p in &mut self.probes {
-            if !force && sim.time < p.next - 1e-12 * p.every.max(1e-300) {
-                continue;
-            }
+        let due = |p: &Probe| force || sim.time >= p.next - 1e-12 * p.every.max(1e-300);
+        if !self.probes.iter().any(due) {
+            return Ok(());
+        }
+        let mut pts: Vec<DVec2> = Vec::new();
+        for p in self.probes.iter().filter(|p| due(p)) {
             let shift = p.group.and_then(|g| sim.rigid.get(g)).map_or(DVec2::ZERO, |r| r.travel);
-            let pts: Vec<DVec2> = p.points.iter().map(|x| sim.params.domain.wrap(*x + shift)).collect();
-            for ((x, s), q) in pts.iter().zip(&p.s).zip(sim.sample(&pts)) {
+            pts.extend(p.points.iter().map(|x| sim.params.domain.wrap(*x + shift)));
+        }
+        let samples = sim.sample(&pts);
+        let mut at = 0;
+        for p in self.probes.iter_mut().filter(|p| due(p)) {
+            let n = p.points.len();
+            let (pts, samples) = (&pts[at..at + n], &samples[at..at + n]);
+            at += n;
+            for ((x, s), q) in pts.iter().zip(&p.s).zip(samples) {
                 writeln!(
                     p.out,
                     "{:.9e},{s:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.4}",

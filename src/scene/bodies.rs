@@ -8,6 +8,11 @@ use crate::sim::forces::BodyParams;
 use crate::sim::motion::{RigidMotion, VelocityLaw};
 use glam::DVec2;
 
+/// A name fit for a metrics column or a file: letters, digits, `_` or `-`, not empty.
+fn is_plain_name(name: &str) -> bool {
+    !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+}
+
 impl BodyCfg {
     /// The prescribed motion; `None` for a fixed body that does not rotate.
     pub fn rigid_motion(&self) -> Option<RigidMotion> {
@@ -88,7 +93,7 @@ impl SceneSource {
                 let at = if field.is_empty() { key.clone() } else { format!("{key}.{field}") };
                 Err(self.error_at(&at, msg))
             };
-            if b.name.is_empty() || !b.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+            if !is_plain_name(&b.name) {
                 return err(
                     "name",
                     format!(
@@ -135,16 +140,7 @@ impl SceneSource {
                     }
                 }
             }
-            let h = s.resolution.h_over_dx * s.resolution.dx;
-            if let Some(layers) = b.layers
-                && (layers as f64 * s.resolution.dx < crate::sim::kernel::SUPPORT * h - 1e-9 * s.resolution.dx
-                    || layers > 16)
-            {
-                return err(
-                    "layers",
-                    format!("`{key}.layers` = {layers}: it must cover the kernel support 2h (and be at most 16)"),
-                );
-            }
+            self.check_layers(&key, b.layers)?;
             let m = &b.motion;
             let mkey = "motion";
             if !m.angular_velocity.is_finite() {
@@ -234,7 +230,7 @@ impl SceneSource {
         }
         for (k, pr) in s.probes.iter().enumerate() {
             let key = format!("probe[{k}]");
-            if pr.name.is_empty() || !pr.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+            if !is_plain_name(&pr.name) {
                 return Err(self.error_at(
                     &format!("{key}.name"),
                     format!("`{key}.name` = {:?}: expected letters, digits, '_' or '-' (it names a file)", pr.name),
@@ -336,4 +332,33 @@ impl BodyCfg {
         let rot = DVec2::from_angle(state.angle);
         self.outline().into_iter().map(|p| state.center + rot.rotate(p - c0)).collect()
     }
+}
+
+/// A body where it is now, with the load of the last rate pass (what the explorer and the rerun
+/// log show).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyNow {
+    /// Name.
+    pub name: String,
+    /// Outline where the body is now (m).
+    pub outline: Vec<DVec2>,
+    /// Force (N/m) and moment (N m/m) from the fluid.
+    pub load: crate::sim::forces::Load,
+    /// Drag coefficient.
+    pub cd: f64,
+    /// Lift coefficient.
+    pub cl: f64,
+}
+
+/// Each body of `sim` (built from a scene with these `[[body]]` tables) where it is now.
+pub fn bodies_now(cfgs: &[BodyCfg], sim: &crate::sim::Simulation) -> Vec<BodyNow> {
+    let rho0 = sim.params.eos.rho0;
+    (sim.params.bodies.iter().zip(cfgs).enumerate())
+        .map(|(k, (bp, cfg))| {
+            let load = sim.loads.get(k).copied().unwrap_or_default();
+            let state = sim.rigid.get(bp.group as usize).copied().unwrap_or_default();
+            let (cd, cl) = bp.coefficients(load.force, rho0);
+            BodyNow { name: bp.name.clone(), outline: cfg.outline_at(&state), load, cd, cl }
+        })
+        .collect()
 }

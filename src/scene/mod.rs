@@ -552,9 +552,29 @@ impl SceneSource {
         Ok(())
     }
 
+    /// A wall's or body's `layers`, when set: enough to cover the kernel support, at most 16.
+    pub(crate) fn check_layers(&self, key: &str, layers: Option<u32>) -> Result<(), SceneError> {
+        let res = &self.scene.resolution;
+        let (dx, h) = (res.dx, res.h_over_dx * res.dx);
+        if let Some(layers) = layers
+            && (layers as f64 * dx < SUPPORT * h - 1e-9 * dx || layers > 16)
+        {
+            return Err(self.error_at(
+                &format!("{key}.layers"),
+                format!(
+                    "`{key}.layers` = {} makes the wall {:.3} dx thick; it must cover the kernel support 2h = {:.3} dx (at least {} layers, at most 16; leave it out to follow h/dx)",
+                    layers,
+                    layers as f64,
+                    SUPPORT * h / dx,
+                    (SUPPORT * h / dx - 1e-9).ceil()
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     fn validate_wall(&self, k: usize, w: &WallCfg, h: f64) -> Result<(), SceneError> {
         let key = format!("wall[{k}]");
-        let dx = self.scene.resolution.dx;
         let need = |field: &str, ok: bool| {
             if ok {
                 Ok(())
@@ -595,20 +615,7 @@ impl SceneSource {
                 }
             }
         }
-        if let Some(layers) = w.layers
-            && (layers as f64 * dx < SUPPORT * h - 1e-9 * dx || layers > 16)
-        {
-            return Err(self.error_at(
-                &format!("{key}.layers"),
-                format!(
-                    "`{key}.layers` = {} makes the wall {:.3} dx thick; it must cover the kernel support 2h = {:.3} dx (at least {} layers, at most 16; leave it out to follow h/dx)",
-                    layers,
-                    layers as f64,
-                    SUPPORT * h / dx,
-                    (SUPPORT * h / dx - 1e-9).ceil()
-                ),
-            ));
-        }
+        self.check_layers(&key, w.layers)?;
         if w.velocity.iter().any(|v| !v.is_finite()) {
             return Err(self.error_at(&format!("{key}.velocity"), "wall velocity must be finite".into()));
         }
@@ -711,11 +718,7 @@ impl Scene {
             }),
             cfl: self.time.cfl,
             density_bound: self.time.density_bound,
-            domain: Domain {
-                min: DVec2::from(self.domain.min),
-                max: DVec2::from(self.domain.max),
-                periodic: self.domain.periodic,
-            },
+            domain: self.sim_domain(),
             motions: self
                 .walls
                 .iter()
@@ -727,6 +730,11 @@ impl Scene {
             skin: 0.3,
             refine: self.refine_params(),
         }
+    }
+
+    /// The domain as the solver sees it.
+    pub fn sim_domain(&self) -> Domain {
+        Domain { min: DVec2::from(self.domain.min), max: DVec2::from(self.domain.max), periodic: self.domain.periodic }
     }
 
     /// The zones as the solver sees them.
@@ -883,7 +891,7 @@ impl Scene {
             }
             seen.push((DVec2::from(b.min), DVec2::from(b.max)));
         }
-        let domain = self.sim_params().domain;
+        let domain = self.sim_domain();
         for (k, w) in self.walls.iter().enumerate() {
             for x in geometry::wall_points(w, dx, w.layers_for(self.resolution.h_over_dx)) {
                 parts.push(NewParticle {
@@ -904,7 +912,12 @@ impl Scene {
             let group = (self.walls.len() + k) as u16;
             let dx = self.body_dx(b);
             let h = self.resolution.h_over_dx * dx;
-            for x in geometry::body_points(b, dx, b.layers.unwrap_or_else(|| self.default_layers()), origin) {
+            for x in geometry::body_points(
+                b,
+                dx,
+                b.layers.unwrap_or_else(|| layers_covering_support(self.resolution.h_over_dx)),
+                origin,
+            ) {
                 let v = motion.as_ref().map_or(DVec2::ZERO, |m| m.velocity_at(0.0, domain.delta(x, m.center)));
                 parts.push(NewParticle {
                     x: domain.wrap(x),
@@ -927,21 +940,12 @@ impl Scene {
     /// gaps and see a coarse, noisy wall.
     pub fn body_dx(&self, b: &BodyCfg) -> f64 {
         let c = geometry::body_center(b);
-        let domain = Domain {
-            min: DVec2::from(self.domain.min),
-            max: DVec2::from(self.domain.max),
-            periodic: self.domain.periodic,
-        };
+        let domain = self.sim_domain();
         self.sim_zones()
             .iter()
             .filter(|z| z.enabled && z.shape.distance_in(c, &domain) == 0.0)
             .map(|z| z.dx)
             .fold(self.resolution.dx, f64::min)
-    }
-
-    /// The fewest particle layers that cover the kernel support `2 h`.
-    pub fn default_layers(&self) -> u32 {
-        (SUPPORT * self.resolution.h_over_dx - 1e-9).ceil() as u32
     }
 
     /// Builds the simulation (`threads = 0`: all cores).

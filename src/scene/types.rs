@@ -388,8 +388,13 @@ impl WallCfg {
 
     /// The wall's layers: as set, or the fewest that cover the kernel support `2 h`.
     pub fn layers_for(&self, h_over_dx: f64) -> u32 {
-        self.layers.unwrap_or_else(|| (crate::sim::kernel::SUPPORT * h_over_dx - 1e-9).ceil() as u32)
+        self.layers.unwrap_or_else(|| layers_covering_support(h_over_dx))
     }
+}
+
+/// The fewest particle layers that cover the kernel support `2 h`: `ceil(2 h/dx)`.
+pub fn layers_covering_support(h_over_dx: f64) -> u32 {
+    (crate::sim::kernel::SUPPORT * h_over_dx - 1e-9).ceil() as u32
 }
 
 /// `[analytic]`: the analytic solution the run is compared with.

@@ -325,16 +325,9 @@ impl Simulation {
             );
         }
         // Each moving group's acceleration enters its pressure extrapolation (g - a_w).
-        let accel: Vec<Option<(motion::RigidMotion, DVec2)>> = self
-            .params
-            .motions
-            .iter()
-            .zip(&self.rigid)
-            .map(|(m, r)| m.as_ref().filter(|m| m.law.is_accelerated()).map(|m| (m.clone(), r.center)))
-            .collect();
-        let (time, domain) = (at, self.params.domain);
-        let wall_accel = |group: u16, x: DVec2| match accel.get(group as usize) {
-            Some(Some((m, c))) => m.acceleration_at(time, domain.delta(x, *c)),
+        let (motions, rigid, domain) = (&self.params.motions, &self.rigid, self.params.domain);
+        let wall_accel = |group: u16, x: DVec2| match (motions.get(group as usize), rigid.get(group as usize)) {
+            (Some(Some(m)), Some(r)) if m.law.is_accelerated() => m.acceleration_at(at, domain.delta(x, r.center)),
             _ => DVec2::ZERO,
         };
         boundary::extrapolate_walls(
@@ -369,6 +362,9 @@ impl Simulation {
     /// displacement and rotation, velocities at `t + dt`. Returns each group's displacement.
     fn move_rigid(&mut self, t: f64, dt: f64) -> Vec<DVec2> {
         use rayon::prelude::*;
+        if self.params.motions.iter().all(Option::is_none) {
+            return Vec::new();
+        }
         let domain = self.params.domain;
         let steps: Vec<Option<(DVec2, DVec2, f64)>> = self
             .params

@@ -8,9 +8,9 @@
 //! c(t + dt) = c(t) + int_t^{t+dt} V,          the particle rotates by omega dt about c
 //! ```
 //!
-//! The displacement over a step is the 3-point Gauss-Legendre quadrature of `V`, exact for
-//! polynomials up to degree 5 (so for the constant and table laws within each segment) and with
-//! an error of order `dt^7 V^(6)` for the smooth laws. The acceleration enters the wall's
+//! The displacement over a step is exact for the constant and piecewise-linear (table) laws, a
+//! table's pieces integrated one by one, and the 3-point Gauss-Legendre quadrature of `V` for
+//! the smooth ones (error of order `dt^7 V^(6)`). The acceleration enters the wall's
 //! pressure extrapolation (Adami et al. 2012, eq. 27: `g - a_w`).
 
 use glam::DVec2;
