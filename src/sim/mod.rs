@@ -324,10 +324,13 @@ impl Simulation {
                 },
             );
         }
-        // Each moving group's acceleration enters its pressure extrapolation (g - a_w).
+        // Each moving group's acceleration enters its pressure extrapolation (g - a_w): the law's
+        // dV/dt and, for a turning group, the centripetal -omega^2 r.
         let (motions, rigid, domain) = (&self.params.motions, &self.rigid, self.params.domain);
         let wall_accel = |group: u16, x: DVec2| match (motions.get(group as usize), rigid.get(group as usize)) {
-            (Some(Some(m)), Some(r)) if m.law.is_accelerated() => m.acceleration_at(at, domain.delta(x, r.center)),
+            (Some(Some(m)), Some(r)) if m.law.is_accelerated() || m.omega != 0.0 => {
+                m.acceleration_at(at, domain.delta(x, r.center))
+            }
             _ => DVec2::ZERO,
         };
         boundary::extrapolate_walls(
