@@ -153,10 +153,11 @@ fn zone_on_and_off_twenty_times() {
     // neighbour count near 21 (measured: at most 37 with the coarse neighbours of fine ones).
     cycles(zone_case_with(""), 1.25, 1.35, 60);
     // The paper's h = alpha h_mother and kernel-matched merges: h/dx 0.9 x 1.3 /
-    // sqrt(lambda_min) = 3.46 after a split; over twenty cycles it levels off at 3.70 with at
-    // most 134 neighbours (measured). Bounds 4.0 and 160.
+    // sqrt(lambda_min) = 3.46 after a split; over twenty cycles it levels off at 3.85 with at
+    // most 168 neighbours (measured from cycle 7 on; 3.70 and 134 when a pass ran every step,
+    // before passes moved to the neighbour rebuilds). Bounds 4.0 and 190.
     let paper = "pattern = \"hex_centre\"\neps = 0.4\nsplit_h = \"alpha\"\nmerge_h = \"kernel\"\nr_merge = 0.4\nr_merge_max = 1.0\n";
-    cycles(zone_case_with(paper), 1.0, 4.0, 160);
+    cycles(zone_case_with(paper), 1.0, 4.0, 190);
 }
 
 fn cycles(src: vrsph::scene::SceneSource, hdx_lo: f64, hdx_hi: f64, max_neighbours: usize) {

@@ -28,7 +28,7 @@ use eos::Tait;
 use glam::DVec2;
 use integrate::DtLimits;
 use kernel::Kernel;
-use neighbors::{CellGrid, NeighborList};
+use neighbors::{CellGrid, LevelGrids, NeighborList};
 use particles::{Kind, Particles};
 use rates::RateParams;
 use std::sync::Arc;
@@ -167,10 +167,15 @@ pub struct Simulation {
     /// Splits and merges since the start.
     pub total_refine: refinement::RefineCounts,
     grid: CellGrid,
+    levels: LevelGrids,
     nbrs: NeighborList,
     /// Positions at the last neighbour build, and the margin used then (m).
     x_built: Vec<DVec2>,
     margin_built: f64,
+    /// The step of the last refinement pass (none yet: the first step runs one).
+    last_refine_step: Option<u64>,
+    /// The zones were edited since the last refinement pass (the next step runs one).
+    zones_edited: bool,
     /// Neighbour builds since the start.
     pub neighbour_builds: u64,
     /// Per wall group: its reference point and rotation now.
@@ -201,9 +206,12 @@ impl Simulation {
             last_refine: Default::default(),
             total_refine: Default::default(),
             grid: CellGrid::default(),
+            levels: LevelGrids::default(),
             nbrs: NeighborList::default(),
             x_built: Vec::new(),
             margin_built: 0.0,
+            last_refine_step: None,
+            zones_edited: false,
             neighbour_builds: 0,
             rigid: Vec::new(),
             loads: Vec::new(),
@@ -293,14 +301,15 @@ impl Simulation {
         };
         if stale {
             let margin = self.params.skin * self.parts.h_min();
-            let width = kernel::SUPPORT * self.parts.h_max() + margin;
-            self.grid.build(&self.parts, &self.params.domain, width);
             if resort {
+                // Cells of the finest support: neighbours end up close in memory at every level.
+                let width = kernel::SUPPORT * self.parts.h_max() + margin;
+                self.grid.build(&self.parts, &self.params.domain, width);
                 let perm = self.grid.cell_order().to_vec();
                 self.parts.permute(&perm);
-                self.grid.build(&self.parts, &self.params.domain, width);
             }
-            self.nbrs.build_with_margin(&self.grid, &self.parts, &self.params.domain, margin);
+            self.levels.build(&self.parts, &self.params.domain, margin);
+            self.nbrs.build_levels(&self.levels, &self.parts, &self.params.domain, margin);
             self.x_built.clone_from(&self.parts.x);
             self.margin_built = margin;
             self.neighbour_builds += 1;
@@ -418,41 +427,87 @@ impl Simulation {
         }
     }
 
-    /// One refinement pass (tag, mutate, rebuild), if refinement is on and due.
-    fn refine_pass(&mut self, t: &mut StageTimes) {
+    /// The largest displacement (m) of any particle since the neighbour lists were built
+    /// (infinite when they are invalid).
+    fn moved_since_build(&self) -> f64 {
+        use rayon::prelude::*;
+        if self.x_built.len() != self.parts.len() {
+            return f64::INFINITY;
+        }
+        let d = &self.params.domain;
+        self.parts
+            .x
+            .par_iter()
+            .zip(self.x_built.par_iter())
+            .with_min_len(4096)
+            .map(|(x, x0)| d.delta(*x, *x0).length_squared())
+            .reduce(|| 0.0, f64::max)
+            .sqrt()
+    }
+
+    /// Whether the next step will rebuild the neighbour lists anyway: a re-sort is due, or a
+    /// particle moving at the fastest speed for one more step (with a margin of 1.5) would leave
+    /// the skin. A refinement pass runs only then, so that it adds no rebuild of its own.
+    fn rebuild_imminent(&self) -> bool {
+        let every = self.params.resort_every;
+        if every > 0 && (self.steps + 1).is_multiple_of(every) {
+            return true;
+        }
+        let v_max = self
+            .parts
+            .v
+            .iter()
+            .zip(&self.parts.kind)
+            .filter(|(_, k)| **k == Kind::Fluid)
+            .fold(0.0f64, |m, (v, _)| m.max(v.length()));
+        let next = self.moved_since_build() + 1.5 * self.last_dt.dt() * v_max;
+        2.0 * next >= self.margin_built
+    }
+
+    /// One refinement pass (tag, mutate), if refinement is on and due: the first step, the step
+    /// after the zones were edited ([`Simulation::zones_mut`]), and otherwise at least `every`
+    /// steps after the last pass at a step whose next neighbour rebuild is imminent. The pass is
+    /// folded into that rebuild: the lists are rebuilt for the new particle set at once (so the
+    /// next step does not rebuild again) and no rate pass is added. Daughters inherit their
+    /// mother's rates, a merged particle the mass-weighted rates of its pair, which is what the
+    /// next step's first kick needs.
+    fn refine_pass(&mut self, t: &mut StageTimes, force: bool) {
         self.last_refine = refinement::RefineCounts::default();
         let Some(rp) = self.params.refine.as_ref() else { return };
-        if rp.every == 0 || !self.steps.is_multiple_of(rp.every) {
+        let due = force
+            || self.zones_edited
+            || match self.last_refine_step {
+                None => rp.every > 0,
+                Some(last) => rp.every > 0 && self.steps >= last + rp.every && self.rebuild_imminent(),
+            };
+        if !due {
             return;
         }
         let t0 = Instant::now();
         let c = refinement::refine(&mut self.parts, &self.nbrs, &self.params.domain, &self.params.kernel, rp);
+        self.last_refine_step = Some(self.steps);
+        self.zones_edited = false;
+        t.refine += t0.elapsed().as_secs_f64();
         if c.splits + c.merges > 0 {
-            let mut inner = StageTimes::default();
             self.invalidate_neighbours();
-            self.sort_and_find_neighbours(false, &mut inner);
-            self.evaluate_rates(&mut inner, self.time);
+            self.sort_and_find_neighbours(false, t);
         }
         self.last_refine = c;
         self.total_refine.splits += c.splits;
         self.total_refine.merges += c.merges;
         self.total_refine.refused += c.refused;
-        t.refine += t0.elapsed().as_secs_f64();
     }
 
     /// Runs a refinement pass now, outside a step (for example after a zone was edited), and
-    /// returns what it did.
+    /// returns what it did. The rates are evaluated again for the new particle set, so that
+    /// what is drawn is consistent.
     pub fn refine_now(&mut self) -> refinement::RefineCounts {
         let pool = self.pool.clone();
         let mut t = StageTimes::default();
         pool.install(|| {
-            let every = self.params.refine.as_ref().map_or(0, |r| r.every);
-            if let Some(r) = self.params.refine.as_mut() {
-                r.every = 1;
-            }
-            self.refine_pass(&mut t);
-            if let Some(r) = self.params.refine.as_mut() {
-                r.every = every;
+            self.refine_pass(&mut t, true);
+            if self.last_refine.splits + self.last_refine.merges > 0 {
+                self.evaluate_rates(&mut t, self.time);
             }
         });
         self.total_times.add(&t);
@@ -473,8 +528,10 @@ impl Simulation {
     }
 
     /// Mutable access to the zones, to add, move, resize, enable or remove them between steps;
-    /// `None` when refinement is off.
+    /// `None` when refinement is off. Taking them counts as an edit: the next step runs a
+    /// refinement pass.
     pub fn zones_mut(&mut self) -> Option<&mut Vec<refinement::zones::Zone>> {
+        self.zones_edited = true;
         self.params.refine.as_mut().map(|r| &mut r.zones)
     }
 
@@ -531,7 +588,7 @@ impl Simulation {
         t.check += t2.elapsed().as_secs_f64();
         if bad.is_none() {
             self.move_attached_zones(&moved);
-            self.refine_pass(&mut t);
+            self.refine_pass(&mut t, false);
         }
         self.last_times = t;
         self.total_times.add(&t);

@@ -1,7 +1,9 @@
-//! Neighbour search: a uniform cell grid (counting sort) and flat neighbour lists.
+//! Neighbour search: cell grids (counting sort) and flat neighbour lists.
 //!
-//! Cells are at least the largest support radius `2 h_max` wide, so every pair that can interact
-//! lies in the 3 x 3 block of cells around a particle. A pair `(i, j)` interacts when
+//! [`CellGrid`]: one grid with cells at least the largest support radius `2 h_max` wide, so
+//! every pair that can interact lies in the 3 x 3 block of cells around a particle.
+//! [`LevelGrids`] (what the solver uses): one grid per smoothing-length class, each sized by its
+//! own support, so that fine particles do not scan cells sized for the coarse ones. A pair `(i, j)` interacts when
 //! `r_ij < 2 max(h_i, h_j)`: within *either* particle's support, which the variable-h
 //! momentum equation needs (method section 6). Wall particles only gather fluid neighbours
 //! (for pressure extrapolation); fluid particles gather fluid and wall neighbours.
@@ -44,12 +46,20 @@ impl CellGrid {
     /// Builds the grid over all particles. `min_width` is the smallest cell width (the largest
     /// support radius). Periodic axes must hold at least 3 cells (checked by scene validation).
     pub fn build(&mut self, parts: &Particles, domain: &Domain, min_width: f64) {
-        let n_p = parts.len();
+        self.build_over(&parts.x, None, domain, min_width);
+    }
+
+    /// Builds the grid over the particles `members` (slots, in increasing order) or, with
+    /// `None`, over all of `x`. `cell_of` is indexed like `members`.
+    fn build_over(&mut self, x: &[DVec2], members: Option<&[u32]>, domain: &Domain, min_width: f64) {
+        let n_p = members.map_or(x.len(), <[u32]>::len);
+        let pos = |k: usize| members.map_or(x[k], |m| x[m[k] as usize]);
         self.periodic = domain.periodic;
         let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
-        for x in &parts.x {
-            lo = lo.min(*x);
-            hi = hi.max(*x);
+        for k in 0..n_p {
+            let p = pos(k);
+            lo = lo.min(p);
+            hi = hi.max(p);
         }
         if n_p == 0 {
             lo = domain.min;
@@ -73,9 +83,10 @@ impl CellGrid {
         let n_cells = self.n[0] * self.n[1];
         self.cell_of.resize(n_p, 0);
         let (origin, width, n) = (self.origin, self.width, self.n);
-        parts.x.par_iter().zip(self.cell_of.par_iter_mut()).with_min_len(1024).for_each(|(x, c)| {
-            let cx = (((x.x - origin.x) / width.x).floor() as isize).clamp(0, n[0] as isize - 1);
-            let cy = (((x.y - origin.y) / width.y).floor() as isize).clamp(0, n[1] as isize - 1);
+        self.cell_of.par_iter_mut().enumerate().with_min_len(1024).for_each(|(k, c)| {
+            let p = pos(k);
+            let cx = (((p.x - origin.x) / width.x).floor() as isize).clamp(0, n[0] as isize - 1);
+            let cy = (((p.y - origin.y) / width.y).floor() as isize).clamp(0, n[1] as isize - 1);
             *c = (cy as usize * n[0] + cx as usize) as u32;
         });
         self.start.clear();
@@ -88,9 +99,41 @@ impl CellGrid {
         }
         self.order.resize(n_p, 0);
         let mut fill: Vec<u32> = self.start[..n_cells].to_vec();
-        for (i, &c) in self.cell_of.iter().enumerate() {
-            self.order[fill[c as usize] as usize] = i as u32;
+        for (k, &c) in self.cell_of.iter().enumerate() {
+            self.order[fill[c as usize] as usize] = members.map_or(k as u32, |m| m[k]);
             fill[c as usize] += 1;
+        }
+    }
+
+    /// Calls `f(j)` for every particle in the cells within `reach` (m) of the cell holding `x`
+    /// along each axis (at least the 3 x 3 block), each cell once, in a fixed order (rows, then
+    /// columns, then slots). A point outside a closed grid visits only the cells within reach.
+    #[inline]
+    fn for_each_near(&self, x: DVec2, reach: f64, mut f: impl FnMut(u32)) {
+        let axis = |ax: usize| -> (isize, isize, isize, bool) {
+            let n = self.n[ax] as isize;
+            let s = ((reach / self.width[ax]).ceil() as isize).max(1);
+            let c = ((x[ax] - self.origin[ax]) / self.width[ax]).floor() as isize;
+            if self.periodic[ax] {
+                let c = c.clamp(0, n - 1);
+                if 2 * s + 1 >= n { (0, n - 1, n, false) } else { (c - s, c + s, n, true) }
+            } else {
+                // The grid's first and last cells hold everything beyond them.
+                let c = c.clamp(-s - 1, n + s);
+                ((c - s).max(0), (c + s).min(n - 1), n, false)
+            }
+        };
+        let (y0, y1, ny, wrap_y) = axis(1);
+        let (x0, x1, nx, wrap_x) = axis(0);
+        for y in y0..=y1 {
+            let yy = if wrap_y { y.rem_euclid(ny) } else { y };
+            for xc in x0..=x1 {
+                let xx = if wrap_x { xc.rem_euclid(nx) } else { xc };
+                let cell = (yy * nx + xx) as usize;
+                for &j in &self.order[self.start[cell] as usize..self.start[cell + 1] as usize] {
+                    f(j);
+                }
+            }
         }
     }
 
@@ -146,6 +189,80 @@ impl CellGrid {
     }
 }
 
+/// Smoothing-length classes: class `k` holds the particles with `2^k h_min <= h < 2^(k+1) h_min`
+/// (the last class everything above). Refinement by a spacing ratio of 2 puts each level in its
+/// own class.
+pub const MAX_CLASSES: usize = 8;
+
+/// The class of smoothing length `h` (see [`MAX_CLASSES`]).
+#[inline]
+pub fn h_class(h: f64, h_min: f64) -> usize {
+    // A relative tolerance keeps lengths a round-off below 2^k h_min in class k.
+    let k = ((h / h_min).log2() + 1e-9).floor();
+    if k.is_finite() && k > 0.0 { (k as usize).min(MAX_CLASSES - 1) } else { 0 }
+}
+
+/// Neighbour search for mixed smoothing lengths: one cell grid per smoothing-length class, each
+/// with cells as wide as its own largest support (plus the margin), as SPHinXsys's
+/// multi-resolution cell lists and PySPH's stratified hash do. A particle scans every class's
+/// grid within `2 max(h_i, h_class_max) + margin`: the 3 x 3 cells of its own and coarser
+/// classes, about 5 x 5 of a class half its h. With one grid sized by the coarsest support a
+/// fine particle checked about 4 times the candidates it needs. With a single class this is the
+/// plain cell list, cell for cell and in the same order.
+#[derive(Clone, Debug, Default)]
+pub struct LevelGrids {
+    grids: Vec<CellGrid>,
+    h_max: Vec<f64>,
+    members: Vec<Vec<u32>>,
+}
+
+impl LevelGrids {
+    /// Builds the class grids over all particles, with cells at least `2 h_max(class) + margin`.
+    pub fn build(&mut self, parts: &Particles, domain: &Domain, margin: f64) {
+        let h_min = parts.h_min();
+        for m in &mut self.members {
+            m.clear();
+        }
+        self.members.resize_with(MAX_CLASSES, Vec::new);
+        let mut h_max = [0.0f64; MAX_CLASSES];
+        for (i, &h) in parts.h.iter().enumerate() {
+            let k = h_class(h, h_min);
+            self.members[k].push(i as u32);
+            h_max[k] = h_max[k].max(h);
+        }
+        // Only the classes present, finest first.
+        let present: Vec<usize> = (0..MAX_CLASSES).filter(|&k| !self.members[k].is_empty()).collect();
+        self.grids.resize_with(present.len(), CellGrid::default);
+        self.h_max.clear();
+        let mut members = std::mem::take(&mut self.members);
+        for (g, &k) in present.iter().enumerate() {
+            let width = super::kernel::SUPPORT * h_max[k] + margin;
+            self.grids[g].build_over(&parts.x, Some(&members[k]), domain, width);
+            self.h_max.push(h_max[k]);
+        }
+        // Keep the present classes' member lists first, in grid order (reused next build).
+        let mut ordered: Vec<Vec<u32>> = present.iter().map(|&k| std::mem::take(&mut members[k])).collect();
+        ordered.resize_with(MAX_CLASSES, Vec::new);
+        self.members = ordered;
+    }
+
+    /// Number of class grids built (classes present).
+    pub fn classes(&self) -> usize {
+        self.grids.len()
+    }
+
+    /// Calls `f(j)` for every candidate neighbour of a particle at `x` with smoothing length `h`:
+    /// every particle of every class grid within `2 max(h, h_class_max) + margin`, class by
+    /// class (finest first), in a fixed order.
+    #[inline]
+    pub fn for_each_candidate(&self, x: DVec2, h: f64, margin: f64, mut f: impl FnMut(u32)) {
+        for (g, &hg) in self.grids.iter().zip(&self.h_max) {
+            let reach = super::kernel::SUPPORT * h.max(hg) + margin;
+            g.for_each_near(x, reach, &mut f);
+        }
+    }
+}
+
 #[derive(Clone, Debug, Default)]
 struct ListChunk {
     offsets: Vec<u32>,
@@ -193,6 +310,43 @@ impl NeighborList {
                         chunk.idx.push(j);
                     }
                 });
+                chunk.offsets.push(chunk.idx.len() as u32);
+            }
+        });
+    }
+
+    /// Rebuilds the lists from class grids built over the same particles with the same margin
+    /// (pairs within `2 max(h_i, h_j) + margin`, as [`NeighborList::build_with_margin`]).
+    pub fn build_levels(&mut self, grids: &LevelGrids, parts: &Particles, domain: &Domain, margin: f64) {
+        let n = parts.len();
+        self.len = n;
+        let n_chunks = n.div_ceil(CHUNK);
+        self.chunks.resize_with(n_chunks, ListChunk::default);
+        let (x, h, kind) = (&parts.x, &parts.h, &parts.kind);
+        let single = (grids.grids.len() == 1).then(|| &grids.grids[0]);
+        self.chunks.par_iter_mut().enumerate().for_each(|(ci, chunk)| {
+            chunk.offsets.clear();
+            chunk.idx.clear();
+            chunk.offsets.push(0);
+            let end = ((ci + 1) * CHUNK).min(n);
+            for i in ci * CHUNK..end {
+                let (xi, hi, wall_i) = (x[i], h[i], kind[i] == Kind::Wall);
+                let visit = |j: u32| {
+                    let ju = j as usize;
+                    if ju == i || (wall_i && kind[ju] == Kind::Wall) {
+                        return;
+                    }
+                    let d = domain.delta(xi, x[ju]);
+                    let rad = pair_radius(hi, h[ju]) + margin;
+                    if d.length_squared() < rad * rad {
+                        chunk.idx.push(j);
+                    }
+                };
+                match single {
+                    // One class holds every particle, in slot order: its plain 3 x 3 cells.
+                    Some(g) => g.for_each_candidate(g.cell_of[i], visit),
+                    None => grids.for_each_candidate(xi, hi, margin, visit),
+                }
                 chunk.offsets.push(chunk.idx.len() as u32);
             }
         });
