@@ -1,5 +1,6 @@
-//! The cell-list neighbour search against the brute-force oracle, including pairs at exactly
-//! the support radius.
+//! The cell-list neighbour searches (one grid sized by the largest support, and the solver's
+//! one grid per smoothing-length class) against the brute-force oracle, including pairs at
+//! exactly the support radius.
 
 mod common;
 use common::*;
@@ -9,8 +10,14 @@ use vrsph::sim::neighbors::brute_force;
 use vrsph::sim::particles::{Kind, NewParticle, Particles};
 
 fn fast(p: &Particles, d: &Domain) -> Vec<Vec<u32>> {
-    let nl = neighbour_lists(p, d);
-    (0..p.len())
+    let lists = sorted(&neighbour_lists(p, d), p.len());
+    // The solver's search (one grid per smoothing-length class) gives the same lists.
+    assert_eq!(sorted(&level_neighbour_lists(p, d), p.len()), lists, "class grids against one grid");
+    lists
+}
+
+fn sorted(nl: &vrsph::sim::neighbors::NeighborList, n: usize) -> Vec<Vec<u32>> {
+    (0..n)
         .map(|i| {
             let mut v = nl.of(i).to_vec();
             v.sort();

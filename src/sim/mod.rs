@@ -172,6 +172,8 @@ pub struct Simulation {
     /// Positions at the last neighbour build, and the margin used then (m).
     x_built: Vec<DVec2>,
     margin_built: f64,
+    /// The step whose neighbour rebuild last re-sorted the store.
+    last_resort_step: u64,
     /// The step of the last refinement pass (none yet: the first step runs one).
     last_refine_step: Option<u64>,
     /// The zones were edited since the last refinement pass (the next step runs one).
@@ -210,6 +212,7 @@ impl Simulation {
             nbrs: NeighborList::default(),
             x_built: Vec::new(),
             margin_built: 0.0,
+            last_resort_step: 0,
             last_refine_step: None,
             zones_edited: false,
             neighbour_builds: 0,
@@ -445,12 +448,18 @@ impl Simulation {
             .sqrt()
     }
 
+    /// Whether the store is due for its re-sort by cell (every `resort_every` steps) at the
+    /// rebuild of the next step (or the one standing for it).
+    fn resort_due(&self) -> bool {
+        let every = self.params.resort_every;
+        every > 0 && self.steps + 1 >= self.last_resort_step + every
+    }
+
     /// Whether the next step will rebuild the neighbour lists anyway: a re-sort is due, or a
     /// particle moving at the fastest speed for one more step (with a margin of 1.5) would leave
     /// the skin. A refinement pass runs only then, so that it adds no rebuild of its own.
     fn rebuild_imminent(&self) -> bool {
-        let every = self.params.resort_every;
-        if every > 0 && (self.steps + 1).is_multiple_of(every) {
+        if self.resort_due() {
             return true;
         }
         let v_max = self
@@ -460,7 +469,7 @@ impl Simulation {
             .zip(&self.parts.kind)
             .filter(|(_, k)| **k == Kind::Fluid)
             .fold(0.0f64, |m, (v, _)| m.max(v.length()));
-        let next = self.moved_since_build() + 1.5 * self.last_dt.dt() * v_max;
+        let next = self.moved_since_build() + self.last_dt.dt() * v_max;
         2.0 * next >= self.margin_built
     }
 
@@ -489,8 +498,13 @@ impl Simulation {
         self.zones_edited = false;
         t.refine += t0.elapsed().as_secs_f64();
         if c.splits + c.merges > 0 {
+            // This rebuild stands for the next step's: a re-sort due then is made now.
+            let resort = self.resort_due();
+            if resort {
+                self.last_resort_step = self.steps + 1;
+            }
             self.invalidate_neighbours();
-            self.sort_and_find_neighbours(false, t);
+            self.sort_and_find_neighbours(resort, t);
         }
         self.last_refine = c;
         self.total_refine.splits += c.splits;
@@ -565,7 +579,10 @@ impl Simulation {
         let moved = self.move_rigid(self.time, dt);
         t.integrate += t0.elapsed().as_secs_f64();
 
-        let resort = self.params.resort_every > 0 && (self.steps + 1).is_multiple_of(self.params.resort_every);
+        let resort = self.resort_due();
+        if resort {
+            self.last_resort_step = self.steps + 1;
+        }
         self.sort_and_find_neighbours(resort, &mut t);
         self.evaluate_rates(&mut t, self.time + dt);
 

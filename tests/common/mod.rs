@@ -6,7 +6,7 @@ use vrsph::scene::Scene;
 use vrsph::scene::SceneSource;
 use vrsph::sim::domain::Domain;
 use vrsph::sim::kernel::SUPPORT;
-use vrsph::sim::neighbors::{CellGrid, NeighborList};
+use vrsph::sim::neighbors::{CellGrid, LevelGrids, NeighborList};
 use vrsph::sim::particles::{Kind, NewParticle, Particles};
 
 /// A small deterministic generator (xorshift64*), so tests need no extra crate.
@@ -77,6 +77,15 @@ pub fn neighbour_lists(p: &Particles, d: &Domain) -> NeighborList {
     g.build(p, d, SUPPORT * p.h_max());
     let mut nl = NeighborList::default();
     nl.build(&g, p, d);
+    nl
+}
+
+/// Neighbour lists of `p` from the per-class grids the solver uses (no Verlet skin).
+pub fn level_neighbour_lists(p: &Particles, d: &Domain) -> NeighborList {
+    let mut g = LevelGrids::default();
+    g.build(p, d, 0.0);
+    let mut nl = NeighborList::default();
+    nl.build_levels(&g, p, d, 0.0);
     nl
 }
 
