@@ -11,6 +11,8 @@
 //! - [`scene`]: scene files (`cases/*.toml`), the parameter declarations, validation and the
 //!   analytic solutions of the validation cases.
 //! - [`run`]: the headless runner behind `vrsph run` (summary, metrics).
+//! - [`sweep`]: `vrsph sweep`, many runs of a case under named overrides, their table and the
+//!   error-against-cost plot.
 //! - [`colormap`]: the colour maps of the fields (viridis, blue-white-red).
 //! - [`log`]: logging to a rerun stream (feature `rerun`; without it, the message saying so).
 //! - [`app`], [`render`] (feature `gui`, default): the egui/eframe explorer and its wgpu
@@ -29,3 +31,4 @@ pub mod render;
 pub mod run;
 pub mod scene;
 pub mod sim;
+pub mod sweep;

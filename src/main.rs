@@ -113,6 +113,24 @@ enum Command {
         #[command(flatten)]
         rerun: RerunArgs,
     },
+    /// Run a sweep file's configurations one after the other: DIR/sweep.csv and the
+    /// error-against-wall-time plot DIR/sweep.svg and .png (docs/sweeps.md).
+    Sweep {
+        /// The sweep file (studies/*.toml).
+        sweep: PathBuf,
+        /// The output directory (a sweep interrupted there resumes where it stopped).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Solver threads per run (0: all cores; at most 256).
+        #[arg(long, default_value_t = 0, value_parser = parse_threads, allow_negative_numbers = true)]
+        threads: usize,
+        /// Apply the sweep file's [quick] table (a short run of every configuration).
+        #[arg(long)]
+        quick: bool,
+        /// No progress lines and no table on standard output.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Check a scene file (and overrides) without running it.
     Check {
         /// The scene file.
@@ -175,6 +193,9 @@ fn main() -> ExitCode {
                 println!("{:<14} {:<8} {}", f.name, f.unit, f.help);
             }
             ExitCode::SUCCESS
+        }
+        Some(Command::Sweep { sweep, out, threads, quick, quiet }) => {
+            run_sweep(&sweep, out, threads, quick, quiet, max())
         }
         Some(Command::Check { case, sets }) => match open_scene(&case, &sets, max()) {
             Ok(src) => {
@@ -304,6 +325,60 @@ fn run_case(a: RunArgs, budget: u64) -> ExitCode {
             } else if s.interrupted {
                 eprintln!("interrupted at t = {:.6e} s (step {}); summary and metrics written", s.sim_time, s.steps);
                 ExitCode::from(130)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// `vrsph sweep`: reads the sweep file (exit 2 with its location when it is wrong), runs it,
+/// prints a line per configuration; exit 130 when interrupted, 2 when every configuration
+/// was refused.
+fn run_sweep(path: &std::path::Path, out: PathBuf, threads: usize, quick: bool, quiet: bool, budget: u64) -> ExitCode {
+    use vrsph::sweep::{Sweep, SweepOptions, run_sweep};
+    let sweep = match Sweep::load(path, quick) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        let _ = ctrlc::set_handler(move || stop.store(true, std::sync::atomic::Ordering::SeqCst));
+    }
+    let out_dir = if quick { out.join("quick") } else { out };
+    let opts = SweepOptions { out: out_dir, threads, max_particles: budget, progress: !quiet, stop: Some(stop) };
+    match run_sweep(&sweep, &opts) {
+        Ok(o) => {
+            if !quiet {
+                for r in &o.rows {
+                    println!(
+                        "{:<32} {:<9} {:>10} s  {}",
+                        r.get("name").unwrap_or(""),
+                        r.get("status").unwrap_or(""),
+                        r.get("wall_secs").unwrap_or("-"),
+                        r.get("diagnostic").unwrap_or("")
+                    );
+                }
+                println!("{} run, {} reused: {}", o.ran, o.reused, o.csv.display());
+                for p in &o.plots {
+                    println!("plot: {}", p.display());
+                }
+            }
+            let refused = |r: &vrsph::sweep::Row| r.get("status") == Some(vrsph::sweep::table::STATUS_REFUSED);
+            if o.interrupted {
+                eprintln!("interrupted: the rows so far are in {}; run the same command to resume", o.csv.display());
+                ExitCode::from(130)
+            } else if !o.rows.is_empty() && o.rows.iter().all(refused) {
+                eprintln!("error: every configuration was refused (see the diagnostic column)");
+                ExitCode::from(2)
             } else {
                 ExitCode::SUCCESS
             }

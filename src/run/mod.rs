@@ -60,6 +60,11 @@ pub struct Summary {
     pub particles: usize,
     /// Wall particles.
     pub wall_particles: usize,
+    /// Fluid particles per step, averaged over the steps taken (the count at the start when
+    /// no step was taken): with `steps`, the cost of a run whose count changes.
+    pub particles_mean: f64,
+    /// The most fluid particles at the start of any step or at the end.
+    pub particles_max: usize,
     /// Steps taken.
     pub steps: u64,
     /// Simulated time reached (s).
@@ -265,6 +270,7 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
     let mut error: Option<SimError> = None;
     let mut interrupted = false;
     let mut fluid_steps: u64 = 0;
+    let mut particles_max = sim.parts.fluid_count();
     loop {
         let done = match opts.steps {
             Some(n) => sim.steps >= n,
@@ -277,9 +283,10 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
             interrupted = true;
             break;
         }
-        let n_fluid = sim.parts.fluid_count() as u64;
+        let n_fluid = sim.parts.fluid_count();
+        particles_max = particles_max.max(n_fluid);
         let r = sim.step();
-        fluid_steps += n_fluid;
+        fluid_steps += n_fluid as u64;
         if let Err(e) = r {
             error = Some(e);
             break;
@@ -347,6 +354,12 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
         case: scene.name.clone(),
         particles: d.fluid_particles,
         wall_particles: sim.parts.len() - d.fluid_particles,
+        particles_mean: if sim.steps > 0 && fluid_steps > 0 {
+            fluid_steps as f64 / sim.steps as f64
+        } else {
+            d0.fluid_particles as f64
+        },
+        particles_max: particles_max.max(d.fluid_particles),
         steps: sim.steps,
         sim_time: sim.time,
         wall_secs: wall,

@@ -484,7 +484,7 @@ pub const PARAMS: &[ParamDecl] = &[
         key: "refinement.every",
         unit: "steps",
         kind: r(0.0, 1e6),
-        help: "steps between refinement passes, a whole number (default 1; 0: no passes)",
+        help: "fewest steps between refinement passes, a whole number (default 1; 0: no passes); a pass runs at a step whose neighbour rebuild is due",
         live: false,
         on: None,
         get: |s| s.refinement.as_ref().map(|r| ParamValue::Real(r.every as f64)),

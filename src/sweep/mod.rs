@@ -1,0 +1,187 @@
+//! `vrsph sweep`: the speed-accuracy trade, measured. A sweep file names a base case and its
+//! configurations (named sets of overrides, grids expanded as a product); the sweep runs them
+//! one after the other, goes on past unstable or refused ones (recorded with their diagnostic),
+//! resumes where an interrupted sweep stopped, and writes `DIR/sweep.csv` (one row a
+//! configuration) and the plot `DIR/sweep.svg` / `.png` (error against wall time, log-log, the
+//! Pareto front drawn), and with `map = [KEY_X, KEY_Y]` the stability map `DIR/map.svg` /
+//! `.png` over two grid keys. `docs/sweeps.md` documents the file and the columns.
+
+mod file;
+pub mod plot;
+pub mod table;
+
+pub use file::{Config, Sweep};
+pub use table::Row;
+
+use crate::run::{RunOptions, run};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// How to run a sweep.
+#[derive(Clone, Debug, Default)]
+pub struct SweepOptions {
+    /// Output directory (`sweep.csv`, `sweep.svg`, `sweep.png`, `runs/NAME.json`).
+    pub out: PathBuf,
+    /// Solver threads per run (0: all cores).
+    pub threads: usize,
+    /// The particle budget of every run (scenes above it are refused, splits beyond it refused).
+    pub max_particles: u64,
+    /// Report progress on standard error, a line per configuration.
+    pub progress: bool,
+    /// Set to stop (Ctrl-C): the run in progress is dropped (it is rerun on resume), the rows
+    /// so far are kept.
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+/// What a sweep did.
+#[derive(Clone, Debug)]
+pub struct SweepOutcome {
+    /// This sweep's rows, in the sweep file's order (the CSV also keeps rows of configurations
+    /// no longer in the file).
+    pub rows: Vec<Row>,
+    /// Configurations run now.
+    pub ran: usize,
+    /// Configurations found in the CSV with the same settings, not run again.
+    pub reused: usize,
+    /// True when stopped early.
+    pub interrupted: bool,
+    /// The CSV written.
+    pub csv: PathBuf,
+    /// The plots written (none when no row has a plottable error).
+    pub plots: Vec<PathBuf>,
+}
+
+/// A configuration's name as a file name.
+fn slug(name: &str) -> String {
+    name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' { c } else { '_' }).collect()
+}
+
+/// Runs a sweep (see the module doc).
+pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepOutcome> {
+    std::fs::create_dir_all(opts.out.join("runs"))
+        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", opts.out.display()))?;
+    let csv = opts.out.join("sweep.csv");
+    let mut all = table::read(&csv)?;
+    let (mut ran, mut reused, mut interrupted) = (0, 0, false);
+    let n = sweep.configs.len();
+    let bar = (opts.progress && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(n as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} [{elapsed_precise} < {eta_precise}]")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let say = |line: String| {
+        if !opts.progress {
+        } else if let Some(b) = &bar {
+            b.println(line);
+        } else {
+            eprintln!("{line}");
+        }
+    };
+    for (i, c) in sweep.configs.iter().enumerate() {
+        if opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
+            interrupted = true;
+            break;
+        }
+        let settings = c.settings();
+        let case = c.case_label.clone();
+        let done = |r: &Row| {
+            r.get("name") == Some(&c.name)
+                && r.get("settings") == Some(&settings)
+                && r.get("status") != Some(table::STATUS_FAILED)
+        };
+        if all.iter().any(done) {
+            reused += 1;
+            say(format!("[{}/{n}] {}: in {} already, not rerun", i + 1, c.name, csv.display()));
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
+            continue;
+        }
+        if let Some(b) = &bar {
+            b.set_message(c.name.clone());
+        }
+        let row = match c.open(opts.max_particles) {
+            Err(e) => table::Row::refused(&c.name, &case, &settings, &c.sets, &e.to_string()),
+            Ok(src) => {
+                let ro = RunOptions {
+                    until: c.until,
+                    steps: c.steps,
+                    threads: opts.threads,
+                    summary: Some(opts.out.join("runs").join(format!("{}.json", slug(&c.name)))),
+                    stop: opts.stop.clone(),
+                    max_particles: Some(opts.max_particles),
+                    ..RunOptions::default()
+                };
+                match run(&src, &ro) {
+                    Ok(out) if out.summary.interrupted => {
+                        interrupted = true;
+                        break;
+                    }
+                    Ok(out) => table::Row::from_summary(&c.name, &case, &settings, &c.sets, &out.summary),
+                    Err(e) => table::Row::failed(&c.name, &case, &settings, &c.sets, &format!("{e:#}")),
+                }
+            }
+        };
+        say(format!(
+            "[{}/{n}] {}: {}{}{}",
+            i + 1,
+            c.name,
+            row.get("status").unwrap_or(""),
+            row.get("wall_secs").map(|w| format!(", {w} s")).unwrap_or_default(),
+            row.get("diagnostic").map(|d| format!(": {d}")).unwrap_or_default()
+        ));
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+        all.retain(|r| r.get("name") != Some(&c.name));
+        all.push(row);
+        ran += 1;
+        table::write(&csv, &all)?;
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    if ran == 0 && !csv.exists() {
+        table::write(&csv, &all)?;
+    }
+    let rows: Vec<Row> = sweep
+        .configs
+        .iter()
+        .filter_map(|c| all.iter().find(|r| r.get("name") == Some(&c.name) && r.get("settings") == Some(&c.settings())))
+        .cloned()
+        .collect();
+    let mut plots = Vec::new();
+    if let Some(column) = sweep.error.clone().or_else(|| plot::default_column(&rows)) {
+        let title =
+            if sweep.description.is_empty() { sweep.path.display().to_string() } else { sweep.description.clone() };
+        let data = plot::PlotData::new(&rows, &column, sweep.reference.as_deref(), &title);
+        if !data.points.is_empty() {
+            let svg = data.svg()?;
+            let svg_path = opts.out.join("sweep.svg");
+            std::fs::write(&svg_path, &svg).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", svg_path.display()))?;
+            let png_path = opts.out.join("sweep.png");
+            std::fs::write(&png_path, plot::png(&svg)?)
+                .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", png_path.display()))?;
+            plots = vec![svg_path, png_path];
+        }
+    }
+    if let Some(map) = plot::MapData::new(
+        &rows,
+        &sweep.map,
+        sweep.error.as_deref(),
+        &format!("stability map: {}", sweep.path.display()),
+    ) {
+        let svg = map.svg()?;
+        for (name, bytes) in [("map.svg", svg.clone().into_bytes()), ("map.png", plot::png(&svg)?)] {
+            let p = opts.out.join(name);
+            std::fs::write(&p, bytes).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", p.display()))?;
+            plots.push(p);
+        }
+    }
+    Ok(SweepOutcome { rows, ran, reused, interrupted, csv, plots })
+}

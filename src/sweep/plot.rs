@@ -1,0 +1,317 @@
+//! The sweep plot: error against wall time on log-log axes, each point labelled, the Pareto
+//! front drawn (plotters, SVG), and the same picture as PNG (resvg, with a font built in so that
+//! no system font is needed).
+
+use super::table::{Row, STATUS_OK, STATUS_UNSTABLE};
+use plotters::prelude::*;
+
+/// One plotted point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Point {
+    /// Configuration name.
+    pub name: String,
+    /// Wall time (s).
+    pub wall: f64,
+    /// Error (the plotted column, relative to the reference when there is one).
+    pub error: f64,
+}
+
+/// What the plot shows: the points, the unstable runs, and the axis text.
+#[derive(Clone, Debug, Default)]
+pub struct PlotData {
+    /// Stable runs with a finite, positive error.
+    pub points: Vec<Point>,
+    /// Unstable runs (name, wall time), drawn as crosses along the top.
+    pub unstable: Vec<(String, f64)>,
+    /// The reference configuration's wall time, drawn as a vertical line.
+    pub reference: Option<(String, f64)>,
+    /// The y-axis label.
+    pub y_label: String,
+    /// The title.
+    pub title: String,
+}
+
+/// The error column a sweep plots: the one asked for, or the first error key the rows have
+/// (`velocity_l2_rel` first if present), or the first body drag coefficient.
+pub fn default_column(rows: &[Row]) -> Option<String> {
+    let keys: std::collections::BTreeSet<&String> = rows.iter().flat_map(|r| r.cells.keys()).collect();
+    let preferred = ["velocity_l2_rel", "pressure_l2_rel", "decay_rel"];
+    preferred
+        .iter()
+        .find(|k| keys.iter().any(|c| c.as_str() == **k))
+        .map(|k| k.to_string())
+        .or_else(|| keys.iter().find(|k| k.ends_with("_rel")).map(|k| k.to_string()))
+        .or_else(|| keys.iter().find(|k| k.starts_with("body.") && k.ends_with(".cd_mean")).map(|k| k.to_string()))
+}
+
+impl PlotData {
+    /// The plot of `rows` (this sweep's rows, in order) for column `column`, measured against
+    /// the row named `reference` when given.
+    pub fn new(rows: &[Row], column: &str, reference: Option<&str>, title: &str) -> PlotData {
+        let reference_row = reference.and_then(|r| rows.iter().find(|row| row.get("name") == Some(r)));
+        let y_ref = reference_row.and_then(|r| r.number(column));
+        let mut d = PlotData {
+            title: title.to_string(),
+            y_label: match reference {
+                Some(r) => format!("|{column} - ref| / |ref|  (ref: {r})"),
+                None => column.to_string(),
+            },
+            ..PlotData::default()
+        };
+        for r in rows {
+            let (Some(name), Some(wall)) = (r.get("name"), r.number("wall_secs")) else { continue };
+            match r.get("status") {
+                Some(STATUS_OK) => {}
+                Some(STATUS_UNSTABLE) => {
+                    d.unstable.push((name.to_string(), wall));
+                    continue;
+                }
+                _ => continue,
+            }
+            if Some(name) == reference {
+                d.reference = Some((name.to_string(), wall));
+                continue;
+            }
+            let Some(y) = r.number(column) else { continue };
+            let error = match y_ref {
+                Some(y0) if y0 != 0.0 => ((y - y0) / y0).abs(),
+                Some(_) => continue,
+                None if reference.is_some() => continue,
+                None => y.abs(),
+            };
+            if error.is_finite() && error > 0.0 && wall > 0.0 {
+                d.points.push(Point { name: name.to_string(), wall, error });
+            }
+        }
+        d
+    }
+
+    /// The Pareto front: the points no other point beats in both wall time and error, by
+    /// increasing wall time.
+    pub fn pareto(&self) -> Vec<Point> {
+        let mut p = self.points.clone();
+        p.sort_by(|a, b| a.wall.total_cmp(&b.wall).then(a.error.total_cmp(&b.error)));
+        let mut front: Vec<Point> = Vec::new();
+        for q in p {
+            if front.last().is_none_or(|l| q.error < l.error) {
+                front.push(q);
+            }
+        }
+        front
+    }
+
+    /// The plot as SVG text.
+    pub fn svg(&self) -> anyhow::Result<String> {
+        let mut out = String::new();
+        {
+            let root = SVGBackend::with_string(&mut out, (960, 640)).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            let walls = self.points.iter().map(|p| p.wall).chain(self.unstable.iter().map(|u| u.1));
+            let walls: Vec<f64> = walls.chain(self.reference.iter().map(|r| r.1)).filter(|w| *w > 0.0).collect();
+            let errs: Vec<f64> = self.points.iter().map(|p| p.error).collect();
+            let span = |v: &[f64], d0: (f64, f64)| {
+                let lo = v.iter().cloned().fold(f64::INFINITY, f64::min);
+                let hi = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+                if lo.is_finite() && hi.is_finite() { (lo / 1.6, hi * 1.6) } else { d0 }
+            };
+            let (x0, x1) = span(&walls, (0.1, 10.0));
+            let (y0, y1) = span(&errs, (1e-3, 1.0));
+            let mut chart = ChartBuilder::on(&root)
+                .caption(&self.title, ("sans-serif", 20))
+                .margin(20)
+                .x_label_area_size(50)
+                .y_label_area_size(80)
+                .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            chart
+                .configure_mesh()
+                .x_desc("wall time (s)")
+                .y_desc(self.y_label.as_str())
+                .y_labels(12)
+                .x_labels(12)
+                .y_label_formatter(&|v| format!("{v:.1e}"))
+                .x_label_formatter(&|v| format!("{v:.3}"))
+                .label_style(("sans-serif", 14))
+                .draw()
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            let front: Vec<(f64, f64)> = self.pareto().iter().map(|p| (p.wall, p.error)).collect();
+            let red = RGBColor(200, 40, 40);
+            chart
+                .draw_series(LineSeries::new(front, red.stroke_width(2)))
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?
+                .label("Pareto front")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
+            let blue = RGBColor(30, 90, 180);
+            chart
+                .draw_series(self.points.iter().map(|p| {
+                    EmptyElement::at((p.wall, p.error))
+                        + Circle::new((0, 0), 4, blue.filled())
+                        + Text::new(p.name.clone(), (7, -14), ("sans-serif", 13).into_font())
+                }))
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            if let Some((name, w)) = &self.reference {
+                let grey = RGBColor(120, 120, 120);
+                chart
+                    .draw_series(LineSeries::new(vec![(*w, y0), (*w, y1)], grey.stroke_width(1)))
+                    .map_err(|e| anyhow::anyhow!("plot: {e}"))?
+                    .label(format!("reference {name}"))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey));
+            }
+            chart
+                .draw_series(self.unstable.iter().map(|(name, w)| {
+                    EmptyElement::at((*w, y1 / 1.3))
+                        + Cross::new((0, 0), 5, red.stroke_width(2))
+                        + Text::new(format!("{name} (unstable)"), (7, -14), ("sans-serif", 13).into_font())
+                }))
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            root.present().map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        }
+        Ok(out)
+    }
+}
+
+/// Renders SVG text to PNG bytes with the built-in font (Ubuntu Light, from egui's fonts).
+pub fn png(svg: &str) -> anyhow::Result<Vec<u8>> {
+    use resvg::{tiny_skia, usvg};
+    let mut opt = usvg::Options::default();
+    let db = opt.fontdb_mut();
+    db.load_font_data(epaint_default_fonts::UBUNTU_LIGHT.to_vec());
+    let family = db.faces().next().and_then(|f| f.families.first()).map(|f| f.0.clone());
+    if let Some(f) = family {
+        db.set_sans_serif_family(f.clone());
+        opt.font_family = f;
+    }
+    let tree = usvg::Tree::from_str(svg, &opt).map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+    let size = tree.size().to_int_size();
+    let mut pixmap =
+        tiny_skia::Pixmap::new(size.width(), size.height()).ok_or_else(|| anyhow::anyhow!("plot: empty picture"))?;
+    pixmap.fill(tiny_skia::Color::WHITE);
+    resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    pixmap.encode_png().map_err(|e| anyhow::anyhow!("plot: {e}"))
+}
+
+/// A cell of the stability map.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MapCell {
+    /// Ran to its end; the plotted error column, if the case has it.
+    Stable(Option<f64>),
+    /// Stopped on an instability at this simulated time (s).
+    Unstable(Option<f64>),
+    /// Refused at validation (or the runner failed).
+    Refused,
+    /// No row (not run yet, or skipped).
+    Missing,
+}
+
+/// A stability map: the state of every grid point over one or two grid keys.
+#[derive(Clone, Debug)]
+pub struct MapData {
+    /// The x key and its values.
+    pub x: (String, Vec<String>),
+    /// The y key and its values (one row when `None`).
+    pub y: Option<(String, Vec<String>)>,
+    /// `cells[iy][ix]`.
+    pub cells: Vec<Vec<MapCell>>,
+    /// The error column shown in stable cells.
+    pub column: Option<String>,
+    /// Title.
+    pub title: String,
+}
+
+impl MapData {
+    /// The map of `rows` over `axes` (one or two `(key, values)`; rows are placed by their
+    /// `set.KEY` cells). With more rows on a cell (other keys varied) the last one shows.
+    pub fn new(rows: &[Row], axes: &[(String, Vec<String>)], column: Option<&str>, title: &str) -> Option<MapData> {
+        let x = axes.first()?.clone();
+        let y = axes.get(1).cloned();
+        let ny = y.as_ref().map_or(1, |y| y.1.len());
+        let mut cells = vec![vec![MapCell::Missing; x.1.len()]; ny];
+        for r in rows {
+            let Some(ix) = r.get(&format!("set.{}", x.0)).and_then(|v| x.1.iter().position(|w| w == v)) else {
+                continue;
+            };
+            let iy = match &y {
+                Some(y) => match r.get(&format!("set.{}", y.0)).and_then(|v| y.1.iter().position(|w| w == v)) {
+                    Some(i) => i,
+                    None => continue,
+                },
+                None => 0,
+            };
+            cells[iy][ix] = match r.get("status") {
+                Some(STATUS_OK) => MapCell::Stable(column.and_then(|c| r.number(c))),
+                Some(STATUS_UNSTABLE) => MapCell::Unstable(r.number("sim_time")),
+                Some(_) => MapCell::Refused,
+                None => MapCell::Missing,
+            };
+        }
+        Some(MapData { x, y, cells, column: column.map(str::to_string), title: title.to_string() })
+    }
+
+    /// The map as SVG text: a coloured cell per grid point (green stable, with its error; red
+    /// unstable, with the time it stopped; grey refused; white not run).
+    pub fn svg(&self) -> anyhow::Result<String> {
+        let err = |e: plotters::drawing::DrawingAreaErrorKind<_>| anyhow::anyhow!("map: {e}");
+        let (w, h) = (960u32, 640u32);
+        let mut out = String::new();
+        {
+            let root = SVGBackend::with_string(&mut out, (w, h)).into_drawing_area();
+            root.fill(&WHITE).map_err(err)?;
+            let (left, top, right, bottom) = (170i32, 70i32, 30i32, 110i32);
+            let nx = self.x.1.len().max(1) as i32;
+            let ny = self.cells.len().max(1) as i32;
+            let cw = (w as i32 - left - right) / nx;
+            let ch = ((h as i32 - top - bottom) / ny).min(120);
+            let font = |size: i32| ("sans-serif", size).into_font();
+            root.draw(&Text::new(self.title.clone(), (left, 20), font(20))).map_err(err)?;
+            for (iy, row) in self.cells.iter().enumerate() {
+                // The first y value at the bottom.
+                let y0 = top + (ny - 1 - iy as i32) * ch;
+                for (ix, cell) in row.iter().enumerate() {
+                    let x0 = left + ix as i32 * cw;
+                    let (fill, text) = match cell {
+                        MapCell::Stable(e) => {
+                            (RGBColor(150, 210, 150), e.map_or("stable".to_string(), |e| format!("{:.2}%", 100.0 * e)))
+                        }
+                        MapCell::Unstable(t) => {
+                            (RGBColor(230, 120, 110), t.map_or("unstable".to_string(), |t| format!("blew up t={t:.3}")))
+                        }
+                        MapCell::Refused => (RGBColor(190, 190, 190), "refused".to_string()),
+                        MapCell::Missing => (WHITE, "-".to_string()),
+                    };
+                    root.draw(&Rectangle::new([(x0, y0), (x0 + cw, y0 + ch)], fill.filled())).map_err(err)?;
+                    root.draw(&Rectangle::new([(x0, y0), (x0 + cw, y0 + ch)], BLACK.stroke_width(1))).map_err(err)?;
+                    root.draw(&Text::new(text, (x0 + 6, y0 + ch / 2 - 7), font(13))).map_err(err)?;
+                }
+                if let Some(y) = &self.y {
+                    let v = y.1.get(iy).cloned().unwrap_or_default();
+                    root.draw(&Text::new(v, (left - 60, y0 + ch / 2 - 7), font(14))).map_err(err)?;
+                }
+            }
+            let below = top + ny * ch;
+            for (ix, v) in self.x.1.iter().enumerate() {
+                root.draw(&Text::new(v.clone(), (left + ix as i32 * cw + cw / 2 - 12, below + 8), font(14)))
+                    .map_err(err)?;
+            }
+            root.draw(&Text::new(self.x.0.clone(), (left + (nx * cw) / 2 - 100, below + 32), font(15))).map_err(err)?;
+            if let Some(y) = &self.y {
+                root.draw(&Text::new(y.0.clone(), (8, top - 30), font(15))).map_err(err)?;
+            }
+            let legend = match &self.column {
+                Some(c) => {
+                    format!("green: stable, showing {c}; red: stopped on an instability; grey: refused at validation")
+                }
+                None => "green: stable; red: stopped on an instability; grey: refused at validation".to_string(),
+            };
+            root.draw(&Text::new(legend, (left, below + 62), font(13))).map_err(err)?;
+            root.present().map_err(err)?;
+        }
+        Ok(out)
+    }
+}

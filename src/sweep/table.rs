@@ -1,0 +1,173 @@
+//! `sweep.csv`: one row a configuration, read back to resume a sweep.
+
+use crate::run::Summary;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// How a configuration's run ended.
+pub const STATUS_OK: &str = "ok";
+/// The run stopped on an instability (its diagnostic is in `diagnostic`).
+pub const STATUS_UNSTABLE: &str = "unstable";
+/// The scene was refused before running (validation or the particle budget).
+pub const STATUS_REFUSED: &str = "refused";
+/// The run could not be carried out (for example a file it had to write).
+pub const STATUS_FAILED: &str = "failed";
+
+/// The columns every row has, in order; then the `set.` overrides, the error keys, the bodies'
+/// coefficients, any other column, and `case`, `settings` last.
+const LEADING: &[&str] = &[
+    "name",
+    "status",
+    "stable",
+    "diagnostic",
+    "particles_mean",
+    "particles_max",
+    "particles_end",
+    "steps",
+    "sim_time",
+    "wall_secs",
+    "particle_steps_per_sec",
+    "splits",
+    "merges",
+    "mass_rel_drift",
+];
+const TRAILING: &[&str] = &["case", "settings"];
+
+/// One row of `sweep.csv`: column name to text (empty: no value).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Row {
+    /// The cells.
+    pub cells: BTreeMap<String, String>,
+}
+
+impl Row {
+    /// A cell's text.
+    pub fn get(&self, key: &str) -> Option<&str> {
+        self.cells.get(key).map(String::as_str).filter(|s| !s.is_empty())
+    }
+
+    /// A cell as a number.
+    pub fn number(&self, key: &str) -> Option<f64> {
+        self.get(key).and_then(|s| s.parse::<f64>().ok())
+    }
+
+    /// Sets a cell; an empty text is no value (as an empty cell reads back).
+    fn set(&mut self, key: &str, value: impl ToString) {
+        let v = value.to_string();
+        if v.is_empty() {
+            self.cells.remove(key);
+        } else {
+            self.cells.insert(key.to_string(), v);
+        }
+    }
+
+    /// The row of a configuration that was refused before running.
+    pub fn refused(name: &str, case: &str, settings: &str, sets: &[(String, String)], why: &str) -> Row {
+        let mut r = Row::default();
+        r.set("name", name);
+        r.set("status", STATUS_REFUSED);
+        r.set("diagnostic", why);
+        r.set("case", case);
+        r.set("settings", settings);
+        for (k, v) in sets {
+            r.set(&format!("set.{k}"), v);
+        }
+        r
+    }
+
+    /// The row of a configuration whose run failed (not an instability: an error of the
+    /// runner itself, such as a file it could not write).
+    pub fn failed(name: &str, case: &str, settings: &str, sets: &[(String, String)], why: &str) -> Row {
+        let mut r = Row::refused(name, case, settings, sets, why);
+        r.set("status", STATUS_FAILED);
+        r
+    }
+
+    /// The row of a finished run.
+    pub fn from_summary(name: &str, case: &str, settings: &str, sets: &[(String, String)], s: &Summary) -> Row {
+        let mut r = Row::refused(name, case, settings, sets, "");
+        r.set("status", if s.stable { STATUS_OK } else { STATUS_UNSTABLE });
+        r.set("stable", s.stable);
+        r.set("diagnostic", s.error.as_deref().unwrap_or(""));
+        r.set("particles_mean", format!("{:.1}", s.particles_mean));
+        r.set("particles_max", s.particles_max);
+        r.set("particles_end", s.particles);
+        r.set("steps", s.steps);
+        r.set("sim_time", format!("{:.9e}", s.sim_time));
+        r.set("wall_secs", format!("{:.4}", s.wall_secs));
+        r.set("particle_steps_per_sec", format!("{:.6e}", s.particle_steps_per_sec));
+        r.set("mass_rel_drift", format!("{:.3e}", s.mass_rel_drift));
+        if let Some(f) = &s.refinement {
+            r.set("splits", f.splits);
+            r.set("merges", f.merges);
+        }
+        for (k, v) in s.errors.iter().flatten() {
+            r.set(k, format!("{v:.6e}"));
+        }
+        for b in &s.bodies {
+            let coefficients = [
+                ("cd_mean", b.cd_mean),
+                ("cd_rms", b.cd_rms),
+                ("cl_mean", b.cl_mean),
+                ("cl_amplitude", b.cl_amplitude),
+                ("strouhal", b.strouhal),
+            ];
+            for (k, v) in coefficients {
+                r.set(&format!("body.{}.{k}", b.name), v.map_or(String::new(), |v| format!("{v:.6e}")));
+            }
+        }
+        r
+    }
+}
+
+/// The header of a set of rows: the leading columns, then the `set.` columns, the other
+/// columns (error keys, body coefficients) in name order, then the trailing ones.
+pub fn header(rows: &[Row]) -> Vec<String> {
+    let mut cols: Vec<String> = LEADING.iter().map(|s| s.to_string()).collect();
+    let all: std::collections::BTreeSet<&String> = rows.iter().flat_map(|r| r.cells.keys()).collect();
+    let fixed = |k: &str| LEADING.contains(&k) || TRAILING.contains(&k);
+    cols.extend(all.iter().filter(|k| k.starts_with("set.")).map(|k| k.to_string()));
+    cols.extend(all.iter().filter(|k| !k.starts_with("set.") && !fixed(k)).map(|k| k.to_string()));
+    cols.extend(TRAILING.iter().map(|s| s.to_string()));
+    cols
+}
+
+/// Reads `sweep.csv` (none yet: no rows).
+pub fn read(path: &Path) -> anyhow::Result<Vec<Row>> {
+    if !path.exists() {
+        return Ok(vec![]);
+    }
+    let mut rd = csv::Reader::from_path(path).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
+    let head: Vec<String> = rd.headers()?.iter().map(str::to_string).collect();
+    if !head.iter().any(|h| h == "name") || !head.iter().any(|h| h == "settings") {
+        anyhow::bail!(
+            "{}: not a sweep table (expected `name` and `settings` columns); use another --out",
+            path.display()
+        );
+    }
+    let mut rows = Vec::new();
+    for (i, rec) in rd.records().enumerate() {
+        let rec = rec.map_err(|e| anyhow::anyhow!("{}: row {}: {e}", path.display(), i + 2))?;
+        // Empty cells are no value: a row reads back as it was made.
+        let cells = head.iter().cloned().zip(rec.iter().map(str::to_string)).filter(|(_, v)| !v.is_empty()).collect();
+        rows.push(Row { cells });
+    }
+    Ok(rows)
+}
+
+/// Writes the rows (to a temporary file renamed over the old one: an interrupted write never
+/// loses the rows already there).
+pub fn write(path: &Path, rows: &[Row]) -> anyhow::Result<()> {
+    let cols = header(rows);
+    let tmp = path.with_extension("csv.tmp");
+    {
+        let mut w = csv::Writer::from_path(&tmp).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", tmp.display()))?;
+        w.write_record(&cols)?;
+        for r in rows {
+            w.write_record(cols.iter().map(|c| r.cells.get(c).map_or("", String::as_str)))?;
+        }
+        w.flush()?;
+    }
+    std::fs::rename(&tmp, path).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+    Ok(())
+}
