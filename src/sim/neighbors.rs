@@ -263,6 +263,32 @@ impl LevelGrids {
     }
 }
 
+/// A candidate search: calls `f(j)` for every possible neighbour of particle `i` (at `x`, with
+/// smoothing length `h`), each once, in a fixed order.
+trait Search {
+    fn for_each(&self, i: usize, x: DVec2, h: f64, f: impl FnMut(u32));
+}
+
+impl Search for CellGrid {
+    #[inline]
+    fn for_each(&self, i: usize, _x: DVec2, _h: f64, f: impl FnMut(u32)) {
+        self.for_each_candidate(self.cell_of[i], f);
+    }
+}
+
+/// The class grids with the lists' margin.
+struct Candidates<'a> {
+    grids: &'a LevelGrids,
+    margin: f64,
+}
+
+impl Search for Candidates<'_> {
+    #[inline]
+    fn for_each(&self, _i: usize, x: DVec2, h: f64, f: impl FnMut(u32)) {
+        self.grids.for_each_candidate(x, h, self.margin, f);
+    }
+}
+
 #[derive(Clone, Debug, Default)]
 struct ListChunk {
     offsets: Vec<u32>,
@@ -287,6 +313,22 @@ impl NeighborList {
     /// that the lists stay complete while no particle has moved more than `margin / 2` since.
     /// The grid's cells must be at least `2 h_max + margin` wide.
     pub fn build_with_margin(&mut self, grid: &CellGrid, parts: &Particles, domain: &Domain, margin: f64) {
+        self.build_from(grid, parts, domain, margin);
+    }
+
+    /// Rebuilds the lists from class grids built over the same particles with the same margin
+    /// (pairs within `2 max(h_i, h_j) + margin`, as [`NeighborList::build_with_margin`]).
+    pub fn build_levels(&mut self, grids: &LevelGrids, parts: &Particles, domain: &Domain, margin: f64) {
+        match grids.grids.as_slice() {
+            // One class holds every particle, in slot order: its plain 3 x 3 cells.
+            [single] => self.build_from(single, parts, domain, margin),
+            _ => self.build_from(&Candidates { grids, margin }, parts, domain, margin),
+        }
+    }
+
+    /// The lists from any candidate search: every candidate within the pair radius plus the
+    /// margin, walls gathering fluid only, in the search's order.
+    fn build_from(&mut self, search: &(impl Search + Sync), parts: &Particles, domain: &Domain, margin: f64) {
         let n = parts.len();
         self.len = n;
         let n_chunks = n.div_ceil(CHUNK);
@@ -299,7 +341,7 @@ impl NeighborList {
             let end = ((ci + 1) * CHUNK).min(n);
             for i in ci * CHUNK..end {
                 let (xi, hi, wall_i) = (x[i], h[i], kind[i] == Kind::Wall);
-                grid.for_each_candidate(grid.cell_of[i], |j| {
+                search.for_each(i, xi, hi, |j| {
                     let ju = j as usize;
                     if ju == i || (wall_i && kind[ju] == Kind::Wall) {
                         return;
@@ -310,43 +352,6 @@ impl NeighborList {
                         chunk.idx.push(j);
                     }
                 });
-                chunk.offsets.push(chunk.idx.len() as u32);
-            }
-        });
-    }
-
-    /// Rebuilds the lists from class grids built over the same particles with the same margin
-    /// (pairs within `2 max(h_i, h_j) + margin`, as [`NeighborList::build_with_margin`]).
-    pub fn build_levels(&mut self, grids: &LevelGrids, parts: &Particles, domain: &Domain, margin: f64) {
-        let n = parts.len();
-        self.len = n;
-        let n_chunks = n.div_ceil(CHUNK);
-        self.chunks.resize_with(n_chunks, ListChunk::default);
-        let (x, h, kind) = (&parts.x, &parts.h, &parts.kind);
-        let single = (grids.grids.len() == 1).then(|| &grids.grids[0]);
-        self.chunks.par_iter_mut().enumerate().for_each(|(ci, chunk)| {
-            chunk.offsets.clear();
-            chunk.idx.clear();
-            chunk.offsets.push(0);
-            let end = ((ci + 1) * CHUNK).min(n);
-            for i in ci * CHUNK..end {
-                let (xi, hi, wall_i) = (x[i], h[i], kind[i] == Kind::Wall);
-                let visit = |j: u32| {
-                    let ju = j as usize;
-                    if ju == i || (wall_i && kind[ju] == Kind::Wall) {
-                        return;
-                    }
-                    let d = domain.delta(xi, x[ju]);
-                    let rad = pair_radius(hi, h[ju]) + margin;
-                    if d.length_squared() < rad * rad {
-                        chunk.idx.push(j);
-                    }
-                };
-                match single {
-                    // One class holds every particle, in slot order: its plain 3 x 3 cells.
-                    Some(g) => g.for_each_candidate(g.cell_of[i], visit),
-                    None => grids.for_each_candidate(xi, hi, margin, visit),
-                }
                 chunk.offsets.push(chunk.idx.len() as u32);
             }
         });

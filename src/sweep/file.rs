@@ -2,7 +2,7 @@
 //! and optional grids, expanded into the list of runs. The format is documented in
 //! `docs/sweeps.md`.
 
-use crate::scene::{SceneError, SceneSource, params};
+use crate::scene::{SceneError, SceneSource, line_col, params};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -107,13 +107,6 @@ pub struct Config {
     pub zones: Option<Vec<toml::Table>>,
     /// Where the entry is in the sweep file (line, column).
     pub position: (usize, usize),
-}
-
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rfind('\n').map_or(before.len(), |k| before.len() - k - 1) + 1;
-    (line, col)
 }
 
 /// A value of a `set` table or grid as the text `--set` takes.

@@ -130,7 +130,15 @@ impl PlotData {
                 .y_labels(12)
                 .x_labels(12)
                 .y_label_formatter(&|v| format!("{v:.1e}"))
-                .x_label_formatter(&|v| format!("{v:.3}"))
+                .x_label_formatter(&|v| {
+                    if *v >= 10.0 {
+                        format!("{v:.0}")
+                    } else if *v >= 1.0 {
+                        format!("{v:.1}")
+                    } else {
+                        format!("{v:.3}")
+                    }
+                })
                 .label_style(("sans-serif", 14))
                 .draw()
                 .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
@@ -150,12 +158,19 @@ impl PlotData {
                 }))
                 .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
             if let Some((name, w)) = &self.reference {
-                let grey = RGBColor(120, 120, 120);
+                let grey = RGBColor(70, 70, 70);
                 chart
-                    .draw_series(LineSeries::new(vec![(*w, y0), (*w, y1)], grey.stroke_width(1)))
+                    .draw_series(LineSeries::new(vec![(*w, y0), (*w, y1)], grey.stroke_width(2)))
                     .map_err(|e| anyhow::anyhow!("plot: {e}"))?
-                    .label(format!("reference {name}"))
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey));
+                    .label(format!("reference {name} (its wall time)"))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(2)));
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        name.clone(),
+                        (*w, y0 * 1.15),
+                        ("sans-serif", 13).into_font(),
+                    )))
+                    .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
             }
             chart
                 .draw_series(self.unstable.iter().map(|(name, w)| {
