@@ -64,7 +64,8 @@ pub struct SceneSource {
     pub overridden: Vec<String>,
 }
 
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
+/// The 1-based line and column of a byte offset in `text`.
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
     let col = before.rfind('\n').map_or(before.len(), |k| before.len() - k - 1) + 1;
@@ -100,6 +101,61 @@ fn locate(text: &str, path: &str) -> Option<std::ops::Range<usize>> {
         }
     }
     span
+}
+
+/// The dotted key path (`block[0].max`) of the innermost value whose span holds byte `offset`
+/// (or whose key starts there), for naming the key in a parse error; `None` when the text does
+/// not parse as TOML or no key holds the offset.
+fn key_at(text: &str, offset: usize) -> Option<String> {
+    use toml::de::{DeTable, DeValue};
+    fn walk(t: &DeTable, offset: usize, path: String) -> Option<String> {
+        for (k, v) in t.iter() {
+            let name = if path.is_empty() { k.get_ref().to_string() } else { format!("{path}.{}", k.get_ref()) };
+            let (ks, vs) = (k.span(), v.span());
+            if ks.contains(&offset)
+                || (vs.contains(&offset) && !matches!(v.get_ref(), DeValue::Table(_) | DeValue::Array(_)))
+            {
+                return Some(name);
+            }
+            match v.get_ref() {
+                DeValue::Table(inner)
+                    if vs.contains(&offset) || inner.iter().any(|(ik, _)| ik.span().start <= offset) =>
+                {
+                    if let Some(found) = walk(inner, offset, name.clone()) {
+                        return Some(found);
+                    }
+                }
+                DeValue::Array(items) => {
+                    for (ix, item) in items.iter().enumerate() {
+                        let iname = format!("{name}[{ix}]");
+                        if let DeValue::Table(inner) = item.get_ref()
+                            && let Some(found) = walk(inner, offset, iname.clone())
+                        {
+                            return Some(found);
+                        }
+                        if item.span().contains(&offset) {
+                            return Some(name.clone());
+                        }
+                    }
+                    if vs.contains(&offset) {
+                        return Some(name);
+                    }
+                }
+                _ => {}
+            }
+        }
+        None
+    }
+    let doc = DeTable::parse(text).ok()?;
+    walk(doc.get_ref(), offset, String::new())
+}
+
+/// The key written at byte `offset` (`dx` in `dx = 0.02`, `fluid` in `[fluid]`), for errors in
+/// text that does not parse as TOML (a duplicate key).
+fn bare_key_at(text: &str, offset: usize) -> Option<String> {
+    let rest = text.get(offset..)?.trim_start_matches(['[', ' ']);
+    let key: String = rest.chars().take_while(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.')).collect();
+    (!key.is_empty()).then_some(key)
 }
 
 /// The bounding box (m) of a wall's particles, `layers` deep at spacing `dx` (None when the
@@ -223,11 +279,19 @@ impl SceneSource {
 
     /// Parses scene text; `file` labels messages.
     pub fn parse(text: &str, file: &str) -> Result<Self, SceneError> {
-        let scene: Scene = toml::from_str(text).map_err(|e| SceneError {
-            file: file.to_string(),
-            position: e.span().map(|s| line_col(text, s.start)),
-            key: None,
-            message: e.message().trim().to_string(),
+        let scene: Scene = toml::from_str(text).map_err(|e| {
+            let key = e.span().and_then(|s| key_at(text, s.start).or_else(|| bare_key_at(text, s.start)));
+            let message = e.message().trim().to_string();
+            SceneError {
+                file: file.to_string(),
+                position: e.span().map(|s| line_col(text, s.start)),
+                // Name the key when serde's message does not ("invalid type: ...").
+                message: match &key {
+                    Some(k) if !message.contains(k.rsplit('.').next().unwrap_or(k)) => format!("`{k}`: {message}"),
+                    _ => message,
+                },
+                key,
+            }
         })?;
         if let Some((key, literal, span)) = non_finite(text) {
             return Err(SceneError {
@@ -324,7 +388,7 @@ impl SceneSource {
                 return Err(self.error_at(
                     "domain.periodic",
                     format!(
-                        "the periodic {} extent {} m is smaller than 3 kernel supports (3 x 2h = {} m): enlarge the domain or refine dx",
+                        "the periodic {} extent {} m is smaller than 3 kernel supports (3 x 2h = {} m, from `resolution.dx` and `resolution.h_over_dx`): enlarge the domain or refine dx",
                         ["x", "y"][ax],
                         hi[ax] - lo[ax],
                         3.0 * SUPPORT * h
@@ -347,7 +411,7 @@ impl SceneSource {
                     return Err(self.error_at(
                         &format!("{key}.min"),
                         format!(
-                            "fluid block {k} [{:?}, {:?}] lies outside the domain [{:?}, {:?}]",
+                            "fluid block {k} (`block[{k}]`) [{:?}, {:?}] lies outside the domain [{:?}, {:?}]",
                             b.min, b.max, s.domain.min, s.domain.max
                         ),
                     ));
@@ -357,7 +421,7 @@ impl SceneSource {
                     return Err(self.error_at(
                         &format!("{key}.max"),
                         format!(
-                            "fluid block {k} is {} m wide on {}, not a whole number of dx = {dx} m",
+                            "fluid block {k} (`block[{k}]`) is {} m wide on {}, not a whole number of dx = {dx} m",
                             b.max[ax] - b.min[ax],
                             ["x", "y"][ax]
                         ),

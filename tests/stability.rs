@@ -1,0 +1,37 @@
+//! Points on each side of the stability edges that README and docs/sweeps.md state from the
+//! stability maps (`studies/stability_dam_xi_c0.toml`): the dam break without density
+//! diffusion blows up at c0 / u_max = 40, and is stopped with a diagnostic naming step,
+//! particle, quantity and bound; with the shipped xi = 0.2 the same speed of sound is stable.
+//! The map measured the blow-up at t = 0.276 s; the test allows any time before 0.5 s.
+
+mod common;
+use common::*;
+
+fn dam(xi: &str) -> vrsph::scene::SceneSource {
+    case("dam_break.toml", &["fluid.c0=112", &format!("physics.density_diffusion.xi={xi}"), "time.end=0.5"])
+}
+
+#[test]
+fn dam_break_without_diffusion_blows_up_at_c0_forty_times_u_max() {
+    let mut sim = dam("0").scene.build(2);
+    let err = loop {
+        if sim.time >= 0.5 {
+            panic!("xi = 0 at c0 = 40 u_max ran to t = 0.5: the documented edge moved");
+        }
+        if let Err(e) = sim.step() {
+            break e.to_string();
+        }
+    };
+    assert!(sim.time > 0.1, "blew up at t = {} (the map: 0.276 s)", sim.time);
+    for word in ["step", "particle", "density", "expected"] {
+        assert!(err.contains(word), "{err}");
+    }
+}
+
+#[test]
+fn dam_break_with_the_shipped_diffusion_is_stable_at_c0_forty_times_u_max() {
+    let mut sim = dam("0.2").scene.build(2);
+    while sim.time < 0.5 {
+        sim.step().unwrap_or_else(|e| panic!("xi = 0.2 at c0 = 40 u_max: {e}"));
+    }
+}
