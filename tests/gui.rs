@@ -134,3 +134,52 @@ fn a_body_is_drawn_moving_with_its_loads() {
     h.get_by_label("Bodies");
     h.get_by_label("square");
 }
+
+#[test]
+fn compare_mode_runs_the_uniform_twin_beside_the_refined_run() {
+    // The refined Taylor-Green at half its resolution (base 25^2, zone at dx/2 = 0.02): the twin
+    // is uniform at 0.02, 50 x 50 = 2 500 particles, with no zones.
+    let src = common::case("taylor_green_refined.toml", &["resolution.dx=0.04"]);
+    let mut src = src;
+    for z in &mut src.scene.zones {
+        assert_eq!(z.dx, 0.01, "the case's zone");
+        z.dx = 0.02;
+    }
+    src.validate().unwrap();
+    let mut app = ExplorerApp::inline(src);
+    app.set_compare(true).unwrap();
+    app.step_inline(10);
+    let twin = app.compare_snapshot().expect("the twin runs");
+    assert_eq!(twin.diag.fluid_particles, 2500);
+    assert!(twin.zones.is_empty() && twin.refinement.is_none());
+    assert_eq!(twin.steps, 10);
+    let main = app.snapshot().unwrap();
+    assert_eq!(main.steps, 10);
+    assert!(main.diag.fluid_particles > 625 && main.diag.fluid_particles < 2500, "{}", main.diag.fluid_particles);
+    // Live parameters follow; both draw.
+    app.send(Command::SetParam("physics.density_diffusion.xi".into(), ParamValue::Real(0.1)));
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("Compare with uniform");
+    let img = h.render().expect("render");
+    // Coloured particles in both halves of the canvas (x from 340 to 880 px).
+    let half = |x0: u32, x1: u32| {
+        (80..img.height() - 40)
+            .step_by(3)
+            .flat_map(|y| (x0..x1).step_by(3).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                let p = img.get_pixel(x, y).0;
+                p[0].max(p[1]).max(p[2]) as i32 - p[0].min(p[1]).min(p[2]) as i32 > 60
+            })
+            .count()
+    };
+    let (left, right) = (half(345, 605), half(615, 875));
+    assert!(left > 1000 && right > 1000, "particles drawn left {left}, right {right}");
+    img.save(std::env::temp_dir().join("vrsph_compare.png")).unwrap();
+    // Off again: one canvas.
+    assert!(h.state_mut().set_compare(false).is_ok());
+    assert!(h.state().compare_snapshot().is_none());
+    // A scene without a zone has nothing to compare with.
+    let mut plain = tg();
+    assert!(plain.set_compare(true).unwrap_err().contains("no enabled zone"));
+}

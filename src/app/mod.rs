@@ -60,9 +60,37 @@ struct History {
     coeffs: Vec<Vec<[f64; 2]>>,
 }
 
+/// The compare mode: the same scene, uniform at its finest zone's spacing, in a second solver
+/// that follows the first one's play, pause, step, reset and live parameters.
+struct Compare {
+    driver: Driver,
+    snap: Option<Snapshot>,
+    /// The uniform spacing (m).
+    dx: f64,
+}
+
+/// The uniform twin of a scene for the compare mode: its zones and `[refinement]` removed and
+/// `resolution.dx` set to the finest enabled zone's spacing, so it holds everywhere the
+/// resolution the refined run has only in its zones. `zones` are the zones in force (edited
+/// ones included). Errors say why there is no twin (no zone, or the validation's message).
+pub fn uniform_twin(src: &SceneSource, zones: &[Zone]) -> Result<(SceneSource, f64), String> {
+    let dx = zones.iter().filter(|z| z.enabled).map(|z| z.dx).fold(f64::INFINITY, f64::min);
+    if !dx.is_finite() {
+        return Err("compare: the scene has no enabled zone, so nothing is refined to compare against".into());
+    }
+    let mut twin = src.clone();
+    twin.scene.zones.clear();
+    twin.scene.refinement = None;
+    twin.scene.resolution.dx = dx.min(twin.scene.resolution.dx);
+    twin.scene.name = format!("{} (uniform dx {dx:.3e})", twin.scene.name);
+    twin.validate().map_err(|e| format!("compare: the uniform twin is not valid: {e}"))?;
+    Ok((twin, dx))
+}
+
 /// The explorer app.
 pub struct ExplorerApp {
     driver: Driver,
+    compare: Option<Compare>,
     snap: Option<Snapshot>,
     view: View,
     fit_pending: bool,
@@ -116,6 +144,7 @@ impl ExplorerApp {
     fn with_driver(driver: Driver, src: &SceneSource) -> Self {
         let mut app = ExplorerApp {
             driver,
+            compare: None,
             snap: None,
             view: View::default(),
             fit_pending: true,
@@ -141,15 +170,65 @@ impl ExplorerApp {
         app
     }
 
-    /// Sends a command to the solver.
+    /// Sends a command to the solver (and the commands that keep it in step to the compare
+    /// mode's uniform twin).
     pub fn send(&mut self, c: Command) {
-        match &mut self.driver {
+        if let Some(cmp) = &mut self.compare {
+            let mirror = match &c {
+                Command::SetRunning(_) | Command::Step(_) | Command::Reset | Command::SetField(_) => true,
+                Command::SetStepsPerSnapshot(_) => true,
+                Command::SetParam(k, _) => !k.starts_with("refinement.") && k != "resolution.dx",
+                _ => false,
+            };
+            if mirror {
+                Self::send_to(&mut cmp.driver, &mut cmp.snap, c.clone());
+            }
+        }
+        if matches!(c, Command::Load(_)) {
+            self.compare = None;
+        }
+        Self::send_to(&mut self.driver, &mut self.snap, c);
+    }
+
+    fn send_to(driver: &mut Driver, snap: &mut Option<Snapshot>, c: Command) {
+        match driver {
             Driver::Thread(t) => t.send(c),
             Driver::Inline(core) => {
                 core.apply(c);
-                self.snap = Some(core.snapshot());
+                *snap = Some(core.snapshot());
             }
         }
+    }
+
+    /// Turns the compare mode on (the uniform twin of the current scene starts at t = 0 beside
+    /// it, and the refined run is reset so that both start together) or off. Returns why it
+    /// cannot be turned on.
+    pub fn set_compare(&mut self, on: bool) -> Result<(), String> {
+        if !on {
+            self.compare = None;
+            return Ok(());
+        }
+        let Some(s) = &self.snap else { return Err("compare: no scene loaded".into()) };
+        let (twin, dx) = uniform_twin(&s.scene, &s.zones)?;
+        let running = s.running;
+        let driver = match &self.driver {
+            Driver::Thread(_) => Driver::Thread(SolverThread::spawn(twin, 1, || {})),
+            Driver::Inline(_) => Driver::Inline(Box::new(SolverCore::new(twin, 1))),
+        };
+        let mut cmp = Compare { driver, snap: None, dx };
+        if let Driver::Inline(core) = &mut cmp.driver {
+            cmp.snap = Some(core.snapshot());
+        }
+        self.compare = Some(cmp);
+        self.send(Command::Reset);
+        self.send(Command::SetStepsPerSnapshot(self.steps_per_snapshot));
+        self.send(Command::SetRunning(running));
+        Ok(())
+    }
+
+    /// The compare mode's uniform twin's snapshot, when the mode is on.
+    pub fn compare_snapshot(&self) -> Option<&Snapshot> {
+        self.compare.as_ref().and_then(|c| c.snap.as_ref())
     }
 
     /// Ticks an inline solver `n` times (tests).
@@ -159,6 +238,11 @@ impl ExplorerApp {
             core.tick();
             self.snap = Some(core.snapshot());
         }
+        if let Some(Compare { driver: Driver::Inline(core), snap, .. }) = &mut self.compare {
+            core.apply(Command::Step(n));
+            core.tick();
+            *snap = Some(core.snapshot());
+        }
     }
 
     /// The current snapshot.
@@ -167,6 +251,20 @@ impl ExplorerApp {
     }
 
     fn poll(&mut self) {
+        if let Some(cmp) = &mut self.compare {
+            match &mut cmp.driver {
+                Driver::Thread(t) => {
+                    if let Some(s) = t.latest() {
+                        cmp.snap = Some(s);
+                    }
+                }
+                Driver::Inline(core) => {
+                    if core.busy() && core.tick() {
+                        cmp.snap = Some(core.snapshot());
+                    }
+                }
+            }
+        }
         match &mut self.driver {
             Driver::Thread(t) => {
                 if let Some(s) = t.latest() {
@@ -342,6 +440,18 @@ impl ExplorerApp {
                     Ok(()) => self.message = Some(format!("saved {}", self.save_path)),
                     Err(e) => self.message = Some(format!("cannot write {}: {e}", self.save_path)),
                 }
+            }
+            ui.separator();
+            let mut on = self.compare.is_some();
+            let toggled = ui
+                .checkbox(&mut on, "Compare with uniform")
+                .on_hover_text(
+                    "Run the same scene uniform at the finest zone's spacing beside this one (both restart), \
+                     with their particle counts, steps per second and errors: what refinement buys",
+                )
+                .changed();
+            if toggled && let Err(e) = self.set_compare(on) {
+                self.message = Some(e);
             }
             if let Some(m) = &self.message {
                 ui.separator();
@@ -713,8 +823,22 @@ impl ExplorerApp {
     }
 
     fn canvas(&mut self, ui: &mut egui::Ui) {
-        let rect = ui.available_rect_before_wrap();
+        let full = ui.available_rect_before_wrap();
+        // Compare mode: the refined run on the left (where zones are edited), its uniform twin
+        // on the right, at the same zoom.
+        let (rect, twin_rect) = if self.compare.is_some() {
+            let w = (full.width() - 6.0) / 2.0;
+            (
+                Rect::from_min_size(full.min, egui::vec2(w, full.height())),
+                Some(Rect::from_min_size(Pos2::new(full.min.x + w + 6.0, full.min.y), egui::vec2(w, full.height()))),
+            )
+        } else {
+            (full, None)
+        };
         let resp = ui.allocate_rect(rect, Sense::click_and_drag());
+        if let Some(tr) = twin_rect {
+            ui.allocate_rect(tr, Sense::hover());
+        }
         let Some(s) = self.snap.clone() else { return };
         let d = &s.scene.scene.domain;
         if self.fit_pending {
@@ -764,8 +888,15 @@ impl ExplorerApp {
             },
             instances: s.instances.clone(),
             generation: s.generation,
+            view: 0,
         };
         painter.add(egui_wgpu::Callback::new_paint_callback(rect, cb));
+        if let (Some(tr), Some(twin)) = (twin_rect, self.compare.as_ref().and_then(|c| c.snap.clone())) {
+            self.draw_twin(ui, tr, &twin, range);
+            let dx = self.compare.as_ref().map_or(0.0, |c| c.dx);
+            Self::compare_label(&painter, rect, "refined", &s);
+            Self::compare_label(&ui.painter_at(tr), tr, &format!("uniform, dx {dx:.3e}"), &twin);
+        }
         // Domain outline.
         let a = self.view.to_screen(rect, DVec2::from(d.min));
         let b = self.view.to_screen(rect, DVec2::from(d.max));
@@ -834,6 +965,65 @@ impl ExplorerApp {
                 painter.rect_stroke(Rect::from_two_pos(a, p), 0.0, stroke, egui::StrokeKind::Middle);
             }
         }
+    }
+
+    /// Draws the compare mode's uniform twin in `rect`: particles (the renderer's second view),
+    /// the domain and the bodies, with the main view's zoom and colour range.
+    fn draw_twin(&self, ui: &egui::Ui, rect: Rect, s: &Snapshot, range: [f32; 2]) {
+        let painter = ui.painter_at(rect);
+        painter.rect_filled(rect, 0.0, Color32::from_rgb(18, 18, 24));
+        let cb = ParticleCallback {
+            uniforms: Uniforms {
+                center: [self.view.center.x as f32, self.view.center.y as f32],
+                scale: self.view.ndc_scale(rect),
+                min_radius: [2.0 / rect.width().max(1.0), 2.0 / rect.height().max(1.0)],
+                range,
+                colormap: Self::colormap(&s.field).index(),
+                _pad: [0; 3],
+            },
+            instances: s.instances.clone(),
+            generation: s.generation,
+            view: 1,
+        };
+        painter.add(egui_wgpu::Callback::new_paint_callback(rect, cb));
+        let d = &s.scene.scene.domain;
+        let a = self.view.to_screen(rect, DVec2::from(d.min));
+        let b = self.view.to_screen(rect, DVec2::from(d.max));
+        painter.rect_stroke(
+            Rect::from_two_pos(a, b),
+            0.0,
+            Stroke::new(1.0, Color32::from_gray(90)),
+            egui::StrokeKind::Middle,
+        );
+        for b in &s.bodies {
+            let pts: Vec<Pos2> = b.outline.iter().map(|p| self.view.to_screen(rect, DVec2::from(*p))).collect();
+            let fill = Color32::from_rgba_unmultiplied(150, 155, 170, 200);
+            painter.add(egui::Shape::convex_polygon(pts, fill, Stroke::new(1.5, Color32::from_gray(230))));
+        }
+    }
+
+    /// The compare mode's caption of one side: particles, steps per second, time and the error.
+    fn compare_label(painter: &egui::Painter, rect: Rect, what: &str, s: &Snapshot) {
+        let err = s
+            .errors
+            .as_ref()
+            .and_then(|e| e.get("velocity_l2_rel").or(e.get("pressure_l2_rel")))
+            .map(|e| format!(", L2 error {:.2}%", 100.0 * e))
+            .unwrap_or_default();
+        let drag = s.bodies.first().map(|b| format!(", C_D {:.3}", b.cd)).unwrap_or_default();
+        painter.text(
+            rect.left_top() + egui::vec2(8.0, 6.0),
+            egui::Align2::LEFT_TOP,
+            format!(
+                "{what}\n{} particles, {:.0} steps/s, t = {:.3} s\n{}",
+                s.diag.fluid_particles,
+                s.steps_per_sec,
+                s.time,
+                format!("{err}{drag}").trim_start_matches(", ")
+            ),
+            egui::FontId::proportional(13.0),
+            Color32::from_gray(235),
+        );
     }
 
     fn zone_interaction(&mut self, resp: &egui::Response, rect: Rect, s: &Snapshot) {

@@ -43,15 +43,25 @@ const _: () = assert!(std::mem::size_of::<Uniforms>() == 48);
 /// The WGSL source.
 pub const SHADER: &str = include_str!("../../shaders/particles.wgsl");
 
-/// Pipeline and buffers, stored in egui_wgpu's callback resources.
-pub struct ParticlePipeline {
-    pipeline: wgpu::RenderPipeline,
+/// How many particle views one frame can draw (the explorer's compare mode draws two).
+pub const VIEWS: usize = 2;
+
+/// One view's buffers: its uniforms and its instances.
+struct ViewBuffers {
     uniform: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     instances: wgpu::Buffer,
     capacity: usize,
     count: u32,
     uploaded: u64,
+}
+
+/// Pipeline and buffers, stored in egui_wgpu's callback resources: one set of buffers per
+/// view, so that two views drawn in one frame do not overwrite each other's data (every
+/// callback's `prepare` runs before any `paint`).
+pub struct ParticlePipeline {
+    pipeline: wgpu::RenderPipeline,
+    views: Vec<ViewBuffers>,
 }
 
 impl ParticlePipeline {
@@ -109,20 +119,25 @@ impl ParticlePipeline {
             multiview_mask: None,
             cache: None,
         });
-        let uniform = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("particles uniforms"),
-            size: std::mem::size_of::<Uniforms>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("particles"),
-            layout: &bgl,
-            entries: &[wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() }],
-        });
-        let capacity = 1024;
-        let instances = Self::instance_buffer(device, capacity);
-        ParticlePipeline { pipeline, uniform, bind_group, instances, capacity, count: 0, uploaded: u64::MAX }
+        let views = (0..VIEWS)
+            .map(|_| {
+                let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("particles uniforms"),
+                    size: std::mem::size_of::<Uniforms>() as u64,
+                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("particles"),
+                    layout: &bgl,
+                    entries: &[wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() }],
+                });
+                let capacity = 1024;
+                let instances = Self::instance_buffer(device, capacity);
+                ViewBuffers { uniform, bind_group, instances, capacity, count: 0, uploaded: u64::MAX }
+            })
+            .collect();
+        ParticlePipeline { pipeline, views }
     }
 
     fn instance_buffer(device: &wgpu::Device, n: usize) -> wgpu::Buffer {
@@ -149,6 +164,8 @@ pub struct ParticleCallback {
     pub instances: Arc<Vec<Instance>>,
     /// Identifies the snapshot, so an unchanged one is not uploaded again.
     pub generation: u64,
+    /// Which view's buffers to use (below [`VIEWS`]; 0 for the main canvas).
+    pub view: usize,
 }
 
 impl egui_wgpu::CallbackTrait for ParticleCallback {
@@ -160,7 +177,9 @@ impl egui_wgpu::CallbackTrait for ParticleCallback {
         _encoder: &mut wgpu::CommandEncoder,
         resources: &mut egui_wgpu::CallbackResources,
     ) -> Vec<wgpu::CommandBuffer> {
-        let Some(p) = resources.get_mut::<ParticlePipeline>() else { return Vec::new() };
+        let Some(p) = resources.get_mut::<ParticlePipeline>().and_then(|p| p.views.get_mut(self.view)) else {
+            return Vec::new();
+        };
         queue.write_buffer(&p.uniform, 0, bytemuck::bytes_of(&self.uniforms));
         if p.uploaded != self.generation {
             if self.instances.len() > p.capacity {
@@ -182,11 +201,12 @@ impl egui_wgpu::CallbackTrait for ParticleCallback {
         pass: &mut wgpu::RenderPass<'static>,
         resources: &egui_wgpu::CallbackResources,
     ) {
-        let Some(p) = resources.get::<ParticlePipeline>() else { return };
+        let Some(pipe) = resources.get::<ParticlePipeline>() else { return };
+        let Some(p) = pipe.views.get(self.view) else { return };
         if p.count == 0 {
             return;
         }
-        pass.set_pipeline(&p.pipeline);
+        pass.set_pipeline(&pipe.pipeline);
         pass.set_bind_group(0, &p.bind_group, &[]);
         pass.set_vertex_buffer(0, p.instances.slice(..));
         pass.draw(0..6, 0..p.count);
