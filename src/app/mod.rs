@@ -206,6 +206,7 @@ impl ExplorerApp {
     pub fn set_compare(&mut self, on: bool) -> Result<(), String> {
         if !on {
             self.compare = None;
+            self.fit_pending = true;
             return Ok(());
         }
         let Some(s) = &self.snap else { return Err("compare: no scene loaded".into()) };
@@ -220,6 +221,8 @@ impl ExplorerApp {
             cmp.snap = Some(core.snapshot());
         }
         self.compare = Some(cmp);
+        // The canvas halves: fit the domain again.
+        self.fit_pending = true;
         self.send(Command::Reset);
         self.send(Command::SetStepsPerSnapshot(self.steps_per_snapshot));
         self.send(Command::SetRunning(running));
@@ -1011,6 +1014,12 @@ impl ExplorerApp {
             .map(|e| format!(", L2 error {:.2}%", 100.0 * e))
             .unwrap_or_default();
         let drag = s.bodies.first().map(|b| format!(", C_D {:.3}", b.cd)).unwrap_or_default();
+        // On a dark plate, so that it reads over the particles.
+        painter.rect_filled(
+            Rect::from_min_size(rect.left_top(), egui::vec2(rect.width().min(330.0), 56.0)),
+            4.0,
+            Color32::from_rgba_unmultiplied(10, 10, 16, 215),
+        );
         painter.text(
             rect.left_top() + egui::vec2(8.0, 6.0),
             egui::Align2::LEFT_TOP,
