@@ -876,53 +876,11 @@ impl ExplorerApp {
         }
 
         let painter = ui.painter_at(rect);
-        painter.rect_filled(rect, 0.0, Color32::from_rgb(18, 18, 24));
         let range = self.range(&s);
-        let px = 2.0 / rect.width().max(1.0);
-        let py = 2.0 / rect.height().max(1.0);
-        let cb = ParticleCallback {
-            uniforms: Uniforms {
-                center: [self.view.center.x as f32, self.view.center.y as f32],
-                scale: self.view.ndc_scale(rect),
-                min_radius: [px, py],
-                range,
-                colormap: Self::colormap(&s.field).index(),
-                _pad: [0; 3],
-            },
-            instances: s.instances.clone(),
-            generation: s.generation,
-            view: 0,
-        };
-        painter.add(egui_wgpu::Callback::new_paint_callback(rect, cb));
-        if let (Some(tr), Some(twin)) = (twin_rect, self.compare.as_ref().and_then(|c| c.snap.clone())) {
-            self.draw_twin(ui, tr, &twin, range);
-            let dx = self.compare.as_ref().map_or(0.0, |c| c.dx);
-            Self::compare_label(&painter, rect, "refined", &s);
-            Self::compare_label(&ui.painter_at(tr), tr, &format!("uniform, dx {dx:.3e}"), &twin);
-        }
-        // Domain outline.
-        let a = self.view.to_screen(rect, DVec2::from(d.min));
-        let b = self.view.to_screen(rect, DVec2::from(d.max));
-        painter.rect_stroke(
-            Rect::from_two_pos(a, b),
-            0.0,
-            Stroke::new(1.0, Color32::from_gray(90)),
-            egui::StrokeKind::Middle,
-        );
-        // Bodies: filled outlines over their particles.
-        for b in &s.bodies {
-            let pts: Vec<Pos2> = b.outline.iter().map(|p| self.view.to_screen(rect, DVec2::from(*p))).collect();
-            let fill = Color32::from_rgba_unmultiplied(150, 155, 170, 200);
-            painter.add(egui::Shape::convex_polygon(pts.clone(), fill, Stroke::new(1.5, Color32::from_gray(230))));
-            if let Some(top) = pts.iter().min_by(|a, b| a.y.total_cmp(&b.y)) {
-                painter.text(
-                    Pos2::new(top.x, top.y - 4.0),
-                    egui::Align2::CENTER_BOTTOM,
-                    format!("{}  C_D {:.2}", b.name, b.cd),
-                    egui::FontId::proportional(12.0),
-                    Color32::from_gray(230),
-                );
-            }
+        self.draw_scene(&painter, rect, &s, range, 0);
+        let twin = twin_rect.zip(self.compare.as_ref().and_then(|c| c.snap.clone()));
+        if let Some((tr, t)) = &twin {
+            self.draw_scene(&ui.painter_at(*tr), *tr, t, range, 1);
         }
         // Zones.
         for (k, z) in self.zones().iter().enumerate() {
@@ -968,12 +926,17 @@ impl ExplorerApp {
                 painter.rect_stroke(Rect::from_two_pos(a, p), 0.0, stroke, egui::StrokeKind::Middle);
             }
         }
+        if let Some((tr, t)) = &twin {
+            let dx = self.compare.as_ref().map_or(0.0, |c| c.dx);
+            Self::compare_label(&painter, rect, "refined", &s);
+            Self::compare_label(&ui.painter_at(*tr), *tr, &format!("uniform, dx {dx:.3e}"), t);
+        }
     }
 
-    /// Draws the compare mode's uniform twin in `rect`: particles (the renderer's second view),
-    /// the domain and the bodies, with the main view's zoom and colour range.
-    fn draw_twin(&self, ui: &egui::Ui, rect: Rect, s: &Snapshot, range: [f32; 2]) {
-        let painter = ui.painter_at(rect);
+    /// Draws one snapshot in `rect`: the background, its particles (through the renderer's
+    /// buffers `view`: 0 the main run, 1 the compare mode's twin), the domain outline and the
+    /// bodies with their C_D, at the main view's zoom and the colour range `range`.
+    fn draw_scene(&self, painter: &egui::Painter, rect: Rect, s: &Snapshot, range: [f32; 2], view: usize) {
         painter.rect_filled(rect, 0.0, Color32::from_rgb(18, 18, 24));
         let cb = ParticleCallback {
             uniforms: Uniforms {
@@ -986,7 +949,7 @@ impl ExplorerApp {
             },
             instances: s.instances.clone(),
             generation: s.generation,
-            view: 1,
+            view,
         };
         painter.add(egui_wgpu::Callback::new_paint_callback(rect, cb));
         let d = &s.scene.scene.domain;
@@ -998,10 +961,20 @@ impl ExplorerApp {
             Stroke::new(1.0, Color32::from_gray(90)),
             egui::StrokeKind::Middle,
         );
+        // Bodies: filled outlines over their particles.
         for b in &s.bodies {
             let pts: Vec<Pos2> = b.outline.iter().map(|p| self.view.to_screen(rect, DVec2::from(*p))).collect();
             let fill = Color32::from_rgba_unmultiplied(150, 155, 170, 200);
-            painter.add(egui::Shape::convex_polygon(pts, fill, Stroke::new(1.5, Color32::from_gray(230))));
+            painter.add(egui::Shape::convex_polygon(pts.clone(), fill, Stroke::new(1.5, Color32::from_gray(230))));
+            if let Some(top) = pts.iter().min_by(|a, b| a.y.total_cmp(&b.y)) {
+                painter.text(
+                    Pos2::new(top.x, top.y - 4.0),
+                    egui::Align2::CENTER_BOTTOM,
+                    format!("{}  C_D {:.2}", b.name, b.cd),
+                    egui::FontId::proportional(12.0),
+                    Color32::from_gray(230),
+                );
+            }
         }
     }
 
