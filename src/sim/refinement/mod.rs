@@ -5,7 +5,9 @@
 //! with the target mass `rho0 dx_t(x)^2` of its position and, for merge candidates, picks its
 //! closest candidate neighbour), then *mutate* (serial, through the particle store: daughters
 //! appended, merged particles written in place, the rest removed in one stable compaction),
-//! then the caller rebuilds the neighbour lists and re-evaluates the rates.
+//! then the caller rebuilds the neighbour lists. Daughters carry their mother's rates (`a`,
+//! `drho`, `shift`) and a merged particle its pair's mass-weighted ones, so no rate pass is
+//! needed before the next step's kick.
 //!
 //! With `R = m / m_target`: split when `R > r_split`, merge candidates when `R < r_merge`, and a
 //! pair merges only if its merged mass stays below `r_merge_max` times both targets and each is
@@ -60,7 +62,7 @@ pub struct RefineParams {
     pub h_over_dx: f64,
     /// Reference density (kg/m^3).
     pub rho0: f64,
-    /// Run a pass every this many steps.
+    /// The fewest steps between passes (a pass runs at a step whose neighbour rebuild is due).
     pub every: u64,
     /// The zones.
     pub zones: Vec<Zone>,
