@@ -35,3 +35,19 @@ fn dam_break_with_the_shipped_diffusion_is_stable_at_c0_forty_times_u_max() {
         sim.step().unwrap_or_else(|e| panic!("xi = 0.2 at c0 = 40 u_max: {e}"));
     }
 }
+
+#[test]
+fn a_collapsing_time_step_stops_the_run_with_a_diagnostic() {
+    // One particle's acceleration runs away (set by hand to 1e30 m/s^2 after a normal step):
+    // the force limit 0.25 sqrt(h / |a|) then asks for a step 1e-14 of the first one, which is
+    // diagnosed at once (below 1e-6 of the first step) instead of crawling on for ever.
+    let mut sim = case("taylor_green.toml", &["resolution.dx=0.04"]).scene.build(1);
+    sim.step().unwrap();
+    let (t, steps) = (sim.time, sim.steps);
+    let k = 37;
+    sim.parts.a[k] = glam::DVec2::new(1e30, 0.0);
+    let err = sim.step().expect_err("a collapsed step must stop the run").to_string();
+    assert!(err.contains("time step") && err.contains("force"), "{err}");
+    assert!(err.contains(&format!("particle {}", sim.parts.id[k])), "{err}");
+    assert_eq!((sim.time, sim.steps), (t, steps), "nothing advanced");
+}

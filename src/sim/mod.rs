@@ -143,6 +143,10 @@ pub enum SimError {
     },
 }
 
+/// A time step below this fraction of the first step's stops the run as unstable (the step
+/// has collapsed: a particle's acceleration or speed has run away).
+pub const DT_COLLAPSE: f64 = 1e-6;
+
 /// A running simulation.
 pub struct Simulation {
     /// The particles (fluid and wall).
@@ -174,6 +178,8 @@ pub struct Simulation {
     margin_built: f64,
     /// The step whose neighbour rebuild last re-sorted the store.
     last_resort_step: u64,
+    /// The first step's time step (s), against which a collapsing one is judged.
+    dt_first: Option<f64>,
     /// The step of the last refinement pass (none yet: the first step runs one).
     last_refine_step: Option<u64>,
     /// The zones were edited since the last refinement pass (the next step runs one).
@@ -213,6 +219,7 @@ impl Simulation {
             x_built: Vec::new(),
             margin_built: 0.0,
             last_resort_step: 0,
+            dt_first: None,
             last_refine_step: None,
             zones_edited: false,
             neighbour_builds: 0,
@@ -575,6 +582,30 @@ impl Simulation {
         let t0 = Instant::now();
         let lim = integrate::dt_limits(&self.parts, self.params.cfl, self.params.eos.c0, self.params.nu);
         let dt = lim.dt();
+        // A collapsing step is an instability, not a run that never ends: stop, before moving
+        // anything, at the particle whose acceleration or speed sets it.
+        let first = *self.dt_first.get_or_insert(dt);
+        if dt.is_nan() || dt < DT_COLLAPSE * first {
+            use rayon::prelude::*;
+            let (i, _) = (0..self.parts.len())
+                .into_par_iter()
+                .filter(|&i| self.parts.kind[i] == Kind::Fluid)
+                .map(|i| (i, self.parts.a[i].length() + self.parts.v[i].length() / first.max(f64::MIN_POSITIVE)))
+                .reduce(|| (0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a });
+            return Err(SimError::Unstable {
+                step: self.steps + 1,
+                time: self.time,
+                id: self.parts.id.get(i).copied().unwrap_or(0),
+                x: self.parts.x.get(i).map_or(f64::NAN, |x| x.x),
+                y: self.parts.x.get(i).map_or(f64::NAN, |x| x.y),
+                quantity: "time step",
+                value: dt,
+                limit: format!(
+                    "at least {DT_COLLAPSE:e} of the first step's {first:.6e} s (limits: CFL {:.3e}, viscous {:.3e}, force {:.3e} s)",
+                    lim.cfl, lim.viscous, lim.force
+                ),
+            });
+        }
         integrate::kick_drift_predict(&mut self.parts, dt, &self.params.domain);
         let moved = self.move_rigid(self.time, dt);
         t.integrate += t0.elapsed().as_secs_f64();
