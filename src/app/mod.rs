@@ -30,6 +30,36 @@ pub enum Driver {
     Inline(Box<SolverCore>),
 }
 
+impl Driver {
+    /// Applies a command (an inline solver publishes its new snapshot into `snap` at once).
+    fn send(&mut self, snap: &mut Option<Snapshot>, c: Command) {
+        match self {
+            Driver::Thread(t) => t.send(c),
+            Driver::Inline(core) => {
+                core.apply(c);
+                *snap = Some(core.snapshot());
+            }
+        }
+    }
+
+    /// A new snapshot, if there is one: the thread's latest, or an inline tick's.
+    fn poll(&mut self) -> Option<Snapshot> {
+        match self {
+            Driver::Thread(t) => t.latest(),
+            Driver::Inline(core) => (core.busy() && core.tick()).then(|| core.snapshot()),
+        }
+    }
+
+    /// Steps an inline solver `n` times and publishes (a threaded one is left alone).
+    fn step_inline(&mut self, snap: &mut Option<Snapshot>, n: u32) {
+        if let Driver::Inline(core) = self {
+            core.apply(Command::Step(n));
+            core.tick();
+            *snap = Some(core.snapshot());
+        }
+    }
+}
+
 /// What a left-button drag on the canvas does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Tool {
@@ -181,23 +211,13 @@ impl ExplorerApp {
                 _ => false,
             };
             if mirror {
-                Self::send_to(&mut cmp.driver, &mut cmp.snap, c.clone());
+                cmp.driver.send(&mut cmp.snap, c.clone());
             }
         }
         if matches!(c, Command::Load(_)) {
             self.compare = None;
         }
-        Self::send_to(&mut self.driver, &mut self.snap, c);
-    }
-
-    fn send_to(driver: &mut Driver, snap: &mut Option<Snapshot>, c: Command) {
-        match driver {
-            Driver::Thread(t) => t.send(c),
-            Driver::Inline(core) => {
-                core.apply(c);
-                *snap = Some(core.snapshot());
-            }
-        }
+        self.driver.send(&mut self.snap, c);
     }
 
     /// Turns the compare mode on (the uniform twin of the current scene starts at t = 0 beside
@@ -236,15 +256,9 @@ impl ExplorerApp {
 
     /// Ticks an inline solver `n` times (tests).
     pub fn step_inline(&mut self, n: u32) {
-        if let Driver::Inline(core) = &mut self.driver {
-            core.apply(Command::Step(n));
-            core.tick();
-            self.snap = Some(core.snapshot());
-        }
-        if let Some(Compare { driver: Driver::Inline(core), snap, .. }) = &mut self.compare {
-            core.apply(Command::Step(n));
-            core.tick();
-            *snap = Some(core.snapshot());
+        self.driver.step_inline(&mut self.snap, n);
+        if let Some(cmp) = &mut self.compare {
+            cmp.driver.step_inline(&mut cmp.snap, n);
         }
     }
 
@@ -254,34 +268,14 @@ impl ExplorerApp {
     }
 
     fn poll(&mut self) {
-        if let Some(cmp) = &mut self.compare {
-            match &mut cmp.driver {
-                Driver::Thread(t) => {
-                    if let Some(s) = t.latest() {
-                        cmp.snap = Some(s);
-                    }
-                }
-                Driver::Inline(core) => {
-                    if core.busy() && core.tick() {
-                        cmp.snap = Some(core.snapshot());
-                    }
-                }
-            }
+        if let Some(cmp) = &mut self.compare
+            && let Some(s) = cmp.driver.poll()
+        {
+            cmp.snap = Some(s);
         }
-        match &mut self.driver {
-            Driver::Thread(t) => {
-                if let Some(s) = t.latest() {
-                    self.record(&s);
-                    self.snap = Some(s);
-                }
-            }
-            Driver::Inline(core) => {
-                if core.busy() && core.tick() {
-                    let s = core.snapshot();
-                    self.record(&s);
-                    self.snap = Some(s);
-                }
-            }
+        if let Some(s) = self.driver.poll() {
+            self.record(&s);
+            self.snap = Some(s);
         }
     }
 

@@ -64,6 +64,16 @@ pub struct SceneSource {
     pub overridden: Vec<String>,
 }
 
+/// The text of a `what` file ("scene", "sweep"); the error names the file.
+pub(crate) fn read_text(path: &Path, what: &str) -> Result<String, SceneError> {
+    std::fs::read_to_string(path).map_err(|e| SceneError {
+        file: path.display().to_string(),
+        position: None,
+        key: None,
+        message: format!("cannot read the {what} file: {e}"),
+    })
+}
+
 /// The 1-based line and column of a byte offset in `text`.
 pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
@@ -267,14 +277,7 @@ impl SceneSource {
 
     /// Reads and parses a scene file (no validation yet).
     pub fn load(path: &Path) -> Result<Self, SceneError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError {
-            file: file.clone(),
-            position: None,
-            key: None,
-            message: format!("cannot read the scene file: {e}"),
-        })?;
-        Self::parse(&text, &file)
+        Self::parse(&read_text(path, "scene")?, &path.display().to_string())
     }
 
     /// Parses scene text; `file` labels messages.

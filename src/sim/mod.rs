@@ -296,23 +296,13 @@ impl Simulation {
 
     fn sort_and_find_neighbours(&mut self, resort: bool, t: &mut StageTimes) {
         let t0 = Instant::now();
-        let stale = resort || self.x_built.len() != self.parts.len() || {
-            use rayon::prelude::*;
-            let d = &self.params.domain;
-            let moved = self
-                .parts
-                .x
-                .par_iter()
-                .zip(self.x_built.par_iter())
-                .with_min_len(4096)
-                .map(|(x, x0)| d.delta(*x, *x0).length_squared())
-                .reduce(|| 0.0, f64::max);
-            4.0 * moved >= self.margin_built * self.margin_built
-        };
+        // Stale once some particle has moved half the skin (or the particle set changed).
+        let stale = resort || 4.0 * self.moved2_since_build() >= self.margin_built * self.margin_built;
         if stale {
             let margin = self.params.skin * self.parts.h_min();
             if resort {
-                // Cells of the finest support: neighbours end up close in memory at every level.
+                // Cells of the coarsest support (the permutation's order; finer cells measured no
+                // better): spatial neighbours end up close in memory.
                 let width = kernel::SUPPORT * self.parts.h_max() + margin;
                 self.grid.build(&self.parts, &self.params.domain, width);
                 let perm = self.grid.cell_order().to_vec();
@@ -437,9 +427,9 @@ impl Simulation {
         }
     }
 
-    /// The largest displacement (m) of any particle since the neighbour lists were built
-    /// (infinite when they are invalid).
-    fn moved_since_build(&self) -> f64 {
+    /// The square of the largest displacement (m^2) of any particle since the neighbour lists
+    /// were built (infinite when they were built for another particle set).
+    fn moved2_since_build(&self) -> f64 {
         use rayon::prelude::*;
         if self.x_built.len() != self.parts.len() {
             return f64::INFINITY;
@@ -452,7 +442,6 @@ impl Simulation {
             .with_min_len(4096)
             .map(|(x, x0)| d.delta(*x, *x0).length_squared())
             .reduce(|| 0.0, f64::max)
-            .sqrt()
     }
 
     /// Whether the store is due for its re-sort by cell (every `resort_every` steps) at the
@@ -462,9 +451,18 @@ impl Simulation {
         every > 0 && self.steps + 1 >= self.last_resort_step + every
     }
 
+    /// [`Simulation::resort_due`], counting the re-sort as made (the caller makes it).
+    fn take_resort(&mut self) -> bool {
+        let due = self.resort_due();
+        if due {
+            self.last_resort_step = self.steps + 1;
+        }
+        due
+    }
+
     /// Whether the next step will rebuild the neighbour lists anyway: a re-sort is due, or a
-    /// particle moving at the fastest speed for one more step (with a margin of 1.5) would leave
-    /// the skin. A refinement pass runs only then, so that it adds no rebuild of its own.
+    /// particle moving at the fastest speed for one more step would leave half the skin. A
+    /// refinement pass runs only then, so that it adds no rebuild of its own.
     fn rebuild_imminent(&self) -> bool {
         if self.resort_due() {
             return true;
@@ -476,7 +474,7 @@ impl Simulation {
             .zip(&self.parts.kind)
             .filter(|(_, k)| **k == Kind::Fluid)
             .fold(0.0f64, |m, (v, _)| m.max(v.length()));
-        let next = self.moved_since_build() + self.last_dt.dt() * v_max;
+        let next = self.moved2_since_build().sqrt() + self.last_dt.dt() * v_max;
         2.0 * next >= self.margin_built
     }
 
@@ -506,10 +504,7 @@ impl Simulation {
         t.refine += t0.elapsed().as_secs_f64();
         if c.splits + c.merges > 0 {
             // This rebuild stands for the next step's: a re-sort due then is made now.
-            let resort = self.resort_due();
-            if resort {
-                self.last_resort_step = self.steps + 1;
-            }
+            let resort = self.take_resort();
             self.invalidate_neighbours();
             self.sort_and_find_neighbours(resort, t);
         }
@@ -610,10 +605,7 @@ impl Simulation {
         let moved = self.move_rigid(self.time, dt);
         t.integrate += t0.elapsed().as_secs_f64();
 
-        let resort = self.resort_due();
-        if resort {
-            self.last_resort_step = self.steps + 1;
-        }
+        let resort = self.take_resort();
         self.sort_and_find_neighbours(resort, &mut t);
         self.evaluate_rates(&mut t, self.time + dt);
 

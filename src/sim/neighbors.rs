@@ -211,8 +211,10 @@ pub fn h_class(h: f64, h_min: f64) -> usize {
 /// plain cell list, cell for cell and in the same order.
 #[derive(Clone, Debug, Default)]
 pub struct LevelGrids {
+    /// One grid per class present, finest first, and its largest h (m).
     grids: Vec<CellGrid>,
     h_max: Vec<f64>,
+    /// Each class's particles (slots), kept to reuse their storage.
     members: Vec<Vec<u32>>,
 }
 
@@ -220,10 +222,10 @@ impl LevelGrids {
     /// Builds the class grids over all particles, with cells at least `2 h_max(class) + margin`.
     pub fn build(&mut self, parts: &Particles, domain: &Domain, margin: f64) {
         let h_min = parts.h_min();
+        self.members.resize_with(MAX_CLASSES, Vec::new);
         for m in &mut self.members {
             m.clear();
         }
-        self.members.resize_with(MAX_CLASSES, Vec::new);
         let mut h_max = [0.0f64; MAX_CLASSES];
         for (i, &h) in parts.h.iter().enumerate() {
             let k = h_class(h, h_min);
@@ -234,16 +236,10 @@ impl LevelGrids {
         let present: Vec<usize> = (0..MAX_CLASSES).filter(|&k| !self.members[k].is_empty()).collect();
         self.grids.resize_with(present.len(), CellGrid::default);
         self.h_max.clear();
-        let mut members = std::mem::take(&mut self.members);
-        for (g, &k) in present.iter().enumerate() {
-            let width = super::kernel::SUPPORT * h_max[k] + margin;
-            self.grids[g].build_over(&parts.x, Some(&members[k]), domain, width);
+        for (grid, &k) in self.grids.iter_mut().zip(&present) {
+            grid.build_over(&parts.x, Some(&self.members[k]), domain, super::kernel::SUPPORT * h_max[k] + margin);
             self.h_max.push(h_max[k]);
         }
-        // Keep the present classes' member lists first, in grid order (reused next build).
-        let mut ordered: Vec<Vec<u32>> = present.iter().map(|&k| std::mem::take(&mut members[k])).collect();
-        ordered.resize_with(MAX_CLASSES, Vec::new);
-        self.members = ordered;
     }
 
     /// Number of class grids built (classes present).

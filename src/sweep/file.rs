@@ -2,7 +2,7 @@
 //! and optional grids, expanded into the list of runs. The format is documented in
 //! `docs/sweeps.md`.
 
-use crate::scene::{SceneError, SceneSource, line_col, params};
+use crate::scene::{SceneError, SceneSource, line_col, params, read_text};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -129,14 +129,7 @@ impl Sweep {
     /// Reads a sweep file; `quick` applies its `[quick]` table. Errors name the file, line and
     /// column and what was expected.
     pub fn load(path: &Path, quick: bool) -> Result<Sweep, SceneError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError {
-            file: file.clone(),
-            position: None,
-            key: None,
-            message: format!("cannot read the sweep file: {e}"),
-        })?;
-        Self::parse(&text, path, quick)
+        Self::parse(&read_text(path, "sweep")?, path, quick)
     }
 
     /// Parses a sweep file's text (`path` locates the cases and names the file in messages).

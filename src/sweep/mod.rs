@@ -58,6 +58,15 @@ fn slug(name: &str) -> String {
     name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' { c } else { '_' }).collect()
 }
 
+/// Writes `DIR/STEM.svg` and its PNG rendering `DIR/STEM.png`; returns both paths.
+fn write_svg_png(dir: &std::path::Path, stem: &str, svg: &str) -> anyhow::Result<[PathBuf; 2]> {
+    let (svg_path, png_path) = (dir.join(format!("{stem}.svg")), dir.join(format!("{stem}.png")));
+    std::fs::write(&svg_path, svg).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", svg_path.display()))?;
+    std::fs::write(&png_path, plot::png(svg)?)
+        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", png_path.display()))?;
+    Ok([svg_path, png_path])
+}
+
 /// Runs a sweep (see the module doc).
 pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepOutcome> {
     std::fs::create_dir_all(opts.out.join("runs"))
@@ -74,24 +83,23 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepOutc
         );
         b
     });
-    let say = |line: String| {
-        if !opts.progress {
-        } else if let Some(b) = &bar {
-            b.println(line);
-        } else {
-            eprintln!("{line}");
-        }
+    let say = |line: String| match &bar {
+        Some(b) => b.println(line),
+        None if opts.progress => eprintln!("{line}"),
+        None => {}
     };
+    // Each configuration's resume key, computed once.
+    let settings: Vec<String> = sweep.configs.iter().map(Config::settings).collect();
     for (i, c) in sweep.configs.iter().enumerate() {
         if opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
             interrupted = true;
             break;
         }
-        let settings = c.settings();
+        let settings = &settings[i];
         let case = c.case_label.clone();
         let done = |r: &Row| {
             r.get("name") == Some(&c.name)
-                && r.get("settings") == Some(&settings)
+                && r.get("settings") == Some(settings)
                 && r.get("status") != Some(table::STATUS_FAILED)
         };
         if all.iter().any(done) {
@@ -106,7 +114,7 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepOutc
             b.set_message(c.name.clone());
         }
         let row = match c.open(opts.max_particles) {
-            Err(e) => table::Row::refused(&c.name, &case, &settings, &c.sets, &e.to_string()),
+            Err(e) => table::Row::refused(&c.name, &case, settings, &c.sets, &e.to_string()),
             Ok(src) => {
                 let ro = RunOptions {
                     until: c.until,
@@ -122,8 +130,8 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepOutc
                         interrupted = true;
                         break;
                     }
-                    Ok(out) => table::Row::from_summary(&c.name, &case, &settings, &c.sets, &out.summary),
-                    Err(e) => table::Row::failed(&c.name, &case, &settings, &c.sets, &format!("{e:#}")),
+                    Ok(out) => table::Row::from_summary(&c.name, &case, settings, &c.sets, &out.summary),
+                    Err(e) => table::Row::failed(&c.name, &case, settings, &c.sets, &format!("{e:#}")),
                 }
             }
         };
@@ -152,7 +160,8 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepOutc
     let rows: Vec<Row> = sweep
         .configs
         .iter()
-        .filter_map(|c| all.iter().find(|r| r.get("name") == Some(&c.name) && r.get("settings") == Some(&c.settings())))
+        .zip(&settings)
+        .filter_map(|(c, k)| all.iter().find(|r| r.get("name") == Some(&c.name) && r.get("settings") == Some(k)))
         .cloned()
         .collect();
     let mut plots = Vec::new();
@@ -161,27 +170,12 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepOutc
             if sweep.description.is_empty() { sweep.path.display().to_string() } else { sweep.description.clone() };
         let data = plot::PlotData::new(&rows, &column, sweep.reference.as_deref(), &title);
         if !data.points.is_empty() {
-            let svg = data.svg()?;
-            let svg_path = opts.out.join("sweep.svg");
-            std::fs::write(&svg_path, &svg).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", svg_path.display()))?;
-            let png_path = opts.out.join("sweep.png");
-            std::fs::write(&png_path, plot::png(&svg)?)
-                .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", png_path.display()))?;
-            plots = vec![svg_path, png_path];
+            plots.extend(write_svg_png(&opts.out, "sweep", &data.svg()?)?);
         }
     }
-    if let Some(map) = plot::MapData::new(
-        &rows,
-        &sweep.map,
-        sweep.error.as_deref(),
-        &format!("stability map: {}", sweep.path.display()),
-    ) {
-        let svg = map.svg()?;
-        for (name, bytes) in [("map.svg", svg.clone().into_bytes()), ("map.png", plot::png(&svg)?)] {
-            let p = opts.out.join(name);
-            std::fs::write(&p, bytes).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", p.display()))?;
-            plots.push(p);
-        }
+    let title = format!("stability map: {}", sweep.path.display());
+    if let Some(map) = plot::MapData::new(&rows, &sweep.map, sweep.error.as_deref(), &title) {
+        plots.extend(write_svg_png(&opts.out, "map", &map.svg()?)?);
     }
     Ok(SweepOutcome { rows, ran, reused, interrupted, csv, plots })
 }
