@@ -147,9 +147,10 @@ enum Command {
     Explore {
         /// The scene file to open.
         case: Option<PathBuf>,
-        /// The field that colours the particles at start (see `vrsph fields`).
-        #[arg(long, default_value = "speed")]
-        field: String,
+        /// The field that colours the particles at start (see `vrsph fields`; default: speed, or
+        /// the lesson's first field).
+        #[arg(long)]
+        field: Option<String>,
     },
 }
 
@@ -180,7 +181,7 @@ fn main() -> ExitCode {
     // The particle budget, read once for the command that needs it.
     let max = || cli.max_particles.unwrap_or_else(vrsph::scene::default_max_particles);
     match cli.command {
-        None => explore(None, "speed".into(), max()),
+        None => explore(None, None, max()),
         Some(Command::Explore { case, field }) => explore(case, field, max()),
         Some(Command::Params) => {
             for p in PARAMS {
@@ -233,7 +234,7 @@ fn main() -> ExitCode {
 
 /// Opens the explorer on a case (the default case when none is given).
 #[cfg(feature = "gui")]
-fn explore(case: Option<PathBuf>, field: String, max_particles: u64) -> ExitCode {
+fn explore(case: Option<PathBuf>, field: Option<String>, max_particles: u64) -> ExitCode {
     let case = case.unwrap_or_else(|| PathBuf::from(DEFAULT_CASE));
     let src = match open_scene(&case, &[], max_particles) {
         Ok(s) => s,
@@ -241,11 +242,13 @@ fn explore(case: Option<PathBuf>, field: String, max_particles: u64) -> ExitCode
     };
     // Leave a core to the UI: the solver gets all but one.
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get().saturating_sub(1).max(1));
-    if vrsph::sim::fields::field(&field).is_none() {
+    if let Some(field) = &field
+        && vrsph::sim::fields::field(field).is_none()
+    {
         eprintln!("error: unknown field `{field}`; see `vrsph fields`");
         return ExitCode::from(2);
     }
-    match vrsph::app::run_explorer(src, threads, &field) {
+    match vrsph::app::run_explorer(src, threads, field.as_deref()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
@@ -255,7 +258,7 @@ fn explore(case: Option<PathBuf>, field: String, max_particles: u64) -> ExitCode
 }
 
 #[cfg(not(feature = "gui"))]
-fn explore(_case: Option<PathBuf>, _field: String, _max_particles: u64) -> ExitCode {
+fn explore(_case: Option<PathBuf>, _field: Option<String>, _max_particles: u64) -> ExitCode {
     eprintln!("this vrsph was built without the explorer (feature `gui`); use `vrsph run CASE`");
     ExitCode::from(2)
 }

@@ -125,9 +125,10 @@ fn bad_overrides_name_the_key() {
 fn saved_scenes_round_trip() {
     // What the explorer's "Save scene" writes (Scene::to_toml) must load and validate again,
     // and describe the same scene, zones and edited parameters included.
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut n = 0;
-    for e in std::fs::read_dir(dir).unwrap() {
+    let files = ["cases", "lessons"].iter().flat_map(|d| std::fs::read_dir(root.join(d)).unwrap());
+    for e in files {
         let p = e.unwrap().path();
         if p.extension().is_none_or(|x| x != "toml") {
             continue;
@@ -284,4 +285,31 @@ fn a_zone_no_particle_would_split_for_is_refused() {
     check(&GOOD.replacen("[[block]]", &z.replace("dx = 0.025", "dx = 0.024"), 1)).unwrap();
     // The default square pattern splits at half the spacing.
     check(&GOOD.replacen("[[block]]", &z.replace("pattern = \"hex_centre\"", "pattern = \"square\""), 1)).unwrap();
+}
+
+#[test]
+fn bad_lessons_are_refused_at_the_step() {
+    // A lesson step's changes are checked when the scene is read, each error located at the
+    // step (line 23, the step's key) and naming what was expected.
+    let lesson = |step: &str| format!("{GOOD}[lesson]\ntitle = \"t\"\n[[lesson.step]]\ntext = \"do this\"\n{step}\n");
+    let ok = lesson("set = { \"physics.density_diffusion.xi\" = 0.1 }\nfield = \"pressure\"");
+    check(&ok).unwrap();
+    let cases: [(&str, &[&str]); 6] = [
+        ("set = { \"physics.xi\" = 0.1 }", &["bad.toml:23:", "physics.xi", "not a declared parameter"]),
+        ("set = { \"physics.density_diffusion.xi\" = 7.0 }", &["bad.toml:23:", "out of range", "[0, 1]"]),
+        ("set = { \"physics.shifting.model\" = \"lind\" }", &["bad.toml:23:", "not one of", "\"fickian\""]),
+        ("field = \"temperature\"", &["bad.toml:23:", "not a field", "vorticity"]),
+        ("lab = { eps = 1.5 }", &["bad.toml:23:", "lab.eps", "out of range"]),
+        ("lab = { pattern = \"triangle\" }", &["bad.toml:23:", "unknown variant `triangle`"]),
+    ];
+    for (step, want) in cases {
+        let err = check(&lesson(step)).expect_err(step);
+        for w in want {
+            assert!(err.contains(w), "error for `{step}` was `{err}`, expected it to contain `{w}`");
+        }
+    }
+    let empty = format!("{GOOD}[lesson]\ntitle = \"t\"\nstep = []\n");
+    assert!(check(&empty).unwrap_err().contains("no steps"));
+    let blank = lesson("").replace("do this", " ");
+    assert!(check(&blank).unwrap_err().contains("lesson.step[0].text"));
 }

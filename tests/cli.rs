@@ -395,3 +395,24 @@ fn vtk_frames_and_their_collection_are_written() {
         assert!(arrays.iter().any(|a| a.0 == f), "{f} missing");
     }
 }
+
+#[test]
+fn every_lesson_is_a_scene_vrsph_runs() {
+    // A lesson is a scene: `vrsph check` accepts it and `vrsph run` takes steps with it,
+    // ignoring the [lesson] table (its summary is an ordinary, stable one).
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("lessons");
+    let mut n = 0;
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_none_or(|x| x != "toml") {
+            continue;
+        }
+        let out = vrsph().arg("check").arg(&p).output().unwrap();
+        assert!(out.status.success(), "{}: {}", p.display(), String::from_utf8_lossy(&out.stderr));
+        let (s, _) = run_with_summary_and_metrics(&[p.to_str().unwrap(), "--steps", "5", "--quiet"]);
+        assert_eq!(s["stable"], true, "{}: {s}", p.display());
+        assert_eq!(s["steps"], 5, "{}", p.display());
+        n += 1;
+    }
+    assert!(n >= 5);
+}

@@ -13,13 +13,17 @@ use vrsph::app::solver::Command;
 use vrsph::scene::params::ParamValue;
 
 fn harness(app: ExplorerApp) -> Harness<'static, ExplorerApp> {
+    harness_sized(app, egui::vec2(1200.0, 900.0))
+}
+
+fn harness_sized(app: ExplorerApp, size: egui::Vec2) -> Harness<'static, ExplorerApp> {
     let rs = egui_kittest::wgpu::create_render_state(
         egui_kittest::wgpu::default_wgpu_setup(),
         egui_wgpu::RendererOptions::PREDICTABLE,
     );
     vrsph::render::install(&rs);
     Harness::builder()
-        .with_size(egui::vec2(1200.0, 900.0))
+        .with_size(size)
         .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(rs))
         .build_ui_state(|ui, app: &mut ExplorerApp| app.ui(ui), app)
 }
@@ -182,4 +186,91 @@ fn compare_mode_runs_the_uniform_twin_beside_the_refined_run() {
     // A scene without a zone has nothing to compare with.
     let mut plain = tg();
     assert!(plain.set_compare(true).unwrap_err().contains("no enabled zone"));
+}
+
+#[test]
+fn split_lab_solves_the_published_masses_and_e_follows_eps() {
+    // The lab opens from the top bar and shows the paper's reference split (cubic spline,
+    // hexagon + centre, eps 0.4, alpha 0.9) with the masses of Vacondio et al. 2013 (vertices
+    // 0.1368824, centre 0.1787056, to the 7 digits shown); moving eps changes E, and at
+    // eps 0.2 the split is at least 100 times worse (the functional's minimum is near 0.375).
+    let mut h = harness(tg());
+    h.run();
+    h.get_by_label("Split lab").click();
+    h.run();
+    assert!(h.state_mut().lab_mut().open, "the button opens the lab");
+    h.get_by_label("Split one particle");
+    h.get_by_label("0.1368824");
+    h.get_by_label("0.1787056");
+    let e_ref = h.state_mut().lab_mut().split_result().rule.error_rel;
+    h.get_by_label(&format!("E / int W^2 = {e_ref:.4e}"));
+    let img = h.render().expect("render");
+    img.save(std::env::temp_dir().join("vrsph_split_lab.png")).unwrap();
+    h.state_mut().lab_mut().split.eps = 0.2;
+    h.run();
+    let e_02 = h.state_mut().lab_mut().split_result().rule.error_rel;
+    h.get_by_label(&format!("E / int W^2 = {e_02:.4e}"));
+    assert!(e_02 > 100.0 * e_ref, "E at eps 0.2: {e_02:.3e}, at 0.4: {e_ref:.3e}");
+    // The curve's minimum lies between 0.3 and 0.45, and the button goes there.
+    h.get_by_label("Go to the least E").click();
+    h.run();
+    let eps = h.state_mut().lab_mut().split.eps;
+    assert!((0.3..0.45).contains(&eps), "least-E eps {eps}");
+    let e_min = h.state_mut().lab_mut().split_result().rule.error_rel;
+    assert!(e_min <= e_ref, "{e_min} vs {e_ref}");
+    // The merge tab: two equal particles one spacing apart, merged by kernel matching.
+    h.get_by_label("Merge two").click();
+    h.run();
+    h.get_by_label("kernel matching (paper)");
+    let m = h.state_mut().lab_mut().merge_result().merged;
+    assert!((m.m - 2.0).abs() < 1e-12 && m.h > 1.0 && m.h < 1.2, "{m:?}");
+}
+
+#[test]
+fn every_lesson_loads_steps_through_and_runs() {
+    // Each lesson in lessons/ opens with its first step shown; "Next step" applies each step's
+    // changes (the test checks the parameters, the field, the lab and the compare mode against
+    // the file) and the scene runs a few steps after each, without an error.
+    use vrsph::scene::params;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("lessons");
+    let mut files: Vec<_> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
+    files.sort();
+    assert!(files.len() >= 5, "{files:?}");
+    for f in files {
+        let src = vrsph::scene::SceneSource::open(&f, &[]).unwrap();
+        let lesson = src.scene.lesson.clone().expect("a lesson table");
+        // A desktop-sized window: the split lab (lesson 5) opens beside the lesson panel.
+        let mut h = harness_sized(ExplorerApp::inline(src), egui::vec2(1600.0, 900.0));
+        h.run_steps(2);
+        h.get_by_label(&lesson.title);
+        for (k, step) in lesson.steps.iter().enumerate() {
+            if k > 0 {
+                h.get_by_label("Next step").click();
+                h.run_steps(2);
+            }
+            assert_eq!(h.state().lesson().unwrap().step, k, "{}", f.display());
+            h.state_mut().step_inline(3);
+            h.run_steps(2);
+            h.get_by_label(&format!("step {} of {}", k + 1, lesson.steps.len()));
+            let s = h.state().snapshot().unwrap().clone();
+            assert!(s.error.is_none(), "{} step {k}: {:?}", f.display(), s.error);
+            for (key, v, _) in step.params().unwrap() {
+                let got = (params::param(&key).unwrap().get)(&s.scene.scene);
+                assert_eq!(got, Some(v), "{} step {k}: {key}", f.display());
+            }
+            if let Some(field) = &step.field {
+                assert_eq!(&s.field, field, "{} step {k}", f.display());
+            }
+            if let Some(lab) = &step.lab {
+                let l = h.state_mut().lab_mut();
+                assert!(l.open);
+                if let Some(e) = lab.eps {
+                    assert_eq!(l.split.eps, e);
+                }
+            }
+            if let Some(on) = step.compare {
+                assert_eq!(h.state().compare_snapshot().is_some(), on, "{} step {k}", f.display());
+            }
+        }
+    }
 }

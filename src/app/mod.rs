@@ -6,6 +6,8 @@
 //! (the canvas: particles, walls, zones; pan with the right or middle button, zoom with the
 //! wheel, draw and drag zones with the left button).
 
+pub mod lab;
+pub mod lesson;
 pub mod solver;
 pub mod view;
 
@@ -139,11 +141,19 @@ pub struct ExplorerApp {
     last_frame: Option<Instant>,
     frame_ms: f64,
     hover_world: Option<DVec2>,
+    lab: lab::SplitLabWindow,
+    lesson: Option<lesson::LessonState>,
+    lessons: Vec<PathBuf>,
 }
 
 /// Lists `cases/*.toml` beside the working directory (or the source tree).
 pub fn list_cases() -> Vec<PathBuf> {
-    let dirs = [PathBuf::from("cases"), Path::new(env!("CARGO_MANIFEST_DIR")).join("cases")];
+    list_toml_in("cases")
+}
+
+/// Lists `DIR/*.toml` beside the working directory, or else in the source tree, sorted.
+fn list_toml_in(dir: &str) -> Vec<PathBuf> {
+    let dirs = [PathBuf::from(dir), Path::new(env!("CARGO_MANIFEST_DIR")).join(dir)];
     for d in dirs {
         if let Ok(rd) = std::fs::read_dir(&d) {
             let mut v: Vec<PathBuf> = rd
@@ -193,10 +203,14 @@ impl ExplorerApp {
             last_frame: None,
             frame_ms: 0.0,
             hover_world: None,
+            lab: lab::SplitLabWindow::default(),
+            lesson: None,
+            lessons: lesson::list_lessons(),
         };
         if let Driver::Inline(core) = &mut app.driver {
             app.snap = Some(core.snapshot());
         }
+        app.start_lesson(src.scene.lesson.clone(), Path::new(&src.file));
         app
     }
 
@@ -247,6 +261,11 @@ impl ExplorerApp {
         self.send(Command::SetStepsPerSnapshot(self.steps_per_snapshot));
         self.send(Command::SetRunning(running));
         Ok(())
+    }
+
+    /// The split lab's window (its settings and solved split).
+    pub fn lab_mut(&mut self) -> &mut lab::SplitLabWindow {
+        &mut self.lab
     }
 
     /// The compare mode's uniform twin's snapshot, when the mode is on.
@@ -318,7 +337,9 @@ impl ExplorerApp {
                 self.fit_pending = true;
                 self.history = History::default();
                 self.draft_zones = None;
+                let lesson = src.scene.lesson.clone();
                 self.send(Command::Load(Box::new(src)));
+                self.start_lesson(lesson, path);
             }
             Err(e) => self.message = Some(e.to_string()),
         }
@@ -369,7 +390,13 @@ impl ExplorerApp {
         egui::Panel::right("info").default_size(280.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| self.info(ui));
         });
+        if self.lesson.is_some() {
+            egui::Panel::right("lesson").default_size(300.0).show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.lesson_panel(ui));
+            });
+        }
         egui::CentralPanel::default().show(ui, |ui| self.canvas(ui));
+        self.lab.show(ui.ctx());
         if let Driver::Inline(core) = &self.driver
             && core.busy()
         {
@@ -412,6 +439,16 @@ impl ExplorerApp {
                     }
                 }
             });
+            if !self.lessons.is_empty() {
+                egui::ComboBox::from_label("lesson").selected_text("").show_ui(ui, |ui| {
+                    for c in &self.lessons {
+                        let name = c.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+                        if ui.selectable_label(false, name).clicked() {
+                            pick = Some(c.clone());
+                        }
+                    }
+                });
+            }
             if let Some(p) = pick {
                 self.load(&p);
             }
@@ -438,6 +475,11 @@ impl ExplorerApp {
                     Err(e) => self.message = Some(format!("cannot write {}: {e}", self.save_path)),
                 }
             }
+            ui.separator();
+            ui.toggle_value(&mut self.lab.open, "Split lab").on_hover_text(
+                "One particle split (or two merged) by the simulation's rule: the daughters' masses, \
+                 the density error they leave and how it depends on eps and alpha",
+            );
             ui.separator();
             let mut on = self.compare.is_some();
             let toggled = ui
@@ -1097,9 +1139,10 @@ impl eframe::App for ExplorerApp {
     }
 }
 
-/// Opens the explorer window on a scene (blocks until it is closed).
-pub fn run_explorer(src: SceneSource, threads: usize, field: &str) -> anyhow::Result<()> {
-    let field = field.to_string();
+/// Opens the explorer window on a scene (blocks until it is closed), coloured by `field`
+/// (`None`: speed, or the field a lesson's first step names).
+pub fn run_explorer(src: SceneSource, threads: usize, field: Option<&str>) -> anyhow::Result<()> {
+    let field = field.map(str::to_string);
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default().with_inner_size([1400.0, 860.0]).with_title("vrsph explorer"),
         renderer: eframe::Renderer::Wgpu,
@@ -1115,7 +1158,9 @@ pub fn run_explorer(src: SceneSource, threads: usize, field: &str) -> anyhow::Re
                 cc.wgpu_render_state.as_ref().ok_or_else(|| anyhow::anyhow!("the wgpu renderer is not available"))?;
             crate::render::install(rs);
             let mut app = ExplorerApp::threaded(src, threads, &cc.egui_ctx);
-            app.send(Command::SetField(field));
+            if let Some(f) = field {
+                app.send(Command::SetField(f));
+            }
             if autoplay {
                 app.send(Command::SetRunning(true));
             }

@@ -9,6 +9,7 @@
 pub mod analytic;
 pub mod bodies;
 pub mod geometry;
+pub mod lesson;
 pub mod params;
 pub mod types;
 
@@ -359,6 +360,7 @@ impl SceneSource {
                 decl.check(&v).map_err(|m| self.error_at(decl.key, m))?;
             }
         }
+        lesson::validate(self)?;
         let (lo, hi) = (DVec2::from(s.domain.min), DVec2::from(s.domain.max));
         for ax in 0..2 {
             if hi[ax].partial_cmp(&lo[ax]) != Some(std::cmp::Ordering::Greater)

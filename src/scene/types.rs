@@ -51,6 +51,9 @@ pub struct Scene {
     /// Output settings.
     #[serde(default)]
     pub output: OutputCfg,
+    /// A guided exercise for the explorer (`lessons/`); runs ignore it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lesson: Option<crate::scene::lesson::LessonCfg>,
 }
 
 /// `[domain]`.

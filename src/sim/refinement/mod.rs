@@ -21,6 +21,7 @@
 //! paper's hexagon, `lambda_min` 0.114, the band is 8.9 wide and the scene must set
 //! `r_merge = 0.4`, `r_merge_max = 1.0` for a zone at dx/2 to split.)
 
+pub mod lab;
 pub mod merge;
 pub mod split;
 pub mod zones;

@@ -114,6 +114,9 @@ pub struct SplitRule {
     pub error_rel: f64,
 }
 
+/// Quadrature cells per mother h of the production split rule (the fine grid has twice as many).
+const QUADRATURE_CELLS: usize = 100;
+
 /// Integrals of kernel products on a square grid (midpoint rule, `n` cells per mother h),
 /// for a mother of h = 1 at the origin and daughters of h = `alphas[k]` at `centres[k]`.
 fn products(k: &Kernel, centres: &[DVec2], alphas: &[f64], n: usize) -> (Vec<Vec<f64>>, Vec<f64>, f64) {
@@ -220,7 +223,7 @@ impl SplitRule {
     /// combined by Richardson extrapolation (the midpoint rule's error is O(d^2)).
     pub fn solve(kernel: &Kernel, pattern: Pattern, eps: f64, alpha: f64) -> SplitRule {
         let n = pattern.offsets().len();
-        Self::solve_with(kernel, pattern, eps, alpha, &vec![alpha; n], None)
+        Self::solve_with(kernel, pattern, eps, alpha, &vec![alpha; n], None, QUADRATURE_CELLS)
     }
 
     /// Solves the mass fractions for the daughters' h chosen by `mode`. For
@@ -233,19 +236,43 @@ impl SplitRule {
     /// E of 0.1 to 0.4, measured), while equal masses on a lattice-filling pattern (a square at
     /// `eps h = dx sqrt(2)/4`) turn a lattice into the lattice of half the spacing exactly.
     pub fn solve_for(kernel: &Kernel, pattern: Pattern, eps: f64, alpha: f64, mode: SplitH) -> SplitRule {
+        Self::solve_at(kernel, pattern, eps, alpha, mode, QUADRATURE_CELLS)
+    }
+
+    /// [`SplitRule::solve_for`] with `cells_per_h` quadrature cells per mother h (the fine
+    /// grid has twice as many; the production rule uses 100). The split lab's curves of E
+    /// against eps and alpha use 25: E is then within about 1e-4 (absolute, relative to
+    /// `int W_p^2`) of the production value, far below the differences the curves show.
+    pub fn solve_at(
+        kernel: &Kernel,
+        pattern: Pattern,
+        eps: f64,
+        alpha: f64,
+        mode: SplitH,
+        cells_per_h: usize,
+    ) -> SplitRule {
+        let n = pattern.offsets().len();
         match mode {
-            SplitH::Alpha => Self::solve(kernel, pattern, eps, alpha),
+            SplitH::Alpha => Self::solve_with(kernel, pattern, eps, alpha, &vec![alpha; n], None, cells_per_h),
             SplitH::Spacing => {
-                let n = pattern.offsets().len();
                 let lambda = vec![1.0 / n as f64; n];
                 let alphas = vec![(1.0 / n as f64).sqrt(); n];
-                Self::solve_with(kernel, pattern, eps, alpha, &alphas, Some(lambda))
+                Self::solve_with(kernel, pattern, eps, alpha, &alphas, Some(lambda), cells_per_h)
             }
         }
     }
 
+    /// The daughters' smoothing lengths over the mother's, in the order of `offsets`, for
+    /// the daughters' h rule `mode` (`alpha`, or `sqrt(lambda_k)` from the spacing).
+    pub fn daughter_h(&self, mode: SplitH) -> Vec<f64> {
+        match mode {
+            SplitH::Alpha => vec![self.alpha; self.lambda.len()],
+            SplitH::Spacing => self.lambda.iter().map(|l| l.sqrt()).collect(),
+        }
+    }
+
     /// Minimises E for daughters of widths `alphas` (or, with `fixed`, evaluates E for the
-    /// given mass fractions).
+    /// given mass fractions), with `cells` quadrature cells per h on the coarse grid.
     fn solve_with(
         kernel: &Kernel,
         pattern: Pattern,
@@ -253,11 +280,12 @@ impl SplitRule {
         alpha: f64,
         alphas: &[f64],
         fixed: Option<Vec<f64>>,
+        cells: usize,
     ) -> SplitRule {
         let offsets = pattern.offsets();
         let centres: Vec<DVec2> = offsets.iter().map(|o| *o * eps).collect();
-        let (a1, b1, p1) = products(kernel, &centres, alphas, 100);
-        let (a2, b2, p2) = products(kernel, &centres, alphas, 200);
+        let (a1, b1, p1) = products(kernel, &centres, alphas, cells);
+        let (a2, b2, p2) = products(kernel, &centres, alphas, 2 * cells);
         let rich = |c: f64, f: f64| (4.0 * f - c) / 3.0;
         let n = centres.len();
         let a: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| rich(a1[i][j], a2[i][j])).collect()).collect();
