@@ -440,7 +440,7 @@ impl ExplorerApp {
                 }
             });
             if !self.lessons.is_empty() {
-                egui::ComboBox::from_label("lesson").selected_text("").show_ui(ui, |ui| {
+                egui::ComboBox::from_label("lesson").selected_text("open a lesson").show_ui(ui, |ui| {
                     for c in &self.lessons {
                         let name = c.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
                         if ui.selectable_label(false, name).clicked() {
