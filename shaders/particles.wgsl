@@ -1,5 +1,5 @@
-// Particles as instanced quads drawn as discs. Colour from a colour-map polynomial (viridis) or
-// a blue-white-red diverging map; walls grey. Twin structs: src/render/mod.rs (Uniforms, Instance).
+// Particles as instanced quads drawn as discs. Colour from the colour maps' lookup tables
+// (viridis, or blue-white-red for signed fields); walls grey. Twin structs: src/render/mod.rs (Uniforms, Instance).
 
 struct Uniforms {
     // NDC = (pos - center) * scale
@@ -31,25 +31,16 @@ struct VsOut {
 
 @group(0) @binding(0) var<uniform> u: Uniforms;
 
-fn viridis(t: f32) -> vec3<f32> {
-    let c0 = vec3<f32>(0.2777273, 0.0054073, 0.3340998);
-    let c1 = vec3<f32>(0.1050930, 1.4046135, 1.3845902);
-    let c2 = vec3<f32>(-0.3308618, 0.2148476, 0.0950952);
-    let c3 = vec3<f32>(-4.6342305, -5.7991010, -19.3324410);
-    let c4 = vec3<f32>(6.2282699, 14.1799334, 56.6905526);
-    let c5 = vec3<f32>(4.7763850, -13.7451454, -65.3530326);
-    let c6 = vec3<f32>(-5.4354559, 4.6458526, 26.3124352);
-    return clamp(c0 + t * (c1 + t * (c2 + t * (c3 + t * (c4 + t * (c5 + t * c6))))), vec3<f32>(0.0), vec3<f32>(1.0));
-}
+// The colour maps' lookup tables, 256 entries per map, map k at [256 k, 256 k + 255]
+// (src/colormap.rs, ColorMap::shader_lut), interpolated as ColorMap::rgb does.
+@group(0) @binding(1) var<uniform> lut: array<vec4<f32>, 512>;
 
-fn diverging(t: f32) -> vec3<f32> {
-    let blue = vec3<f32>(0.230, 0.299, 0.754);
-    let white = vec3<f32>(0.865, 0.865, 0.865);
-    let red = vec3<f32>(0.706, 0.016, 0.150);
-    if (t < 0.5) {
-        return mix(blue, white, t * 2.0);
-    }
-    return mix(white, red, (t - 0.5) * 2.0);
+fn colour(map: u32, t: f32) -> vec3<f32> {
+    let x = clamp(t, 0.0, 1.0) * 255.0;
+    let i = min(u32(floor(x)), 255u);
+    let j = min(i + 1u, 255u);
+    let base = min(map, 1u) * 256u;
+    return mix(lut[base + i].rgb, lut[base + j].rgb, x - f32(i));
 }
 
 @vertex
@@ -79,11 +70,5 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     }
     let span = max(u.range.y - u.range.x, 1e-30);
     let t = clamp((in.value - u.range.x) / span, 0.0, 1.0);
-    var rgb: vec3<f32>;
-    if (u.colormap == 1u) {
-        rgb = diverging(t);
-    } else {
-        rgb = viridis(t);
-    }
-    return vec4<f32>(rgb, 1.0);
+    return vec4<f32>(colour(u.colormap, t), 1.0);
 }

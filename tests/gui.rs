@@ -46,6 +46,25 @@ fn coloured_pixels(img: &image::RgbaImage) -> (usize, Vec<[u8; 3]>) {
     (n, samples)
 }
 
+/// The share of the canvas's saturated pixels whose colour lies within 4/255 per channel of an
+/// entry of `map`'s table: the shader colours from the same table as the legend.
+fn share_on_map(img: &image::RgbaImage, map: vrsph::colormap::ColorMap) -> f64 {
+    let lut: Vec<[f32; 3]> = (0..vrsph::colormap::LUT_SIZE).map(|i| map.entry(i)).collect();
+    let (mut n, mut on) = (0usize, 0usize);
+    for y in (60..img.height() - 20).step_by(3) {
+        for x in (340..img.width() - 320).step_by(3) {
+            let p = img.get_pixel(x, y).0;
+            if (p[0].max(p[1]).max(p[2]) as i32 - p[0].min(p[1]).min(p[2]) as i32) <= 60 {
+                continue;
+            }
+            n += 1;
+            let near = lut.iter().any(|c| (0..3).all(|k| (c[k] * 255.0 - p[k] as f32).abs() <= 4.0));
+            on += near as usize;
+        }
+    }
+    on as f64 / n.max(1) as f64
+}
+
 fn tg() -> ExplorerApp {
     let src = common::case("taylor_green.toml", &["resolution.dx=0.04"]);
     ExplorerApp::inline(src)
@@ -63,6 +82,8 @@ fn controls_render_and_colour_by_field() {
     let img = h.render().expect("render");
     let (n_speed, speed) = coloured_pixels(&img);
     assert!(n_speed > 5000, "particles drawn: {n_speed} coloured pixels");
+    let on = share_on_map(&img, vrsph::colormap::ColorMap::Viridis);
+    assert!(on > 0.99, "{:.1}% of the particle pixels on the viridis table", 100.0 * on);
     h.snapshot_options("explorer_taylor_green_speed", &SnapshotOptions::new().threshold(2.0).max_failed_pixels(2000));
 
     h.state_mut().send(Command::SetField("vorticity".into()));
@@ -70,6 +91,8 @@ fn controls_render_and_colour_by_field() {
     let img = h.render().expect("render");
     let (n_vort, vort) = coloured_pixels(&img);
     assert!(n_vort > 3000, "vorticity drawn: {n_vort}");
+    let on = share_on_map(&img, vrsph::colormap::ColorMap::Diverging);
+    assert!(on > 0.99, "{:.1}% of the particle pixels on the diverging table", 100.0 * on);
     let changed = speed
         .iter()
         .zip(&vort)

@@ -11,7 +11,7 @@ pub mod lesson;
 pub mod solver;
 pub mod view;
 
-use crate::colormap::ColorMap;
+use crate::colormap;
 use crate::render::{ParticleCallback, Uniforms};
 use crate::scene::SceneSource;
 use crate::scene::params::{PARAMS, ParamKind, ParamValue};
@@ -716,24 +716,14 @@ impl ExplorerApp {
             return self.fixed_range;
         }
         let [lo, hi] = s.range;
-        if fields::field(&s.field).is_some_and(|f| f.diverging) {
-            let m = lo.abs().max(hi.abs()).max(1e-30);
-            [-m, m]
-        } else if hi > lo {
-            [lo, hi]
-        } else {
-            [lo - 0.5, lo + 0.5]
-        }
-    }
-
-    fn colormap(field: &str) -> ColorMap {
-        if fields::field(field).is_some_and(|f| f.diverging) { ColorMap::Diverging } else { ColorMap::Viridis }
+        let [a, b] = colormap::display_range(colormap::for_field(&s.field), lo as f64, hi as f64);
+        [a as f32, b as f32]
     }
 
     fn legend(&self, ui: &mut egui::Ui, s: &Snapshot) {
         let decl = fields::field(&s.field);
         let [lo, hi] = self.range(s);
-        let cm = Self::colormap(&s.field);
+        let cm = colormap::for_field(&s.field);
         let (rect, _) = ui.allocate_exact_size(Vec2::new(ui.available_width().min(260.0), 14.0), Sense::hover());
         let n = 64;
         for k in 0..n {
@@ -980,7 +970,7 @@ impl ExplorerApp {
                 scale: self.view.ndc_scale(rect),
                 min_radius: [2.0 / rect.width().max(1.0), 2.0 / rect.height().max(1.0)],
                 range,
-                colormap: Self::colormap(&s.field).index(),
+                colormap: colormap::for_field(&s.field).index(),
                 _pad: [0; 3],
             },
             instances: s.instances.clone(),

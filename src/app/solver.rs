@@ -361,7 +361,7 @@ impl SolverCore {
                     pos: [p.x[i].x as f32, p.x[i].y as f32],
                     // Half the particle's own spacing sqrt(m/rho): discs tile the fluid
                     // whatever h/dx a split or merge left.
-                    radius: (0.5 * (p.m[i] / p.rho[i]).sqrt()) as f32,
+                    radius: crate::colormap::disc_radius(p.m[i], p.rho[i]) as f32,
                     value: v,
                     kind: wall as u32,
                 }

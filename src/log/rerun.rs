@@ -10,7 +10,7 @@
 //! - `scene/toml` and `scene/parameters`: static text documents saying how the run was made.
 
 use super::RerunTarget;
-use crate::colormap::ColorMap;
+use crate::colormap;
 use crate::scene::SceneSource;
 use crate::scene::analytic::Analytic;
 use crate::scene::params::PARAMS;
@@ -101,7 +101,7 @@ impl RerunLogger {
         }
         let pts: Vec<[f32; 2]> = walls.iter().map(|&i| [p.x[i].x as f32, p.x[i].y as f32]).collect();
         // Half the particle's own spacing, as for the fluid.
-        let radii: Vec<f32> = walls.iter().map(|&i| (0.5 * (p.m[i] / p.rho[i]).sqrt()) as f32).collect();
+        let radii: Vec<f32> = walls.iter().map(|&i| crate::colormap::disc_radius(p.m[i], p.rho[i]) as f32).collect();
         let arch = rerun::Points2D::new(pts).with_radii(radii).with_colors([[115, 115, 122, 255]]);
         if stat {
             self.rec.log_static("walls", &arch)?
@@ -135,18 +135,12 @@ impl RerunLogger {
                 fluid.iter().map(|&i| all[i]).collect()
             }
         };
-        let diverging = fields::field(&self.field).is_some_and(|f| f.diverging);
+        let cm = colormap::for_field(&self.field);
         let (lo, hi) = colour.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-        let (lo, hi) = if diverging {
-            let m = lo.abs().max(hi.abs()).max(1e-30);
-            (-m, m)
-        } else {
-            (lo, hi.max(lo + 1e-30))
-        };
-        let cm = if diverging { ColorMap::Diverging } else { ColorMap::Viridis };
+        let [lo, hi] = colormap::display_range(cm, lo, hi);
         let colors: Vec<[u8; 4]> = colour.iter().map(|&v| cm.rgba8(((v - lo) / (hi - lo)) as f32)).collect();
         let pts: Vec<[f32; 2]> = fluid.iter().map(|&i| [p.x[i].x as f32, p.x[i].y as f32]).collect();
-        let radii: Vec<f32> = fluid.iter().map(|&i| (0.5 * (p.m[i] / p.rho[i]).sqrt()) as f32).collect();
+        let radii: Vec<f32> = fluid.iter().map(|&i| crate::colormap::disc_radius(p.m[i], p.rho[i]) as f32).collect();
         rec.log("particles", &rerun::Points2D::new(pts).with_colors(colors).with_radii(radii))?;
         let mut any = rerun::AnyValues::default();
         for (k, v) in &vals {

@@ -62,6 +62,8 @@ struct ViewBuffers {
 pub struct ParticlePipeline {
     pipeline: wgpu::RenderPipeline,
     views: Vec<ViewBuffers>,
+    /// The colour maps' tables (bound in every view's bind group).
+    _lut: wgpu::Buffer,
 }
 
 impl ParticlePipeline {
@@ -73,16 +75,20 @@ impl ParticlePipeline {
         });
         let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("particles"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            entries: &[0, 1].map(|binding| wgpu::BindGroupLayoutEntry {
+                binding,
+                visibility: if binding == 0 {
+                    wgpu::ShaderStages::VERTEX_FRAGMENT
+                } else {
+                    wgpu::ShaderStages::FRAGMENT
+                },
                 ty: wgpu::BindingType::Buffer {
                     ty: wgpu::BufferBindingType::Uniform,
                     has_dynamic_offset: false,
                     min_binding_size: None,
                 },
                 count: None,
-            }],
+            }),
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("particles"),
@@ -119,6 +125,16 @@ impl ParticlePipeline {
             multiview_mask: None,
             cache: None,
         });
+        // The colour maps' tables, shared by every view (written once).
+        let lut_data = crate::colormap::ColorMap::shader_lut();
+        let lut = wgpu::util::DeviceExt::create_buffer_init(
+            device,
+            &wgpu::util::BufferInitDescriptor {
+                label: Some("colour map tables"),
+                contents: bytemuck::cast_slice(&lut_data),
+                usage: wgpu::BufferUsages::UNIFORM,
+            },
+        );
         let views = (0..VIEWS)
             .map(|_| {
                 let uniform = device.create_buffer(&wgpu::BufferDescriptor {
@@ -130,14 +146,17 @@ impl ParticlePipeline {
                 let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("particles"),
                     layout: &bgl,
-                    entries: &[wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() }],
+                    entries: &[
+                        wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 1, resource: lut.as_entire_binding() },
+                    ],
                 });
                 let capacity = 1024;
                 let instances = Self::instance_buffer(device, capacity);
                 ViewBuffers { uniform, bind_group, instances, capacity, count: 0, uploaded: u64::MAX }
             })
             .collect();
-        ParticlePipeline { pipeline, views }
+        ParticlePipeline { pipeline, views, _lut: lut }
     }
 
     fn instance_buffer(device: &wgpu::Device, n: usize) -> wgpu::Buffer {
