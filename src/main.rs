@@ -7,7 +7,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
-use vrsph::run::{RunOptions, run};
+use vrsph::run::observe::{Frame, Observer};
+use vrsph::run::{RunOptions, run_with};
 use vrsph::scene::SceneSource;
 use vrsph::scene::params::PARAMS;
 use vrsph::sim::fields::FIELDS;
@@ -279,6 +280,49 @@ struct RunArgs {
     rerun: RerunArgs,
 }
 
+/// A progress bar style: `{bar} {what} {msg} [elapsed < eta]`.
+fn bar_style(what: &str) -> indicatif::ProgressStyle {
+    indicatif::ProgressStyle::with_template(&format!(
+        "{{bar:40}} {what} {{msg}} [{{elapsed_precise}} < {{eta_precise}}]"
+    ))
+    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+}
+
+/// `vrsph run`'s progress bar on a terminal: an observer of the run, updated every 20 steps.
+struct Progress {
+    bar: indicatif::ProgressBar,
+    steps: Option<u64>,
+    end: f64,
+}
+
+impl Progress {
+    /// A bar over `steps` steps, or over the simulated time up to `end` (s).
+    fn new(steps: Option<u64>, end: f64) -> Self {
+        let bar = indicatif::ProgressBar::new(steps.unwrap_or(1000));
+        bar.set_style(bar_style("{percent:>3}%"));
+        Progress { bar, steps, end }
+    }
+}
+
+impl Observer for Progress {
+    fn step(&mut self, f: &Frame) -> anyhow::Result<()> {
+        let sim = f.sim;
+        if sim.steps.is_multiple_of(20) {
+            match self.steps {
+                Some(_) => self.bar.set_position(sim.steps),
+                None => self.bar.set_position(((sim.time / self.end) * 1000.0).min(1000.0) as u64),
+            }
+            self.bar.set_message(format!("t = {:.4e} s, step {}, dt {:.2e} s", sim.time, sim.steps, sim.last_dt.dt()));
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, _f: &Frame) -> anyhow::Result<()> {
+        self.bar.finish_and_clear();
+        Ok(())
+    }
+}
+
 /// `vrsph run`: validates, runs, writes the summary and metrics, maps the outcome to an exit code.
 fn run_case(a: RunArgs, budget: u64) -> ExitCode {
     let RunArgs { case, until, steps, sets, threads, summary, metrics, probes, vtk, vtk_every, quiet, rerun } = a;
@@ -299,7 +343,6 @@ fn run_case(a: RunArgs, budget: u64) -> ExitCode {
         threads,
         summary,
         metrics,
-        progress: !quiet && std::io::stderr().is_terminal(),
         stop: Some(stop),
         rerun: rerun.target(),
         rerun_every: rerun.rerun_every,
@@ -309,7 +352,11 @@ fn run_case(a: RunArgs, budget: u64) -> ExitCode {
         vtk,
         vtk_every,
     };
-    match run(&src, &opts) {
+    let mut extra: Vec<Box<dyn Observer + Send>> = Vec::new();
+    if !quiet && std::io::stderr().is_terminal() {
+        extra.push(Box::new(Progress::new(steps, until.unwrap_or(src.scene.time.end))));
+    }
+    match run_with(&src, &opts, extra) {
         Ok(out) => {
             let s = &out.summary;
             if let Some(r) = s.refinement.as_ref().filter(|r| r.splits_refused > 0) {
@@ -343,7 +390,7 @@ fn run_case(a: RunArgs, budget: u64) -> ExitCode {
 /// prints a line per configuration; exit 130 when interrupted, 2 when every configuration
 /// was refused.
 fn run_sweep(path: &std::path::Path, out: PathBuf, threads: usize, quick: bool, quiet: bool, budget: u64) -> ExitCode {
-    use vrsph::sweep::{Sweep, SweepOptions, run_sweep};
+    use vrsph::sweep::{Sweep, SweepEvent, SweepOptions, run_sweep_with};
     let sweep = match Sweep::load(path, quick) {
         Ok(s) => s,
         Err(e) => {
@@ -357,8 +404,36 @@ fn run_sweep(path: &std::path::Path, out: PathBuf, threads: usize, quick: bool, 
         let _ = ctrlc::set_handler(move || stop.store(true, std::sync::atomic::Ordering::SeqCst));
     }
     let out_dir = if quick { out.join("quick") } else { out };
-    let opts = SweepOptions { out: out_dir, threads, max_particles: budget, progress: !quiet, stop: Some(stop) };
-    match run_sweep(&sweep, &opts) {
+    let opts = SweepOptions { out: out_dir, threads, max_particles: budget, stop: Some(stop) };
+    // A bar on a terminal, a line per configuration either way (unless quiet).
+    let mut bar: Option<indicatif::ProgressBar> = None;
+    let mut report = |e: SweepEvent| match e {
+        _ if quiet => {}
+        SweepEvent::Started { total } if std::io::stderr().is_terminal() => {
+            let b = indicatif::ProgressBar::new(total as u64);
+            b.set_style(bar_style("{pos}/{len}"));
+            bar = Some(b);
+        }
+        SweepEvent::Started { .. } => {}
+        SweepEvent::Running { name, .. } => {
+            if let Some(b) = &bar {
+                b.set_message(name.to_string());
+            }
+        }
+        SweepEvent::Done { line, .. } => match &bar {
+            Some(b) => {
+                b.println(line);
+                b.inc(1);
+            }
+            None => eprintln!("{line}"),
+        },
+        SweepEvent::Finished => {
+            if let Some(b) = bar.take() {
+                b.finish_and_clear();
+            }
+        }
+    };
+    match run_sweep_with(&sweep, &opts, &mut report) {
         Ok(o) => {
             if !quiet {
                 for r in &o.rows {

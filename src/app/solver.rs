@@ -8,6 +8,7 @@
 
 use crate::render::Instance;
 use crate::run::RefinementSummary;
+use crate::run::observe::{Frame, Observer};
 use crate::scene::SceneSource;
 use crate::scene::analytic::Analytic;
 use crate::scene::params::{self, ParamValue};
@@ -159,8 +160,8 @@ pub struct SolverCore {
     last_publish: Instant,
     steps_at_publish: u64,
     refine_at_publish: [u64; 2],
-    #[cfg(feature = "rerun")]
-    logger: Option<crate::log::rerun::RerunLogger>,
+    /// The rerun log, the run observer `vrsph run --rerun-*` uses (a frame per tick).
+    logger: Option<Box<dyn Observer + Send>>,
 }
 
 impl SolverCore {
@@ -184,39 +185,32 @@ impl SolverCore {
             last_publish: Instant::now(),
             steps_at_publish: 0,
             refine_at_publish: [0, 0],
-            #[cfg(feature = "rerun")]
             logger: None,
         }
     }
 
     /// Whether a rerun stream is open.
     pub fn logging(&self) -> bool {
-        #[cfg(feature = "rerun")]
-        return self.logger.is_some();
-        #[cfg(not(feature = "rerun"))]
-        false
+        self.logger.is_some()
+    }
+
+    fn frame(&self) -> Frame<'_> {
+        Frame { sim: &self.sim, analytic: self.analytic.as_ref() }
     }
 
     fn set_rerun(&mut self, t: Option<crate::log::RerunTarget>) {
-        #[cfg(feature = "rerun")]
-        {
-            if let Some(l) = self.logger.take() {
-                let _ = l.finish();
-            }
-            if let Some(t) = t {
-                let made = crate::log::rerun::RerunLogger::new(&t, 1, &self.field).and_then(|mut l| {
-                    l.log_static(&self.src, &self.sim)?;
-                    Ok(l)
-                });
-                match made {
-                    Ok(l) => self.logger = Some(l),
-                    Err(e) => self.notice = Some(format!("rerun: {e:#}")),
-                }
-            }
+        if let Some(mut l) = self.logger.take() {
+            let _ = l.finish(&self.frame());
         }
-        #[cfg(not(feature = "rerun"))]
-        if t.is_some() {
-            self.notice = Some(crate::log::NOT_BUILT.into());
+        if let Some(t) = t {
+            let made = crate::log::rerun_observer(&t, 1, &self.field, &self.src).and_then(|mut l| {
+                l.start(&self.frame())?;
+                Ok(l)
+            });
+            match made {
+                Ok(l) => self.logger = Some(l),
+                Err(e) => self.notice = Some(format!("rerun: {e:#}")),
+            }
         }
     }
 
@@ -323,12 +317,11 @@ impl SolverCore {
             }
         }
         self.steps_left = 0;
-        #[cfg(feature = "rerun")]
-        if let Some(l) = self.logger.as_mut()
-            && let Err(e) = l.log_frame(&self.sim, self.analytic.as_ref(), true)
-        {
-            self.notice = Some(format!("rerun: {e:#}"));
-            self.logger = None;
+        if let Some(mut l) = self.logger.take() {
+            match l.step(&self.frame()) {
+                Ok(()) => self.logger = Some(l),
+                Err(e) => self.notice = Some(format!("rerun: {e:#}")),
+            }
         }
         true
     }

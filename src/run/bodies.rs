@@ -58,11 +58,6 @@ impl BodyLog {
         }
     }
 
-    /// The metrics columns.
-    pub(super) fn header(&self) -> String {
-        self.params.iter().map(|b| format!(",body.{0}.fx,body.{0}.fy,body.{0}.cd,body.{0}.cl", b.name)).collect()
-    }
-
     /// After a step of length `dt` that ended at `sim.time`: the end-of-step load counts for it.
     pub(super) fn step(&mut self, sim: &Simulation, dt: f64) {
         for (k, l) in sim.loads.iter().enumerate().take(self.params.len()) {
@@ -77,10 +72,10 @@ impl BodyLog {
         self.acc_t += dt;
     }
 
-    /// A metrics row's columns: each body's mean force over the interval since the last row
-    /// (the instantaneous load for the first row), then resets the interval.
-    pub(super) fn row(&mut self, sim: &Simulation) -> String {
-        let mut s = String::new();
+    /// A metrics row's columns, named: each body's mean force over the interval since the
+    /// last row (the instantaneous load for the first row), then resets the interval.
+    pub(super) fn row(&mut self, sim: &Simulation) -> Vec<(String, String)> {
+        let mut s = Vec::new();
         for (k, b) in self.params.iter().enumerate() {
             let f = if self.acc_t > 0.0 {
                 self.acc[k] / self.acc_t
@@ -88,7 +83,11 @@ impl BodyLog {
                 sim.loads.get(k).map_or(DVec2::ZERO, |l| l.force)
             };
             let (cd, cl) = b.coefficients(f, self.rho0);
-            s += &format!(",{:.6e},{:.6e},{cd:.6e},{cl:.6e}", f.x, f.y);
+            let n = &b.name;
+            s.push((format!("body.{n}.fx"), format!("{:.6e}", f.x)));
+            s.push((format!("body.{n}.fy"), format!("{:.6e}", f.y)));
+            s.push((format!("body.{n}.cd"), format!("{cd:.6e}")));
+            s.push((format!("body.{n}.cl"), format!("{cl:.6e}")));
             if sim.time >= b.average_from - 1e-12 && self.acc_t > 0.0 {
                 self.rows[k].push((sim.time, cd, cl));
             }

@@ -2,17 +2,16 @@
 //! series and the JSON summary, and stops cleanly on instability or Ctrl-C.
 
 mod bodies;
+pub mod observe;
 mod probes;
 
 pub use bodies::{BodySummary, dominant_frequency};
 
 use crate::scene::SceneSource;
-use crate::scene::analytic::Analytic;
 use crate::sim::{SimError, Simulation, StageTimes};
-use glam::DVec2;
+use observe::{Frame, Metrics, Observer, Tally};
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -31,8 +30,6 @@ pub struct RunOptions {
     pub summary: Option<PathBuf>,
     /// Where to write the metrics CSV.
     pub metrics: Option<PathBuf>,
-    /// Show a progress bar (only on a terminal).
-    pub progress: bool,
     /// Set to stop the run early (Ctrl-C); the summary still gets written.
     pub stop: Option<Arc<AtomicBool>>,
     /// Log to rerun (feature `rerun`).
@@ -147,130 +144,51 @@ pub struct RunOutcome {
     pub sim: Simulation,
 }
 
-struct Metrics {
-    out: Option<std::io::BufWriter<std::fs::File>>,
-    keys: &'static [&'static str],
-    bodies: bodies::BodyLog,
-}
-
-impl Metrics {
-    fn new(path: Option<&PathBuf>, analytic: Option<&Analytic>, sim: &Simulation) -> anyhow::Result<Self> {
-        let bodies = bodies::BodyLog::new(sim);
-        let keys = analytic.map_or(&[][..], |a| a.error_keys());
-        let out = match path {
-            Some(p) => {
-                let mut w = std::io::BufWriter::new(
-                    std::fs::File::create(p).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", p.display()))?,
-                );
-                write!(
-                    w,
-                    "time,step,dt,particles,kinetic_energy,mass,momentum_x,momentum_y,v_max,density_err_min,density_err_max"
-                )?;
-                for k in keys {
-                    write!(w, ",{k}")?;
-                }
-                writeln!(w, "{}", bodies.header())?;
-                Some(w)
-            }
-            None => None,
-        };
-        Ok(Metrics { out, keys, bodies })
-    }
-
-    fn row(&mut self, sim: &Simulation, analytic: Option<&Analytic>) -> anyhow::Result<()> {
-        let body_cols = self.bodies.row(sim);
-        let Some(w) = self.out.as_mut() else { return Ok(()) };
-        let d = sim.diagnostics();
-        write!(
-            w,
-            "{:.9e},{},{:.6e},{},{:.9e},{:.12e},{:.9e},{:.9e},{:.6e},{:.6e},{:.6e}",
-            sim.time,
-            sim.steps,
-            sim.last_dt.dt(),
-            d.fluid_particles,
-            d.kinetic_energy,
-            d.mass,
-            d.momentum[0],
-            d.momentum[1],
-            d.v_max,
-            d.density_err_min,
-            d.density_err_max
-        )?;
-        let errs = analytic.map(|a| a.errors(sim)).unwrap_or_default();
-        for k in self.keys {
-            match errs.get(*k) {
-                Some(v) => write!(w, ",{v:.6e}")?,
-                None => write!(w, ",")?,
-            }
-        }
-        writeln!(w, "{body_cols}")?;
-        Ok(())
-    }
-}
-
-/// Runs a validated scene.
+/// Runs a validated scene (see [`run_with`]).
 pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
+    run_with(src, opts, Vec::new())
+}
+
+/// Runs a validated scene: `start; loop { step; observers }; finish`. The observers are the
+/// ones `opts` asks for (metrics, probes, ParaView frames, rerun) and `extra` (the command
+/// line's progress bar); the summary is made from the final state and each observer's report.
+pub fn run_with(
+    src: &SceneSource,
+    opts: &RunOptions,
+    extra: Vec<Box<dyn Observer + Send>>,
+) -> anyhow::Result<RunOutcome> {
     // The summary is written at the end: make sure it can be, before any work is done.
     if let Some(p) = &opts.summary {
         std::fs::File::create(p).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", p.display()))?;
     }
     let scene = &src.scene;
     let analytic = scene.analytic();
-    let mut probes = probes::Probes::new(opts.probes.as_deref(), scene)?;
-    let mut vtk = opts.vtk.as_deref().map(|d| crate::log::vtk::VtkWriter::new(d, opts.vtk_every)).transpose()?;
+    let end = opts.until.unwrap_or(scene.time.end);
     let mut sim = scene.build(opts.threads);
-    let mut metrics = Metrics::new(opts.metrics.as_ref(), analytic.as_ref(), &sim)?;
-    probes.sample(&sim, true)?;
-    if let Some(v) = vtk.as_mut() {
-        v.frame(&sim, true)?;
-    }
     if let Some(max) = opts.max_particles {
         sim.set_particle_budget(usize::try_from(max).unwrap_or(usize::MAX));
     }
-    let d0 = sim.diagnostics();
-    let end = opts.until.unwrap_or(scene.time.end);
-    metrics.row(&sim, analytic.as_ref())?;
-    let every = scene.output.metrics_every;
-    let mut next_row = every;
-
-    let bar = if opts.progress {
-        let b = match opts.steps {
-            Some(n) => indicatif::ProgressBar::new(n),
-            None => indicatif::ProgressBar::new(1000),
-        };
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {msg} [{elapsed_precise} < {eta_precise}]")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        Some(b)
-    } else {
-        None
-    };
+    let mut observers: Vec<Box<dyn Observer + Send>> = vec![
+        Box::new(Tally::new()),
+        Box::new(Metrics::new(opts.metrics.as_deref(), analytic.as_ref(), &sim, scene.output.metrics_every, end)?),
+        Box::new(probes::Probes::new(opts.probes.as_deref(), scene)?),
+    ];
+    if let Some(d) = opts.vtk.as_deref() {
+        observers.push(Box::new(crate::log::vtk::VtkWriter::new(d, opts.vtk_every)?));
+    }
+    if let Some(t) = &opts.rerun {
+        let field = opts.rerun_field.as_deref().unwrap_or("speed");
+        observers.push(crate::log::rerun_observer(t, opts.rerun_every, field, src)?);
+    }
+    observers.extend(extra);
+    for o in &mut observers {
+        o.start(&Frame { sim: &sim, analytic: analytic.as_ref() })?;
+    }
 
     sim.interactions = 0;
-    #[cfg(feature = "rerun")]
-    let mut logger = match &opts.rerun {
-        Some(t) => {
-            let mut l = crate::log::rerun::RerunLogger::new(
-                t,
-                opts.rerun_every,
-                opts.rerun_field.as_deref().unwrap_or("speed"),
-            )?;
-            l.log_static(src, &sim)?;
-            l.log_frame(&sim, analytic.as_ref(), true)?;
-            Some(l)
-        }
-        None => None,
-    };
-    #[cfg(not(feature = "rerun"))]
-    if opts.rerun.is_some() {
-        anyhow::bail!(crate::log::NOT_BUILT);
-    }
     let start = Instant::now();
     let mut error: Option<SimError> = None;
     let mut interrupted = false;
-    let mut fluid_steps: u64 = 0;
-    let mut particles_max = sim.parts.fluid_count();
     loop {
         let done = match opts.steps {
             Some(n) => sim.steps >= n,
@@ -283,62 +201,19 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
             interrupted = true;
             break;
         }
-        let n_fluid = sim.parts.fluid_count();
-        particles_max = particles_max.max(n_fluid);
-        let r = sim.step();
-        fluid_steps += n_fluid as u64;
-        if let Err(e) = r {
+        if let Err(e) = sim.step() {
             error = Some(e);
             break;
         }
-        metrics.bodies.step(&sim, sim.last_dt.dt());
-        probes.sample(&sim, false)?;
-        if let Some(v) = vtk.as_mut() {
-            v.frame(&sim, false)?;
-        }
-        #[cfg(feature = "rerun")]
-        if let Some(l) = logger.as_mut() {
-            l.log_frame(&sim, analytic.as_ref(), false)?;
-        }
-        if sim.time >= next_row - 1e-12 * end {
-            metrics.row(&sim, analytic.as_ref())?;
-            next_row = if every > 0.0 { (sim.time / every).floor() * every + every } else { sim.time };
-        }
-        if let Some(b) = bar.as_ref().filter(|_| sim.steps.is_multiple_of(20)) {
-            {
-                match opts.steps {
-                    Some(_) => b.set_position(sim.steps),
-                    None => b.set_position(((sim.time / end) * 1000.0).min(1000.0) as u64),
-                }
-                b.set_message(format!("t = {:.4e} s, step {}, dt {:.2e} s", sim.time, sim.steps, sim.last_dt.dt()));
-            }
+        let f = Frame { sim: &sim, analytic: analytic.as_ref() };
+        for o in &mut observers {
+            o.step(&f)?;
         }
     }
     let wall = start.elapsed().as_secs_f64();
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    metrics.row(&sim, analytic.as_ref())?;
-    #[cfg(feature = "rerun")]
-    let rerun_frames = match logger {
-        Some(mut l) => {
-            if !sim.steps.is_multiple_of(opts.rerun_every.max(1)) {
-                l.log_frame(&sim, analytic.as_ref(), true)?;
-            }
-            let n = l.frames();
-            l.finish()?;
-            Some(n)
-        }
-        None => None,
-    };
-    #[cfg(not(feature = "rerun"))]
-    let rerun_frames: Option<u64> = None;
-    if let Some(w) = metrics.out.as_mut() {
-        w.flush()?;
-    }
-    probes.finish()?;
-    if let Some(v) = vtk.as_mut() {
-        v.frame(&sim, true)?;
+    let f = Frame { sim: &sim, analytic: analytic.as_ref() };
+    for o in &mut observers {
+        o.finish(&f)?;
     }
 
     let d = sim.diagnostics();
@@ -350,24 +225,20 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
         })
     });
     let stable = error_text.is_none();
-    let summary = Summary {
+    let mut summary = Summary {
         case: scene.name.clone(),
         particles: d.fluid_particles,
         wall_particles: sim.parts.len() - d.fluid_particles,
-        particles_mean: if sim.steps > 0 && fluid_steps > 0 {
-            fluid_steps as f64 / sim.steps as f64
-        } else {
-            d0.fluid_particles as f64
-        },
-        particles_max: particles_max.max(d.fluid_particles),
+        particles_mean: 0.0,
+        particles_max: 0,
         steps: sim.steps,
         sim_time: sim.time,
         wall_secs: wall,
-        particle_steps_per_sec: if wall > 0.0 { fluid_steps as f64 / wall } else { 0.0 },
+        particle_steps_per_sec: 0.0,
         interactions_per_sec: if wall > 0.0 { sim.interactions as f64 / wall } else { 0.0 },
         threads: sim.threads(),
-        mass_rel_drift: (d.mass - d0.mass) / d0.mass,
-        momentum_abs_drift: (DVec2::from(d.momentum) - DVec2::from(d0.momentum)).length(),
+        mass_rel_drift: 0.0,
+        momentum_abs_drift: 0.0,
         kinetic_energy: d.kinetic_energy,
         density_err_range: [d.density_err_min, d.density_err_max],
         dt_last: sim.last_dt.dt(),
@@ -376,15 +247,18 @@ pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
         error: error_text,
         errors: analytic.as_ref().filter(|_| stable).map(|a| a.errors(&sim)),
         stage_secs: sim.total_times,
-        rerun_frames,
-        vtk_frames: vtk.as_ref().map(|v| v.frames()),
+        rerun_frames: None,
+        vtk_frames: None,
         refinement: sim
             .params
             .refine
             .as_ref()
             .map(|_| RefinementSummary::new(&sim.total_refine, sim.particles_per_level())),
-        bodies: metrics.bodies.summaries(sim.time),
+        bodies: Vec::new(),
     };
+    for o in &observers {
+        o.report(&mut summary);
+    }
     if let Some(p) = &opts.summary {
         let text = serde_json::to_string_pretty(&summary)?;
         std::fs::write(p, text + "\n").map_err(|e| anyhow::anyhow!("cannot write {}: {e}", p.display()))?;

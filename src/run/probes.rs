@@ -1,6 +1,7 @@
 //! Probe lines in the runner: one CSV per `[[probe]]` (`time, s, x, y, vx, vy, p, vorticity,
 //! shepard`), a row per point every `every` seconds of simulated time.
 
+use super::observe::{Frame, Observer};
 use crate::scene::Scene;
 use crate::sim::Simulation;
 use glam::DVec2;
@@ -50,7 +51,7 @@ impl Probes {
 
     /// Samples the probes that are due at `sim.time` (all of them with `force`), in one pass
     /// of [`Simulation::sample`] (it computes the vorticity of every particle once).
-    pub(super) fn sample(&mut self, sim: &Simulation, force: bool) -> anyhow::Result<()> {
+    fn sample(&mut self, sim: &Simulation, force: bool) -> anyhow::Result<()> {
         let due = |p: &Probe| force || sim.time >= p.next - 1e-12 * p.every.max(1e-300);
         if !self.probes.iter().any(due) {
             return Ok(());
@@ -77,9 +78,19 @@ impl Probes {
         }
         Ok(())
     }
+}
+
+impl Observer for Probes {
+    fn start(&mut self, f: &Frame) -> anyhow::Result<()> {
+        self.sample(f.sim, true)
+    }
+
+    fn step(&mut self, f: &Frame) -> anyhow::Result<()> {
+        self.sample(f.sim, false)
+    }
 
     /// Flushes the files.
-    pub(super) fn finish(&mut self) -> anyhow::Result<()> {
+    fn finish(&mut self, _f: &Frame) -> anyhow::Result<()> {
         for p in &mut self.probes {
             p.out.flush()?;
         }

@@ -14,7 +14,6 @@ pub use file::{Config, Sweep};
 pub use table::Row;
 
 use crate::run::{RunOptions, run};
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -28,8 +27,6 @@ pub struct SweepOptions {
     pub threads: usize,
     /// The particle budget of every run (scenes above it are refused, splits beyond it refused).
     pub max_particles: u64,
-    /// Report progress on standard error, a line per configuration.
-    pub progress: bool,
     /// Set to stop (Ctrl-C): the run in progress is dropped (it is rerun on resume), the rows
     /// so far are kept.
     pub stop: Option<Arc<AtomicBool>>,
@@ -67,27 +64,50 @@ fn write_svg_png(dir: &std::path::Path, stem: &str, svg: &str) -> anyhow::Result
     Ok([svg_path, png_path])
 }
 
-/// Runs a sweep (see the module doc).
+/// What a sweep tells its caller as it goes (the command line draws its progress bar from it).
+#[derive(Clone, Debug, PartialEq)]
+pub enum SweepEvent<'a> {
+    /// The sweep starts `total` configurations.
+    Started {
+        /// Configurations in the sweep.
+        total: usize,
+    },
+    /// Configuration `index` (from 0) starts running.
+    Running {
+        /// Its index.
+        index: usize,
+        /// Its name.
+        name: &'a str,
+    },
+    /// Configuration `index` is done (run, reused or refused): a line saying how.
+    Done {
+        /// Its index.
+        index: usize,
+        /// `[k/n] NAME: status, wall time: diagnostic`.
+        line: String,
+    },
+    /// The sweep has run its last configuration (or was interrupted).
+    Finished,
+}
+
+/// Runs a sweep (see the module doc), telling nobody how it goes.
 pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepOutcome> {
+    run_sweep_with(sweep, opts, &mut |_| {})
+}
+
+/// Runs a sweep, telling `report` as each configuration starts and ends.
+pub fn run_sweep_with(
+    sweep: &Sweep,
+    opts: &SweepOptions,
+    report: &mut dyn FnMut(SweepEvent),
+) -> anyhow::Result<SweepOutcome> {
     std::fs::create_dir_all(opts.out.join("runs"))
         .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", opts.out.display()))?;
     let csv = opts.out.join("sweep.csv");
     let mut all = table::read(&csv)?;
     let (mut ran, mut reused, mut interrupted) = (0, 0, false);
     let n = sweep.configs.len();
-    let bar = (opts.progress && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new(n as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} [{elapsed_precise} < {eta_precise}]")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b
-    });
-    let say = |line: String| match &bar {
-        Some(b) => b.println(line),
-        None if opts.progress => eprintln!("{line}"),
-        None => {}
-    };
+    report(SweepEvent::Started { total: n });
     // Each configuration's resume key, computed once.
     let settings: Vec<String> = sweep.configs.iter().map(Config::settings).collect();
     for (i, c) in sweep.configs.iter().enumerate() {
@@ -104,15 +124,11 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepOutc
         };
         if all.iter().any(done) {
             reused += 1;
-            say(format!("[{}/{n}] {}: in {} already, not rerun", i + 1, c.name, csv.display()));
-            if let Some(b) = &bar {
-                b.inc(1);
-            }
+            let line = format!("[{}/{n}] {}: in {} already, not rerun", i + 1, c.name, csv.display());
+            report(SweepEvent::Done { index: i, line });
             continue;
         }
-        if let Some(b) = &bar {
-            b.set_message(c.name.clone());
-        }
+        report(SweepEvent::Running { index: i, name: &c.name });
         let row = match c.open(opts.max_particles) {
             Err(e) => table::Row::refused(&c.name, &case, settings, &c.sets, &e.to_string()),
             Ok(src) => {
@@ -135,25 +151,21 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepOutc
                 }
             }
         };
-        say(format!(
+        let line = format!(
             "[{}/{n}] {}: {}{}{}",
             i + 1,
             c.name,
             row.get("status").unwrap_or(""),
             row.get("wall_secs").map(|w| format!(", {w} s")).unwrap_or_default(),
             row.get("diagnostic").map(|d| format!(": {d}")).unwrap_or_default()
-        ));
-        if let Some(b) = &bar {
-            b.inc(1);
-        }
+        );
+        report(SweepEvent::Done { index: i, line });
         all.retain(|r| r.get("name") != Some(&c.name));
         all.push(row);
         ran += 1;
         table::write(&csv, &all)?;
     }
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    report(SweepEvent::Finished);
     if ran == 0 && !csv.exists() {
         table::write(&csv, &all)?;
     }
