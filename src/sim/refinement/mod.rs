@@ -106,7 +106,8 @@ enum Tag {
     Merge,
 }
 
-/// One refinement pass. Returns what it did; the particle set is changed in place.
+/// One refinement pass: [`tag`], [`merge_partners`], [`merged_states`], then [`apply`].
+/// Returns what it did; the particle set is changed in place.
 pub fn refine(
     parts: &mut Particles,
     nbrs: &NeighborList,
@@ -114,9 +115,20 @@ pub fn refine(
     kernel: &Kernel,
     rp: &RefineParams,
 ) -> RefineCounts {
-    let n = parts.len();
-    // Tag (parallel, pure).
-    let (targets, tags): (Vec<f64>, Vec<Tag>) = (0..n)
+    let (targets, tags) = tag(parts, domain, rp);
+    if tags.iter().all(|t| *t == Tag::Keep) {
+        return RefineCounts::default();
+    }
+    let pairs = merge_partners(parts, nbrs, domain, rp, &targets, &tags);
+    let merged = merged_states(parts, nbrs, domain, kernel, rp, &pairs);
+    apply(parts, domain, rp, &tags, &pairs, &merged)
+}
+
+/// Tags every fluid particle (parallel, pure): with `R = m / m_target` of its position, split
+/// when `R > r_split`, merge candidate when `R < r_merge`, else keep. Returns the target masses
+/// (kg/m) and the tags, by slot.
+fn tag(parts: &Particles, domain: &Domain, rp: &RefineParams) -> (Vec<f64>, Vec<Tag>) {
+    (0..parts.len())
         .into_par_iter()
         .with_min_len(1024)
         .map(|i| {
@@ -125,22 +137,30 @@ pub fn refine(
             }
             let mt = rp.target_mass(parts.x[i], domain);
             let r = parts.m[i] / mt;
-            (
-                mt,
-                if r > rp.r_split {
-                    Tag::Split
-                } else if r < rp.r_merge {
-                    Tag::Merge
-                } else {
-                    Tag::Keep
-                },
-            )
+            let t = if r > rp.r_split {
+                Tag::Split
+            } else if r < rp.r_merge {
+                Tag::Merge
+            } else {
+                Tag::Keep
+            };
+            (mt, t)
         })
-        .unzip();
-    if tags.iter().all(|t| *t == Tag::Keep) {
-        return RefineCounts::default();
-    }
-    // Closest merge candidate of each candidate (parallel, pure). Ties: lower slot.
+        .unzip()
+}
+
+/// The pairs to merge, `(a, b)` with `a < b`: mutually closest merge candidates within each
+/// other's pair radius whose merged mass stays below `r_merge_max` times both targets (parallel
+/// search, pure). Equal distances go to the lower slot.
+fn merge_partners(
+    parts: &Particles,
+    nbrs: &NeighborList,
+    domain: &Domain,
+    rp: &RefineParams,
+    targets: &[f64],
+    tags: &[Tag],
+) -> Vec<(usize, usize)> {
+    let n = parts.len();
     let best: Vec<Option<u32>> = (0..n)
         .into_par_iter()
         .with_min_len(1024)
@@ -169,15 +189,23 @@ pub fn refine(
             best.map(|(_, j)| j)
         })
         .collect();
-
-    // Pairs: mutual closest candidates, the lower slot keeps the result.
-    let pairs: Vec<(usize, usize)> = (0..n)
+    (0..n)
         .filter_map(|a| {
             let b = best[a]? as usize;
             (a < b && best[b] == Some(a as u32)).then_some((a, b))
         })
-        .collect();
-    // Merged particles, computed from the state before any mutation (parallel, pure).
+        .collect()
+}
+
+/// The merged particle of each pair, from the state before any change (parallel, pure).
+fn merged_states(
+    parts: &Particles,
+    nbrs: &NeighborList,
+    domain: &Domain,
+    kernel: &Kernel,
+    rp: &RefineParams,
+    pairs: &[(usize, usize)],
+) -> Vec<merge::Merged> {
     let input = |i: usize, near: DVec2| MergeInput {
         x: near - domain.delta(near, parts.x[i]),
         v: parts.v[i],
@@ -185,7 +213,7 @@ pub fn refine(
         h: parts.h[i],
         rho: parts.rho[i],
     };
-    let merged: Vec<merge::Merged> = pairs
+    pairs
         .par_iter()
         .map(|&(a, b)| {
             let ia = input(a, parts.x[a]);
@@ -205,12 +233,25 @@ pub fn refine(
             });
             merge::merge(kernel, &ia, &ib, rp.h_over_dx, rp.merge_h, rp.merge_density, resummed)
         })
-        .collect();
+        .collect()
+}
 
-    // Mutate (serial).
+/// Changes the particle set (serial, through the store): each merged particle written over its
+/// pair's lower slot with the pair's mass-weighted rates, the higher slot removed; then, in slot
+/// order while the particle budget allows, each split's daughters appended with the mother's
+/// rates and the mother removed.
+fn apply(
+    parts: &mut Particles,
+    domain: &Domain,
+    rp: &RefineParams,
+    tags: &[Tag],
+    pairs: &[(usize, usize)],
+    merged: &[merge::Merged],
+) -> RefineCounts {
+    let n = parts.len();
     let mut remove = vec![false; n];
     let mut counts = RefineCounts::default();
-    for (&(a, b), mg) in pairs.iter().zip(&merged) {
+    for (&(a, b), mg) in pairs.iter().zip(merged) {
         let (wa, wb) = (parts.m[a] / mg.m, parts.m[b] / mg.m);
         parts.a[a] = wa * parts.a[a] + wb * parts.a[b];
         parts.drho[a] = wa * parts.drho[a] + wb * parts.drho[b];
@@ -277,4 +318,108 @@ pub fn refine(
         parts.remove_marked(&remove);
     }
     counts
+}
+
+#[cfg(test)]
+mod tests {
+    //! Each stage of a pass on four particles in a row, base spacing 0.01 m, no zone (target
+    //! mass `rho0 dx^2` = 0.1 kg/m): masses 0.3 (split), 0.04, 0.04 and 0.04 (merge
+    //! candidates) at x = 0, 0.03, 0.038 and 0.047 m.
+    use super::*;
+    use crate::sim::kernel::KernelKind;
+    use crate::sim::neighbors::CellGrid;
+    use crate::sim::particles::NewParticle;
+    use split::{Orient, Pattern};
+
+    fn setup() -> (Particles, NeighborList, Domain, Kernel, RefineParams) {
+        let kernel = Kernel::new(KernelKind::WendlandC2);
+        let domain = Domain { min: DVec2::ZERO, max: DVec2::splat(1.0), periodic: [false, false] };
+        let mut parts = Particles::new();
+        for (x, m) in [(0.0, 0.3), (0.03, 0.04), (0.038, 0.04), (0.047, 0.04)] {
+            let h = 1.3 * (m / 1000.0f64).sqrt();
+            let v = DVec2::new(x, 1.0);
+            parts.push(NewParticle {
+                x: DVec2::new(0.5 + x, 0.5),
+                v,
+                rho: 1000.0,
+                m,
+                h,
+                kind: Kind::Fluid,
+                level: 0,
+                group: 0,
+            });
+        }
+        let mut grid = CellGrid::default();
+        grid.build(&parts, &domain, crate::sim::kernel::SUPPORT * parts.h_max());
+        let mut nbrs = NeighborList::default();
+        nbrs.build(&grid, &parts, &domain);
+        let rule = SplitRule::solve_for(&kernel, Pattern::Square, 0.272, 0.9, SplitH::Spacing);
+        let rp = RefineParams {
+            rule,
+            split_h: SplitH::Spacing,
+            orient: Orient::Axes,
+            merge_h: MergeH::Spacing,
+            merge_density: MergeDensity::Volume,
+            r_split: 2.45,
+            r_merge: 0.6,
+            r_merge_max: 1.2,
+            band: 0.0,
+            base_dx: 0.01,
+            h_over_dx: 1.3,
+            rho0: 1000.0,
+            every: 1,
+            zones: Vec::new(),
+            max_particles: usize::MAX,
+        };
+        (parts, nbrs, domain, kernel, rp)
+    }
+
+    #[test]
+    fn tag_compares_each_mass_with_its_target() {
+        let (parts, _, domain, _, rp) = setup();
+        let (targets, tags) = tag(&parts, &domain, &rp);
+        assert!(targets.iter().all(|t| (t - 0.1).abs() < 1e-15), "{targets:?}");
+        assert!(tags == [Tag::Split, Tag::Merge, Tag::Merge, Tag::Merge]);
+    }
+
+    #[test]
+    fn partners_are_mutually_closest_within_the_mass_bound() {
+        // 1-2 are 0.008 apart, 2-3 0.009: 1 and 2 pick each other, 3's closest (2) is taken,
+        // so 3 stays. Merged mass 0.08 < 1.2 x 0.1.
+        let (parts, nbrs, domain, _, mut rp) = setup();
+        let (targets, tags) = tag(&parts, &domain, &rp);
+        assert_eq!(merge_partners(&parts, &nbrs, &domain, &rp, &targets, &tags), vec![(1, 2)]);
+        // A bound below the pair's mass: nothing merges.
+        rp.r_merge_max = 0.7;
+        assert!(merge_partners(&parts, &nbrs, &domain, &rp, &targets, &tags).is_empty());
+    }
+
+    #[test]
+    fn merged_states_conserve_mass_centroid_and_momentum() {
+        let (parts, nbrs, domain, kernel, rp) = setup();
+        let m = merged_states(&parts, &nbrs, &domain, &kernel, &rp, &[(1, 2)]);
+        let (ma, mb) = (parts.m[1], parts.m[2]);
+        assert!((m[0].m - (ma + mb)).abs() < 1e-15);
+        let c = (ma * parts.x[1] + mb * parts.x[2]) / (ma + mb);
+        assert!((m[0].x - c).length() < 1e-15);
+        let p = ma * parts.v[1] + mb * parts.v[2];
+        assert!((m[0].m * m[0].v - p).length() < 1e-15);
+    }
+
+    #[test]
+    fn apply_replaces_pairs_and_mothers() {
+        // One split into four, one merge of two: 4 - 1 + 4 - 1 = 6 particles, mass unchanged.
+        let (mut parts, nbrs, domain, kernel, rp) = setup();
+        let mass: f64 = parts.m.iter().sum();
+        let c = refine(&mut parts, &nbrs, &domain, &kernel, &rp);
+        assert_eq!((c.splits, c.merges, c.refused), (1, 1, 0));
+        assert_eq!(parts.len(), 6);
+        assert!((parts.m.iter().sum::<f64>() - mass).abs() < 1e-15);
+        // With a budget of 5 particles the split is refused and counted.
+        let (mut parts, nbrs, domain, kernel, mut rp) = setup();
+        rp.max_particles = 5;
+        let c = refine(&mut parts, &nbrs, &domain, &kernel, &rp);
+        assert_eq!((c.splits, c.merges, c.refused), (0, 1, 1));
+        assert_eq!(parts.len(), 3);
+    }
 }
