@@ -361,6 +361,22 @@ impl SceneSource {
             }
         }
         lesson::validate(self)?;
+        self.validate_domain()?;
+        self.validate_blocks()?;
+        let h = s.resolution.h_over_dx * s.resolution.dx;
+        for (k, w) in s.walls.iter().enumerate() {
+            self.validate_wall(k, w, h)?;
+        }
+        self.validate_bodies()?;
+        self.validate_zones()?;
+        self.validate_refinement()?;
+        self.validate_analytic()
+    }
+
+    /// The domain's extent, the speed of sound against u_max, the periodic extent against the
+    /// kernel support.
+    fn validate_domain(&self) -> Result<(), SceneError> {
+        let s = &self.scene;
         let (lo, hi) = (DVec2::from(s.domain.min), DVec2::from(s.domain.max));
         for ax in 0..2 {
             if hi[ax].partial_cmp(&lo[ax]) != Some(std::cmp::Ordering::Greater)
@@ -401,10 +417,19 @@ impl SceneSource {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// Fluid blocks: at least one, inside the domain, whole numbers of dx, jitter, the initial
+    /// state's requirements.
+    fn validate_blocks(&self) -> Result<(), SceneError> {
+        let s = &self.scene;
+        let (lo, hi) = (DVec2::from(s.domain.min), DVec2::from(s.domain.max));
+        let dx = s.resolution.dx;
+        let tol = 1e-9 * (DVec2::from(s.domain.max) - DVec2::from(s.domain.min)).max_element();
         if s.blocks.is_empty() {
             return Err(self.error_at("block", "the scene has no fluid: add at least one [[block]]".into()));
         }
-        let tol = 1e-9 * (hi - lo).max_element();
         for (k, b) in s.blocks.iter().enumerate() {
             let key = format!("block[{k}]");
             for ax in 0..2 {
@@ -453,10 +478,14 @@ impl SceneSource {
                 ));
             }
         }
-        for (k, w) in s.walls.iter().enumerate() {
-            self.validate_wall(k, w, h)?;
-        }
-        self.validate_bodies()?;
+        Ok(())
+    }
+
+    /// Zones: shape fields, target spacing (at most four levels), attachment, and that a zone
+    /// finer than the base makes particles split.
+    fn validate_zones(&self) -> Result<(), SceneError> {
+        let s = &self.scene;
+        let dx = s.resolution.dx;
         for (k, z) in s.zones.iter().enumerate() {
             let key = format!("zone[{k}]");
             let ok = match z.shape {
@@ -553,6 +582,12 @@ impl SceneSource {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// The `[refinement]` table's combined constraints (single keys are checked by the table).
+    fn validate_refinement(&self) -> Result<(), SceneError> {
+        let s = &self.scene;
         if let Some(r) = &s.refinement {
             let eps = r.eps_for(s.resolution.h_over_dx);
             if !(eps > 0.0 && eps <= 1.0) {
@@ -581,6 +616,14 @@ impl SceneSource {
                 return Err(self.error_at("refinement.every", "`refinement.every` must be at least 1".into()));
             }
         }
+        Ok(())
+    }
+
+    /// The analytic solution's requirements on the scene.
+    fn validate_analytic(&self) -> Result<(), SceneError> {
+        let s = &self.scene;
+        let (lo, hi) = (DVec2::from(s.domain.min), DVec2::from(s.domain.max));
+        let tol = 1e-9 * (DVec2::from(s.domain.max) - DVec2::from(s.domain.min)).max_element();
         match &s.analytic {
             Some(AnalyticCfg::TaylorGreen { u }) => {
                 if !(s.domain.periodic[0] && s.domain.periodic[1]) {
