@@ -13,7 +13,7 @@
 use std::path::Path;
 use std::time::Instant;
 use vrsph::run::{RunOptions, run};
-use vrsph::scene::{RefinementCfg, SceneSource, ZoneCfg, ZoneKind};
+use vrsph::scene::{RefinementCfg, SceneSource, ZoneCfg};
 use vrsph::sim::Simulation;
 use vrsph::sim::particles::Kind;
 use vrsph::sim::refinement::merge::MergeH;
@@ -43,11 +43,7 @@ fn lattice_metrics(sim: &Simulation) -> (f64, f64, f64) {
 
 fn zone(min: [f64; 2], max: [f64; 2], dx: f64) -> ZoneCfg {
     ZoneCfg {
-        shape: ZoneKind::Box,
-        min: Some(min),
-        max: Some(max),
-        center: None,
-        radius: None,
+        shape: vrsph::sim::refinement::zones::ZoneShape::Box { min, max },
         dx,
         enabled: true,
         attach: None,

@@ -135,11 +135,7 @@ fn saved_scenes_round_trip() {
         }
         let mut src = SceneSource::open(&p, &["physics.viscosity.nu=0.02".into()]).unwrap();
         src.scene.zones.push(vrsph::scene::ZoneCfg {
-            shape: vrsph::scene::ZoneKind::Circle,
-            min: None,
-            max: None,
-            center: Some([0.1, 0.1]),
-            radius: Some(0.05),
+            shape: vrsph::sim::refinement::zones::ZoneShape::Circle { center: [0.1, 0.1], radius: 0.05 },
             dx: src.scene.resolution.dx / 2.0,
             enabled: false,
             attach: None,

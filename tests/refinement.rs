@@ -218,11 +218,7 @@ fn cycles(src: vrsph::scene::SceneSource, hdx_lo: f64, hdx_hi: f64, max_neighbou
 /// A zone over everything asking for 4x coarser spacing: every particle a merge candidate.
 fn coarsening_zone() -> vrsph::scene::ZoneCfg {
     vrsph::scene::ZoneCfg {
-        shape: vrsph::scene::ZoneKind::Box,
-        min: Some([0.0, 0.0]),
-        max: Some([1.0, 1.0]),
-        center: None,
-        radius: None,
+        shape: ZoneShape::Box { min: [0.0, 0.0], max: [1.0, 1.0] },
         dx: 0.1,
         enabled: true,
         attach: None,
@@ -315,8 +311,8 @@ fn an_attached_zone_follows_its_wall_across_a_periodic_edge() {
     // (before the fix: about 1000 refined particles before the crossing, 2 after).
     let walled = case_with("taylor_green_refined.toml", &moving_box([0.78, 0.47], [0.84, 0.53]));
     let src = edited(half_resolution_refined(walled), |s| {
-        s.zones[0].min = Some([0.71, 0.4]);
-        s.zones[0].max = Some([0.91, 0.6]);
+        assert!(matches!(s.zones[0].shape, ZoneShape::Box { .. }), "the case's zone is a box");
+        s.zones[0].shape = ZoneShape::Box { min: [0.71, 0.4], max: [0.91, 0.6] };
         s.zones[0].attach = Some(0);
     });
     let mut sim = src.scene.build(2);

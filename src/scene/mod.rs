@@ -145,7 +145,9 @@ fn key_at(text: &str, offset: usize) -> Option<String> {
                             return Some(found);
                         }
                         if item.span().contains(&offset) {
-                            return Some(name.clone());
+                            // A table of an array (`[[zone]]`) is named with its index.
+                            let table = matches!(item.get_ref(), DeValue::Table(_));
+                            return Some(if table { iname } else { name.clone() });
                         }
                     }
                     if vs.contains(&offset) {
@@ -488,16 +490,12 @@ impl SceneSource {
         let dx = s.resolution.dx;
         for (k, z) in s.zones.iter().enumerate() {
             let key = format!("zone[{k}]");
-            let ok = match z.shape {
-                ZoneKind::Box => z.min.is_some() && z.max.is_some(),
-                ZoneKind::Circle => z.center.is_some() && z.radius.is_some_and(|r| r > 0.0),
-            };
-            if !ok {
+            if let ZoneShape::Circle { radius, .. } = z.shape
+                && radius <= 0.0
+            {
                 return Err(self.error_at(
-                    &key,
-                    format!(
-                        "`{key}`: a box zone needs `min` and `max`, a circle zone `center` and a positive `radius`"
-                    ),
+                    &format!("{key}.radius"),
+                    format!("`{key}.radius` = {radius}: a circle zone needs a positive radius (m)"),
                 ));
             }
             if !(z.dx > 0.0 && z.dx <= 4.0 * dx) {
@@ -851,20 +849,7 @@ impl Scene {
 
     /// The zones as the solver sees them.
     pub fn sim_zones(&self) -> Vec<Zone> {
-        self.zones
-            .iter()
-            .map(|z| Zone {
-                shape: match z.shape {
-                    ZoneKind::Box => ZoneShape::Box { min: z.min.unwrap_or_default(), max: z.max.unwrap_or_default() },
-                    ZoneKind::Circle => {
-                        ZoneShape::Circle { center: z.center.unwrap_or_default(), radius: z.radius.unwrap_or(0.0) }
-                    }
-                },
-                dx: z.dx,
-                enabled: z.enabled,
-                attach: z.attach.or_else(|| z.body.as_deref().and_then(|n| self.body_group(n))),
-            })
-            .collect()
+        self.zones.iter().map(|z| z.zone(self)).collect()
     }
 
     /// The refinement settings in force (`None` when the scene has neither `[refinement]` nor

@@ -3,6 +3,7 @@
 use crate::sim::kernel::KernelKind;
 use crate::sim::refinement::merge::{MergeDensity, MergeH};
 use crate::sim::refinement::split::{Orient, Pattern, SplitH};
+use crate::sim::refinement::zones::{Zone, ZoneShape};
 use serde::{Deserialize, Serialize};
 
 /// A complete scene: everything a run needs.
@@ -518,45 +519,75 @@ impl Default for RefinementCfg {
 }
 
 /// Zone shapes in scene files.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum ZoneKind {
-    /// Rectangle `[min, max]`.
-    Box,
-    /// Disk of `radius` about `center`.
-    Circle,
-}
-
-/// `[[zone]]`: a refinement zone.
+/// `[[zone]]`: a refinement zone. Its shape is the solver's own [`ZoneShape`], written
+/// `shape = "box"` with `min` and `max`, or `shape = "circle"` with `center` and `radius`
+/// (the file form is an internally tagged enum, so a field of the other shape is refused as
+/// unknown).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
+#[serde(from = "ZoneFile", into = "ZoneFile")]
 pub struct ZoneCfg {
-    /// Shape.
-    pub shape: ZoneKind,
-    /// Lower corner (box) (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub min: Option<[f64; 2]>,
-    /// Upper corner (box) (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max: Option<[f64; 2]>,
-    /// Centre (circle) (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub center: Option<[f64; 2]>,
-    /// Radius (circle) (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub radius: Option<f64>,
+    /// Shape and position (m).
+    pub shape: ZoneShape,
     /// Target spacing inside (m).
     pub dx: f64,
     /// Whether the zone acts.
-    #[serde(default = "default_true")]
     pub enabled: bool,
     /// Index of a wall whose motion the zone follows.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub attach: Option<usize>,
     /// Name of a body whose translation the zone follows (the zone keeps its offset from the
     /// body: give its shape where it is at t = 0, around the body and its wake).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub body: Option<String>,
+}
+
+/// The file form of [`ZoneCfg`]: one variant per shape, tagged by `shape`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+enum ZoneFile {
+    Box {
+        min: [f64; 2],
+        max: [f64; 2],
+        dx: f64,
+        #[serde(default = "default_true")]
+        enabled: bool,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        attach: Option<usize>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        body: Option<String>,
+    },
+    Circle {
+        center: [f64; 2],
+        radius: f64,
+        dx: f64,
+        #[serde(default = "default_true")]
+        enabled: bool,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        attach: Option<usize>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        body: Option<String>,
+    },
+}
+
+impl From<ZoneFile> for ZoneCfg {
+    fn from(f: ZoneFile) -> Self {
+        match f {
+            ZoneFile::Box { min, max, dx, enabled, attach, body } => {
+                ZoneCfg { shape: ZoneShape::Box { min, max }, dx, enabled, attach, body }
+            }
+            ZoneFile::Circle { center, radius, dx, enabled, attach, body } => {
+                ZoneCfg { shape: ZoneShape::Circle { center, radius }, dx, enabled, attach, body }
+            }
+        }
+    }
+}
+
+impl From<ZoneCfg> for ZoneFile {
+    fn from(z: ZoneCfg) -> Self {
+        let ZoneCfg { shape, dx, enabled, attach, body } = z;
+        match shape {
+            ZoneShape::Box { min, max } => ZoneFile::Box { min, max, dx, enabled, attach, body },
+            ZoneShape::Circle { center, radius } => ZoneFile::Circle { center, radius, dx, enabled, attach, body },
+        }
+    }
 }
 
 fn default_true() -> bool {
@@ -566,18 +597,19 @@ fn default_true() -> bool {
 impl ZoneCfg {
     /// The scene-file form of a solver zone of `scene` (an attachment to a group past the
     /// walls is written as the body's name).
-    pub fn from_zone(z: &crate::sim::refinement::zones::Zone, scene: &Scene) -> Self {
-        use crate::sim::refinement::zones::ZoneShape;
-        let (shape, min, max, center, radius) = match z.shape {
-            ZoneShape::Box { min, max } => (ZoneKind::Box, Some(min), Some(max), None, None),
-            ZoneShape::Circle { center, radius } => (ZoneKind::Circle, None, None, Some(center), Some(radius)),
-        };
+    pub fn from_zone(z: &Zone, scene: &Scene) -> Self {
         let n = scene.walls.len();
         let (attach, body) = match z.attach {
             Some(k) if k >= n => (None, scene.bodies.get(k - n).map(|b| b.name.clone())),
             a => (a, None),
         };
-        ZoneCfg { shape, min, max, center, radius, dx: z.dx, enabled: z.enabled, attach, body }
+        ZoneCfg { shape: z.shape, dx: z.dx, enabled: z.enabled, attach, body }
+    }
+
+    /// The solver's zone (a body attachment resolved to its group, after the walls).
+    pub fn zone(&self, scene: &Scene) -> Zone {
+        let attach = self.attach.or_else(|| self.body.as_deref().and_then(|n| scene.body_group(n)));
+        Zone { shape: self.shape, dx: self.dx, enabled: self.enabled, attach }
     }
 }
 
