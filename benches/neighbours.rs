@@ -27,7 +27,8 @@ fn main() {
             // A third level: dx/4 over the centre [0.4, 0.6]^2 (h ratio 4 to the base).
             let mut z = src.scene.zones[0].clone();
             assert_eq!(z.dx, 0.01, "the case's zone");
-            (z.min, z.max, z.dx) = (Some([0.4, 0.4]), Some([0.6, 0.6]), 0.005);
+            (z.shape, z.dx) =
+                (vrsph::sim::refinement::zones::ZoneShape::Box { min: [0.4, 0.4], max: [0.6, 0.6] }, 0.005);
             src.scene.zones.push(z);
             src.validate().expect("three levels");
         }

@@ -76,7 +76,7 @@ fn a_dozen_bad_scenes() {
     expect(("rho0 = 1000.0\n", ""), &["bad.toml:7:1", "missing field `rho0`"]);
     expect(
         ("[[block]]", "[[wall]]\nshape = \"circle\"\ncenter = [0.5, 0.5]\n[[block]]"),
-        &["wall[0]", "needs `radius`"],
+        &["wall[0]", "missing field `radius`"],
     );
 }
 
@@ -249,7 +249,7 @@ fn bad_bodies_are_refused_where_they_are_written() {
     let err = check(&twice).unwrap_err();
     assert!(err.contains("body[1].name") && err.contains("another body"), "{err}");
     let err = check(&body("").replace("radius = 0.1\n", "")).unwrap_err();
-    assert!(err.contains("a circle body needs `radius`"), "{err}");
+    assert!(err.contains("body[0]") && err.contains("missing field `radius`"), "{err}");
     // A body towed out of a closed domain before the end is refused; along a periodic axis it wraps.
     let closed = GOOD.replace("periodic = [true, true]", "periodic = [false, false]");
     let towed = format!(

@@ -233,11 +233,15 @@ fn the_coarse_moving_square_has_a_smooth_drag_history() {
 #[test]
 fn the_coarse_cylinder_at_re_20_has_the_literature_drag() {
     let src = edited(case("cylinder_re20.toml", &[]), |s| {
-        assert_eq!((s.domain.max, s.bodies[0].center), ([40.0, 20.0], Some([4.0, 10.0])));
+        use vrsph::scene::{BodyGeom, WallGeom};
+        assert_eq!(s.domain.max, [40.0, 20.0]);
         s.domain.max = [20.0, 10.0];
         s.blocks[0].max = [20.0, 10.0];
-        s.walls[0].max = Some([20.0, 10.0]);
-        s.bodies[0].center = Some([4.0, 5.0]);
+        let WallGeom::Container { max, .. } = &mut s.walls[0].geom else { panic!("a container") };
+        *max = [20.0, 10.0];
+        let BodyGeom::Circle { center, .. } = &mut s.bodies[0].geom else { panic!("a circle") };
+        assert_eq!(*center, [4.0, 10.0]);
+        *center = [4.0, 5.0];
         s.bodies[0].average_from = Some(8.0);
         s.time.end = 10.0;
         s.zones.clear();

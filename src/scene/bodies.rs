@@ -2,7 +2,7 @@
 //! parameters. A body is wall group `walls.len() + k` of the particle store.
 
 use super::geometry;
-use super::types::{BodyCfg, BodyShape, MotionLaw, Scene};
+use super::types::{BodyCfg, BodyGeom, MotionLaw, Scene};
 use super::{SceneError, SceneSource};
 use crate::sim::forces::BodyParams;
 use crate::sim::motion::{RigidMotion, VelocityLaw};
@@ -105,33 +105,18 @@ impl SceneSource {
             if s.bodies[..k].iter().any(|o| o.name == b.name) {
                 return err("name", format!("`{key}.name` = {:?}: another body has this name", b.name));
             }
-            let need = |field: &str, ok: bool| {
-                if ok {
-                    Ok(())
-                } else {
-                    err("", format!("`{key}`: a {:?} body needs `{field}`", b.shape).to_lowercase())
-                }
-            };
-            match b.shape {
-                BodyShape::Circle => {
-                    need("center", b.center.is_some())?;
-                    need("radius", b.radius.is_some())?;
-                    let r = b.radius.unwrap_or(0.0);
-                    if r <= 0.0 {
+            match &b.geom {
+                BodyGeom::Circle { radius: r, .. } => {
+                    if *r <= 0.0 {
                         return err("radius", format!("`{key}.radius` = {r}: expected a positive radius in m"));
                     }
                 }
-                BodyShape::Box => {
-                    need("min", b.min.is_some())?;
-                    need("max", b.max.is_some())?;
-                    let (a, c) = (b.min.unwrap_or_default(), b.max.unwrap_or_default());
+                BodyGeom::Box { min: a, max: c } => {
                     if !(c[0] > a[0] && c[1] > a[1]) {
                         return err("max", format!("`{key}.max` must exceed `{key}.min` on both axes"));
                     }
                 }
-                BodyShape::Polygon => {
-                    need("points", b.points.is_some())?;
-                    let pts = b.points.as_deref().unwrap_or(&[]);
+                BodyGeom::Polygon { points: pts } => {
                     let area: f64 = (0..pts.len())
                         .map(|i| DVec2::from(pts[i]).perp_dot(DVec2::from(pts[(i + 1) % pts.len()])))
                         .sum();
@@ -264,7 +249,7 @@ impl SceneSource {
     /// (its travel integrated from the motion law).
     fn check_body_stays_inside(&self, k: usize, b: &BodyCfg) -> Result<(), SceneError> {
         let s = &self.scene;
-        let Some((lo, hi)) = geometry::body_bounds(b) else { return Ok(()) };
+        let (lo, hi) = geometry::body_bounds(b);
         let travel = b.rigid_motion().map_or((DVec2::ZERO, DVec2::ZERO), |m| {
             let n = 2000;
             let dt = s.time.end / n as f64;
@@ -312,16 +297,15 @@ impl BodyCfg {
     /// The body's outline (m) at t = 0: 48 points round a circle, the 4 corners of a box, a
     /// polygon's vertices.
     pub fn outline(&self) -> Vec<DVec2> {
-        match self.shape {
-            BodyShape::Circle => {
-                let (c, r) = (DVec2::from(self.center.unwrap_or_default()), self.radius.unwrap_or(0.0));
-                (0..48).map(|k| c + r * DVec2::from_angle(k as f64 * std::f64::consts::TAU / 48.0)).collect()
+        match &self.geom {
+            BodyGeom::Circle { center, radius } => {
+                let c = DVec2::from(*center);
+                (0..48).map(|k| c + *radius * DVec2::from_angle(k as f64 * std::f64::consts::TAU / 48.0)).collect()
             }
-            BodyShape::Box => {
-                let (a, b) = (self.min.unwrap_or_default(), self.max.unwrap_or_default());
+            BodyGeom::Box { min: a, max: b } => {
                 vec![DVec2::new(a[0], a[1]), DVec2::new(b[0], a[1]), DVec2::new(b[0], b[1]), DVec2::new(a[0], b[1])]
             }
-            BodyShape::Polygon => self.points.iter().flatten().map(|p| DVec2::from(*p)).collect(),
+            BodyGeom::Polygon { points } => points.iter().map(|p| DVec2::from(*p)).collect(),
         }
     }
 

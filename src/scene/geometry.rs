@@ -4,16 +4,16 @@
 //! outward, so the first wall layer is `dx/2` outside the fluid edge and the wall surface lies
 //! exactly on the container's rectangle (Adami et al. 2012 placement).
 
-use super::types::{BodyCfg, BodyShape, Side, WallCfg, WallShape};
+use super::types::{BodyCfg, BodyGeom, Side, WallCfg, WallGeom};
 use glam::DVec2;
 
 /// Wall particle positions of one wall, `layers` deep.
 pub fn wall_points(w: &WallCfg, dx: f64, layers: u32) -> Vec<DVec2> {
     let layers = layers as i64;
     let mut out = Vec::new();
-    match w.shape {
-        WallShape::Container => {
-            let (lo, hi) = (DVec2::from(w.min.unwrap_or_default()), DVec2::from(w.max.unwrap_or_default()));
+    match &w.geom {
+        WallGeom::Container { min, max, .. } => {
+            let (lo, hi) = (DVec2::from(*min), DVec2::from(*max));
             let sides = w.sides_or_all();
             let has = |s: Side| sides.contains(&s);
             let nx = ((hi.x - lo.x) / dx).round() as i64;
@@ -39,8 +39,8 @@ pub fn wall_points(w: &WallCfg, dx: f64, layers: u32) -> Vec<DVec2> {
                 }
             }
         }
-        WallShape::Box => {
-            let (lo, hi) = (DVec2::from(w.min.unwrap_or_default()), DVec2::from(w.max.unwrap_or_default()));
+        WallGeom::Box { min, max } => {
+            let (lo, hi) = (DVec2::from(*min), DVec2::from(*max));
             let nx = ((hi.x - lo.x) / dx).round().max(1.0) as i64;
             let ny = ((hi.y - lo.y) / dx).round().max(1.0) as i64;
             for j in 0..ny {
@@ -53,9 +53,8 @@ pub fn wall_points(w: &WallCfg, dx: f64, layers: u32) -> Vec<DVec2> {
                 }
             }
         }
-        WallShape::Circle => {
-            let c = DVec2::from(w.center.unwrap_or_default());
-            let radius = w.radius.unwrap_or(0.0);
+        WallGeom::Circle { center, radius } => {
+            let (c, radius) = (DVec2::from(*center), *radius);
             for k in 0..layers {
                 let rk = radius - (k as f64 + 0.5) * dx;
                 if rk <= 0.0 {
@@ -69,9 +68,8 @@ pub fn wall_points(w: &WallCfg, dx: f64, layers: u32) -> Vec<DVec2> {
                 }
             }
         }
-        WallShape::Polyline => {
-            let pts = w.points.clone().unwrap_or_default();
-            for seg in pts.windows(2) {
+        WallGeom::Polyline { points } => {
+            for seg in points.windows(2) {
                 let (a, b) = (DVec2::from(seg[0]), DVec2::from(seg[1]));
                 let len = (b - a).length();
                 if len == 0.0 {
@@ -94,13 +92,10 @@ pub fn wall_points(w: &WallCfg, dx: f64, layers: u32) -> Vec<DVec2> {
 
 /// True when `x` lies inside a solid wall (box or circle), where no fluid is placed.
 pub fn inside_solid(w: &WallCfg, x: DVec2) -> bool {
-    match w.shape {
-        WallShape::Box => {
-            let (lo, hi) = (DVec2::from(w.min.unwrap_or_default()), DVec2::from(w.max.unwrap_or_default()));
-            x.x > lo.x && x.x < hi.x && x.y > lo.y && x.y < hi.y
-        }
-        WallShape::Circle => (x - DVec2::from(w.center.unwrap_or_default())).length() < w.radius.unwrap_or(0.0),
-        WallShape::Container | WallShape::Polyline => false,
+    match &w.geom {
+        WallGeom::Box { min, max } => x.x > min[0] && x.x < max[0] && x.y > min[1] && x.y < max[1],
+        WallGeom::Circle { center, radius } => (x - DVec2::from(*center)).length() < *radius,
+        WallGeom::Container { .. } | WallGeom::Polyline { .. } => false,
     }
 }
 
@@ -136,24 +131,12 @@ pub fn jitter_offset(block: usize, k: usize) -> DVec2 {
 /// The wall form of a circle or box body (same particles as a solid `[[wall]]`); `None` for a
 /// polygon.
 fn body_as_wall(b: &BodyCfg) -> Option<WallCfg> {
-    let shape = match b.shape {
-        BodyShape::Circle => WallShape::Circle,
-        BodyShape::Box => WallShape::Box,
-        BodyShape::Polygon => return None,
+    let geom = match b.geom {
+        BodyGeom::Circle { center, radius } => WallGeom::Circle { center, radius },
+        BodyGeom::Box { min, max } => WallGeom::Box { min, max },
+        BodyGeom::Polygon { .. } => return None,
     };
-    Some(WallCfg {
-        shape,
-        min: b.min,
-        max: b.max,
-        sides: None,
-        center: b.center,
-        radius: b.radius,
-        points: None,
-        layers: b.layers,
-        velocity: [0.0; 2],
-        side_velocity: None,
-        moves: false,
-    })
+    Some(WallCfg { geom, layers: b.layers, velocity: [0.0; 2], side_velocity: None, moves: false })
 }
 
 /// Wall particle positions of a body, `layers` deep inside its surface. Circles are rings at
@@ -164,7 +147,7 @@ pub fn body_points(b: &BodyCfg, dx: f64, layers: u32, origin: DVec2) -> Vec<DVec
     if let Some(w) = body_as_wall(b) {
         return wall_points(&w, dx, layers);
     }
-    let pts: Vec<DVec2> = b.points.iter().flatten().map(|p| DVec2::from(*p)).collect();
+    let pts = polygon(b);
     let (lo, hi) = bounds(&pts);
     let (i0, i1) = (((lo.x - origin.x) / dx).floor() as i64, ((hi.x - origin.x) / dx).ceil() as i64);
     let (j0, j1) = (((lo.y - origin.y) / dx).floor() as i64, ((hi.y - origin.y) / dx).ceil() as i64);
@@ -185,20 +168,17 @@ pub fn body_points(b: &BodyCfg, dx: f64, layers: u32, origin: DVec2) -> Vec<DVec
 pub fn inside_body(b: &BodyCfg, x: DVec2) -> bool {
     match body_as_wall(b) {
         Some(w) => inside_solid(&w, x),
-        None => {
-            let pts: Vec<DVec2> = b.points.iter().flatten().map(|p| DVec2::from(*p)).collect();
-            in_polygon(&pts, x)
-        }
+        None => in_polygon(&polygon(b), x),
     }
 }
 
 /// A body's reference point (m): the centre of a circle or box, the area centroid of a polygon.
 pub fn body_center(b: &BodyCfg) -> DVec2 {
-    match b.shape {
-        BodyShape::Circle => DVec2::from(b.center.unwrap_or_default()),
-        BodyShape::Box => 0.5 * (DVec2::from(b.min.unwrap_or_default()) + DVec2::from(b.max.unwrap_or_default())),
-        BodyShape::Polygon => {
-            let pts: Vec<DVec2> = b.points.iter().flatten().map(|p| DVec2::from(*p)).collect();
+    match &b.geom {
+        BodyGeom::Circle { center, .. } => DVec2::from(*center),
+        BodyGeom::Box { min, max } => 0.5 * (DVec2::from(*min) + DVec2::from(*max)),
+        BodyGeom::Polygon { .. } => {
+            let pts = polygon(b);
             let (mut a, mut c) = (0.0, DVec2::ZERO);
             for k in 0..pts.len() {
                 let (p, q) = (pts[k], pts[(k + 1) % pts.len()]);
@@ -211,31 +191,33 @@ pub fn body_center(b: &BodyCfg) -> DVec2 {
     }
 }
 
-/// A body's bounding box (m); `None` when the shape lacks its keys.
-pub fn body_bounds(b: &BodyCfg) -> Option<(DVec2, DVec2)> {
-    match b.shape {
-        BodyShape::Circle => {
-            let (c, r) = (DVec2::from(b.center?), b.radius?);
-            Some((c - r, c + r))
-        }
-        BodyShape::Box => Some((DVec2::from(b.min?), DVec2::from(b.max?))),
-        BodyShape::Polygon => {
-            let pts: Vec<DVec2> = b.points.as_ref()?.iter().map(|p| DVec2::from(*p)).collect();
-            Some(bounds(&pts))
-        }
+/// A body's bounding box (m).
+pub fn body_bounds(b: &BodyCfg) -> (DVec2, DVec2) {
+    match &b.geom {
+        BodyGeom::Circle { center, radius } => (DVec2::from(*center) - *radius, DVec2::from(*center) + *radius),
+        BodyGeom::Box { min, max } => (DVec2::from(*min), DVec2::from(*max)),
+        BodyGeom::Polygon { .. } => bounds(&polygon(b)),
+    }
+}
+
+/// A polygon body's vertices (empty for the other shapes).
+fn polygon(b: &BodyCfg) -> Vec<DVec2> {
+    match &b.geom {
+        BodyGeom::Polygon { points } => points.iter().map(|p| DVec2::from(*p)).collect(),
+        _ => Vec::new(),
     }
 }
 
 /// The body's extent (m) along the unit vector `n`.
 pub fn body_extent(b: &BodyCfg, n: DVec2) -> f64 {
-    match b.shape {
-        BodyShape::Circle => 2.0 * b.radius.unwrap_or(0.0),
-        BodyShape::Box => {
-            let d = DVec2::from(b.max.unwrap_or_default()) - DVec2::from(b.min.unwrap_or_default());
+    match &b.geom {
+        BodyGeom::Circle { radius, .. } => 2.0 * radius,
+        BodyGeom::Box { min, max } => {
+            let d = DVec2::from(*max) - DVec2::from(*min);
             (n.x * d.x).abs() + (n.y * d.y).abs()
         }
-        BodyShape::Polygon => {
-            let s = b.points.iter().flatten().map(|p| DVec2::from(*p).dot(n));
+        BodyGeom::Polygon { .. } => {
+            let s = polygon(b).into_iter().map(|p| p.dot(n));
             let (lo, hi) = s.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
             (hi - lo).max(0.0)
         }

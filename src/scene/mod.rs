@@ -171,24 +171,18 @@ fn bare_key_at(text: &str, offset: usize) -> Option<String> {
     (!key.is_empty()).then_some(key)
 }
 
-/// The bounding box (m) of a wall's particles, `layers` deep at spacing `dx` (None when the
-/// shape lacks its keys).
-fn wall_bounds(w: &WallCfg, dx: f64, layers: u32) -> Option<(DVec2, DVec2)> {
+/// The bounding box (m) of a wall's particles, `layers` deep at spacing `dx`.
+fn wall_bounds(w: &WallCfg, dx: f64, layers: u32) -> (DVec2, DVec2) {
     let grow = layers as f64 * dx;
-    match w.shape {
-        WallShape::Container | WallShape::Box => {
-            let (min, max) = (DVec2::from(w.min?), DVec2::from(w.max?));
-            Some((min - grow, max + grow))
+    match &w.geom {
+        WallGeom::Container { min, max, .. } | WallGeom::Box { min, max } => {
+            (DVec2::from(*min) - grow, DVec2::from(*max) + grow)
         }
-        WallShape::Circle => {
-            let (c, r) = (DVec2::from(w.center?), w.radius?);
-            Some((c - r, c + r))
-        }
-        WallShape::Polyline => {
-            let pts = w.points.as_ref()?;
-            let lo = pts.iter().fold(DVec2::INFINITY, |a, p| a.min(DVec2::from(*p)));
-            let hi = pts.iter().fold(DVec2::NEG_INFINITY, |a, p| a.max(DVec2::from(*p)));
-            Some((lo - grow, hi + grow))
+        WallGeom::Circle { center, radius } => (DVec2::from(*center) - *radius, DVec2::from(*center) + *radius),
+        WallGeom::Polyline { points } => {
+            let lo = points.iter().fold(DVec2::INFINITY, |a, p| a.min(DVec2::from(*p)));
+            let hi = points.iter().fold(DVec2::NEG_INFINITY, |a, p| a.max(DVec2::from(*p)));
+            (lo - grow, hi + grow)
         }
     }
 }
@@ -287,7 +281,16 @@ impl SceneSource {
     pub fn parse(text: &str, file: &str) -> Result<Self, SceneError> {
         let scene: Scene = toml::from_str(text).map_err(|e| {
             let key = e.span().and_then(|s| key_at(text, s.start).or_else(|| bare_key_at(text, s.start)));
-            let message = e.message().trim().to_string();
+            let mut message = e.message().trim().to_string();
+            // A wall's or body's geometry lists only its shape's keys: add the table's own.
+            let own = match key.as_deref() {
+                Some(k) if k.starts_with("wall[") => Some("layers, velocity, side_velocity, moves"),
+                Some(k) if k.starts_with("body[") => Some("name, layers, motion, u_ref, d_ref, stream, average_from"),
+                _ => None,
+            };
+            if let Some(own) = own.filter(|_| message.starts_with("unknown field")) {
+                message = format!("{message} (for this shape), or {own}");
+            }
             SceneError {
                 file: file.to_string(),
                 position: e.span().map(|s| line_col(text, s.start)),
@@ -685,30 +688,15 @@ impl SceneSource {
 
     fn validate_wall(&self, k: usize, w: &WallCfg, h: f64) -> Result<(), SceneError> {
         let key = format!("wall[{k}]");
-        let need = |field: &str, ok: bool| {
-            if ok {
-                Ok(())
-            } else {
-                Err(self.error_at(
-                    &key,
-                    format!("`{key}`: a {} wall needs `{field}`", format!("{:?}", w.shape).to_lowercase()),
-                ))
-            }
-        };
-        match w.shape {
-            WallShape::Container | WallShape::Box => {
-                need("min", w.min.is_some())?;
-                need("max", w.max.is_some())?;
-                let (a, b) = (w.min.unwrap_or_default(), w.max.unwrap_or_default());
+        match &w.geom {
+            WallGeom::Container { min: a, max: b, .. } | WallGeom::Box { min: a, max: b } => {
                 if !(b[0] > a[0] && b[1] > a[1]) {
                     return Err(self
                         .error_at(&format!("{key}.max"), format!("`{key}.max` must exceed `{key}.min` on both axes")));
                 }
             }
-            WallShape::Circle => {
-                need("center", w.center.is_some())?;
-                need("radius", w.radius.is_some())?;
-                let r = w.radius.unwrap_or(0.0);
+            WallGeom::Circle { radius, .. } => {
+                let r = *radius;
                 if !(r > 0.0 && r.is_finite()) {
                     return Err(self.error_at(
                         &format!("{key}.radius"),
@@ -716,9 +704,8 @@ impl SceneSource {
                     ));
                 }
             }
-            WallShape::Polyline => {
-                need("points", w.points.is_some())?;
-                if w.points.as_ref().is_some_and(|p| p.len() < 2) {
+            WallGeom::Polyline { points } => {
+                if points.len() < 2 {
                     return Err(
                         self.error_at(&format!("{key}.points"), format!("`{key}.points` needs at least 2 vertices"))
                     );
@@ -731,8 +718,8 @@ impl SceneSource {
         }
         if let Some(sv) = &w.side_velocity {
             let k2 = format!("{key}.side_velocity");
-            if w.shape != WallShape::Container {
-                return Err(self.error_at(&k2, format!("`{k2}` is for containers; this wall is a {:?}", w.shape)));
+            if !matches!(w.geom, WallGeom::Container { .. }) {
+                return Err(self.error_at(&k2, format!("`{k2}` is for containers; this wall is a {}", w.geom.name())));
             }
             if w.moves {
                 return Err(self.error_at(
@@ -756,7 +743,8 @@ impl SceneSource {
         // unit mistake, refused. So the particles' bounding box, which sizes the cell grid, stays
         // within the domain grown by 10 h plus the walls' travel on closed axes.
         let s = &self.scene;
-        if let Some((lo, hi)) = wall_bounds(w, s.resolution.dx, w.layers_for(s.resolution.h_over_dx)) {
+        {
+            let (lo, hi) = wall_bounds(w, s.resolution.dx, w.layers_for(s.resolution.h_over_dx));
             // A moving wall may come within reach during the run: allow its travel too.
             let travel = if w.moves { DVec2::from(w.velocity).length() * s.time.end } else { 0.0 };
             let reach = (2.0 + 8.0) * h + travel;
@@ -910,23 +898,22 @@ impl Scene {
         let dx = self.resolution.dx;
         let wall = |w: &WallCfg| {
             let layers = w.layers_for(self.resolution.h_over_dx);
-            match w.shape {
-                WallShape::Container | WallShape::Box => {
-                    wall_bounds(w, dx, layers).map_or(0.0, |(lo, hi)| lattice_sites(lo, hi, dx))
+            match &w.geom {
+                WallGeom::Container { .. } | WallGeom::Box { .. } => {
+                    let (lo, hi) = wall_bounds(w, dx, layers);
+                    lattice_sites(lo, hi, dx)
                 }
-                WallShape::Circle => {
-                    let r = w.radius.unwrap_or(0.0) / dx + 1.0;
+                WallGeom::Circle { radius, .. } => {
+                    let r = radius / dx + 1.0;
                     std::f64::consts::PI * r * r
                 }
-                WallShape::Polyline => {
-                    let pts = w.points.as_deref().unwrap_or(&[]);
-                    let len: f64 = pts.windows(2).map(|s| DVec2::from(s[0]).distance(DVec2::from(s[1]))).sum();
+                WallGeom::Polyline { points } => {
+                    let len: f64 = points.windows(2).map(|s| DVec2::from(s[0]).distance(DVec2::from(s[1]))).sum();
                     (len / dx + 2.0 * layers as f64 + 1.0) * layers as f64
                 }
             }
         };
-        let bodies: f64 =
-            self.bodies.iter().filter_map(geometry::body_bounds).map(|(lo, hi)| lattice_sites(lo, hi, dx)).sum();
+        let bodies: f64 = self.bodies.iter().map(geometry::body_bounds).map(|(lo, hi)| lattice_sites(lo, hi, dx)).sum();
         self.walls.iter().map(wall).sum::<f64>() + bodies
     }
 

@@ -265,18 +265,52 @@ fn is_zero(x: &f64) -> bool {
     *x == 0.0
 }
 
-/// Wall shapes.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum WallShape {
+/// A wall's geometry: `shape` and that shape's own keys (the other shapes' keys are refused
+/// as unknown).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum WallGeom {
     /// Layers outside the sides of the rectangle `[min, max]` (a tank or channel).
-    Container,
+    Container {
+        /// Lower corner (m).
+        min: [f64; 2],
+        /// Upper corner (m).
+        max: [f64; 2],
+        /// The sides that get a wall (default: all four).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        sides: Option<Vec<Side>>,
+    },
     /// A solid rectangle `[min, max]` (an obstacle).
-    Box,
+    Box {
+        /// Lower corner (m).
+        min: [f64; 2],
+        /// Upper corner (m).
+        max: [f64; 2],
+    },
     /// A solid disk of `radius` about `center`.
-    Circle,
+    Circle {
+        /// Centre (m).
+        center: [f64; 2],
+        /// Radius (m).
+        radius: f64,
+    },
     /// Layers along the polyline `points`, on the right of the direction of travel.
-    Polyline,
+    Polyline {
+        /// Vertices (m).
+        points: Vec<[f64; 2]>,
+    },
+}
+
+impl WallGeom {
+    /// The shape's name as the scene file writes it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            WallGeom::Container { .. } => "container",
+            WallGeom::Box { .. } => "box",
+            WallGeom::Circle { .. } => "circle",
+            WallGeom::Polyline { .. } => "polyline",
+        }
+    }
 }
 
 /// The sides of a container.
@@ -323,30 +357,13 @@ impl SideVelocity {
     }
 }
 
-/// `[[wall]]`.
+/// `[[wall]]`. (Unknown keys are refused by the flattened geometry, which sees every key the
+/// wall's own fields do not take: serde cannot combine `deny_unknown_fields` with `flatten`.)
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
 pub struct WallCfg {
-    /// The shape.
-    pub shape: WallShape,
-    /// Lower corner (container, box) (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub min: Option<[f64; 2]>,
-    /// Upper corner (container, box) (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max: Option<[f64; 2]>,
-    /// Container sides that get a wall (default: all four).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sides: Option<Vec<Side>>,
-    /// Centre (circle) (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub center: Option<[f64; 2]>,
-    /// Radius (circle) (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub radius: Option<f64>,
-    /// Vertices (polyline) (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub points: Option<Vec<[f64; 2]>>,
+    /// The shape and its keys.
+    #[serde(flatten)]
+    pub geom: WallGeom,
     /// Number of particle layers (the wall's thickness in units of dx). Default: enough to
     /// cover the kernel support, `ceil(2 h/dx)` (3 at h/dx 1.3), so it follows `h_over_dx`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -368,14 +385,17 @@ pub struct WallCfg {
 impl WallCfg {
     /// A container's sides that get a wall: `sides`, or all four.
     pub fn sides_or_all(&self) -> Vec<Side> {
-        self.sides.clone().unwrap_or_else(|| vec![Side::Bottom, Side::Top, Side::Left, Side::Right])
+        match &self.geom {
+            WallGeom::Container { sides: Some(s), .. } => s.clone(),
+            _ => vec![Side::Bottom, Side::Top, Side::Left, Side::Right],
+        }
     }
 
     /// The prescribed velocity (m/s) of the wall particle at `x`: the side's own velocity on a
     /// container side that has one (points beyond the top or bottom edge belong to that side,
     /// corners included), else `velocity`.
     pub fn velocity_at(&self, x: [f64; 2]) -> [f64; 2] {
-        let (Some(sv), Some(min), Some(max)) = (self.side_velocity, self.min, self.max) else {
+        let (Some(sv), WallGeom::Container { min, max, .. }) = (self.side_velocity, &self.geom) else {
             return self.velocity;
         };
         let side = if x[1] > max[1] {
@@ -613,16 +633,40 @@ impl ZoneCfg {
     }
 }
 
-/// Body shapes.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum BodyShape {
+/// A body's geometry: `shape` and that shape's own keys.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum BodyGeom {
     /// A disk of `radius` about `center`.
-    Circle,
+    Circle {
+        /// Centre (m).
+        center: [f64; 2],
+        /// Radius (m).
+        radius: f64,
+    },
     /// The rectangle `[min, max]`.
-    Box,
+    Box {
+        /// Lower corner (m).
+        min: [f64; 2],
+        /// Upper corner (m).
+        max: [f64; 2],
+    },
     /// The simple polygon through `points` (either orientation; closed automatically).
-    Polygon,
+    Polygon {
+        /// Vertices (m).
+        points: Vec<[f64; 2]>,
+    },
+}
+
+impl BodyGeom {
+    /// The shape's name as the scene file writes it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            BodyGeom::Circle { .. } => "circle",
+            BodyGeom::Box { .. } => "box",
+            BodyGeom::Polygon { .. } => "polygon",
+        }
+    }
 }
 
 /// How a body's translation velocity evolves.
@@ -663,29 +707,15 @@ pub struct MotionCfg {
 }
 
 /// `[[body]]`: a solid body of wall particles (the same wall treatment as `[[wall]]`) with a
-/// prescribed motion, whose force and moment from the fluid are measured.
+/// prescribed motion, whose force and moment from the fluid are measured. (Unknown keys are
+/// refused by the flattened geometry, as for walls.)
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
 pub struct BodyCfg {
     /// Name: the metrics columns `body.NAME.fx`, `.fy`, `.cd`, `.cl` and zones' `body`.
     pub name: String,
-    /// The shape.
-    pub shape: BodyShape,
-    /// Centre (circle) (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub center: Option<[f64; 2]>,
-    /// Radius (circle) (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub radius: Option<f64>,
-    /// Lower corner (box) (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub min: Option<[f64; 2]>,
-    /// Upper corner (box) (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max: Option<[f64; 2]>,
-    /// Vertices (polygon) (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub points: Option<Vec<[f64; 2]>>,
+    /// The shape and its keys.
+    #[serde(flatten)]
+    pub geom: BodyGeom,
     /// Particle layers inside the surface (default: enough for the kernel support,
     /// `ceil(2 h/dx)`; a thinner body is filled).
     #[serde(default, skip_serializing_if = "Option::is_none")]
