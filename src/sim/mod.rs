@@ -84,8 +84,26 @@ pub struct StageTimes {
     pub integrate: f64,
     /// Stability check.
     pub check: f64,
-    /// Splitting and coalescing (tag, mutate, and the neighbour and rate rebuild it causes).
+    /// Splitting and coalescing (tag and mutate; the neighbour rebuild a pass causes counts
+    /// as `neighbours`).
     pub refine: f64,
+}
+
+/// Times the stages of a step: each `lap` adds the time since the last lap (or the start) to a
+/// stage's total.
+struct Stopwatch(Instant);
+
+impl Stopwatch {
+    fn start() -> Self {
+        Stopwatch(Instant::now())
+    }
+
+    /// Adds the time since the last lap to `total` (s) and starts the next lap.
+    fn lap(&mut self, total: &mut f64) {
+        let now = Instant::now();
+        *total += (now - self.0).as_secs_f64();
+        self.0 = now;
+    }
 }
 
 impl StageTimes {
@@ -295,7 +313,7 @@ impl Simulation {
     }
 
     fn sort_and_find_neighbours(&mut self, resort: bool, t: &mut StageTimes) {
-        let t0 = Instant::now();
+        let mut sw = Stopwatch::start();
         // Stale once some particle has moved half the skin (or the particle set changed).
         let stale = resort || 4.0 * self.moved2_since_build() >= self.margin_built * self.margin_built;
         if stale {
@@ -314,13 +332,13 @@ impl Simulation {
             self.margin_built = margin;
             self.neighbour_builds += 1;
         }
-        t.neighbours += t0.elapsed().as_secs_f64();
+        sw.lap(&mut t.neighbours);
     }
 
     /// Equation of state, wall extrapolation (walls accelerated as at time `at`), rates and
     /// body loads.
     fn evaluate_rates(&mut self, t: &mut StageTimes, at: f64) {
-        let t0 = Instant::now();
+        let mut sw = Stopwatch::start();
         let eos = self.params.eos;
         {
             use rayon::prelude::*;
@@ -351,8 +369,7 @@ impl Simulation {
             self.params.body_force.unwrap_or(DVec2::ZERO),
             &wall_accel,
         );
-        let t1 = Instant::now();
-        t.boundary += (t1 - t0).as_secs_f64();
+        sw.lap(&mut t.boundary);
         let rp = self.rate_params();
         rates::evaluate(&mut self.parts, &self.nbrs, &self.params.domain, &rp);
         if !self.params.bodies.is_empty() {
@@ -364,7 +381,7 @@ impl Simulation {
                 .collect();
             self.loads = forces::group_loads(&self.parts, &self.nbrs, &self.params.domain, &rp, &groups);
         }
-        t.rates += t1.elapsed().as_secs_f64();
+        sw.lap(&mut t.rates);
         let fluid_pairs: usize =
             (0..self.parts.len()).filter(|&i| self.parts.kind[i] == Kind::Fluid).map(|i| self.nbrs.of(i).len()).sum();
         self.interactions += fluid_pairs as u64;
@@ -497,11 +514,11 @@ impl Simulation {
         if !due {
             return;
         }
-        let t0 = Instant::now();
+        let mut sw = Stopwatch::start();
         let c = refinement::refine(&mut self.parts, &self.nbrs, &self.params.domain, &self.params.kernel, rp);
         self.last_refine_step = Some(self.steps);
         self.zones_edited = false;
-        t.refine += t0.elapsed().as_secs_f64();
+        sw.lap(&mut t.refine);
         if c.splits + c.merges > 0 {
             // This rebuild stands for the next step's: a re-sort due then is made now.
             let resort = self.take_resort();
@@ -574,7 +591,7 @@ impl Simulation {
 
     fn step_inner(&mut self) -> Result<(), SimError> {
         let mut t = StageTimes::default();
-        let t0 = Instant::now();
+        let mut sw = Stopwatch::start();
         let lim = integrate::dt_limits(&self.parts, self.params.cfl, self.params.eos.c0, self.params.nu);
         let dt = lim.dt();
         // A collapsing step is an instability, not a run that never ends: stop, before moving
@@ -603,20 +620,19 @@ impl Simulation {
         }
         integrate::kick_drift_predict(&mut self.parts, dt, &self.params.domain);
         let moved = self.move_rigid(self.time, dt);
-        t.integrate += t0.elapsed().as_secs_f64();
+        sw.lap(&mut t.integrate);
 
         let resort = self.take_resort();
         self.sort_and_find_neighbours(resort, &mut t);
         self.evaluate_rates(&mut t, self.time + dt);
 
-        let t1 = Instant::now();
+        let mut sw = Stopwatch::start();
         integrate::final_kick(&mut self.parts, dt);
-        t.integrate += t1.elapsed().as_secs_f64();
+        sw.lap(&mut t.integrate);
         self.time += dt;
         self.steps += 1;
         self.last_dt = lim;
 
-        let t2 = Instant::now();
         let margin = 4.0 * kernel::SUPPORT * self.parts.h_max();
         let bad = diagnostics::check_stability(
             &self.parts,
@@ -625,7 +641,7 @@ impl Simulation {
             self.params.density_bound,
             margin,
         );
-        t.check += t2.elapsed().as_secs_f64();
+        sw.lap(&mut t.check);
         if bad.is_none() {
             self.move_attached_zones(&moved);
             self.refine_pass(&mut t, false);

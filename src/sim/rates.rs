@@ -15,7 +15,7 @@ use super::kernel::{Kernel, pair_radius};
 use super::momentum::{pressure_coeff, viscous_coeff};
 use super::neighbors::NeighborList;
 use super::particles::{Kind, Particles};
-use super::shifting::{SHIFT_CAP, ShiftModel, ShiftParams};
+use super::shifting::{self, ShiftModel, ShiftParams};
 use glam::DVec2;
 use rayon::prelude::*;
 
@@ -65,7 +65,6 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
     let (c0, g) = (rp.c0, rp.g);
     let sp =
         rp.shift.unwrap_or(ShiftParams { model: ShiftModel::Fickian, a: 0.0, beta: 0.0, u_ref: 0.0, surface_c: 0.0 });
-    let xu = sp.model == ShiftModel::Xu;
     let out = a.par_iter_mut().zip(drho.par_iter_mut()).zip(shift.par_iter_mut());
     out.enumerate().with_min_len(128).for_each(|(i, ((ai, di), si))| {
         if kind[i] != Kind::Fluid {
@@ -103,15 +102,9 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
                 d_dif += diffusion_term(vol_j, rhoi, rhoj, r2, f_hj, hi);
             }
             if SHIFT {
-                // Mean-h pair kernel (see shifting.rs); the same as h_i for equal sizes.
-                let hb = 0.5 * (hi + hj);
-                c_sum += vol_j * kernel.w(r, hb);
-                if xu {
-                    grad_c += vol_j / (r2 * r) * d;
-                } else {
-                    let f_hb = if hj == hi { f_hi } else { kernel.f(r, hb) };
-                    grad_c += vol_j * f_hb * d;
-                }
+                let (c, g) = shifting::pair_terms(&kernel, sp.model, vol_j, d, r2, r, hi, hj, f_hi);
+                c_sum += c;
+                grad_c += g;
             }
             acc_p += pressure_coeff(m[j], rhoi, rhoj, pi, p[j], f_hi, f_hj) * d;
             if VISC {
@@ -121,17 +114,6 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         }
         *di = d_div + if DIFF { xi * hi * c0 * d_dif } else { 0.0 };
         *ai = acc_p + acc_v + g;
-        *si = if !SHIFT || c_sum < sp.surface_c {
-            DVec2::ZERO
-        } else if xu {
-            sp.beta * sp.u_ref * grad_c
-        } else {
-            -sp.a * hi * sp.u_ref * grad_c
-        };
-        // A near pair (1/r^2 in Xu's term) must not fling a particle (shifting.rs, SHIFT_CAP).
-        let cap = SHIFT_CAP * sp.u_ref;
-        if SHIFT && si.length_squared() > cap * cap {
-            *si *= cap / si.length();
-        }
+        *si = if SHIFT { shifting::shift_velocity(&sp, c_sum, grad_c, hi) } else { DVec2::ZERO };
     });
 }

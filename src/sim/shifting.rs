@@ -40,6 +40,8 @@
 //! the uncapped run); a cap at `u_ref` did (max-speed decay 0.88% became 1.22% from the
 //! jittered start).
 
+use crate::sim::kernel::Kernel;
+use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 /// Largest shifting speed, in units of the reference speed `u_ref`.
@@ -101,3 +103,49 @@ pub const BETA_DEFAULT: f64 = 0.3;
 /// Kernel-sum threshold for "near a free surface": 0.9 of a full support (a particle in the
 /// bulk of a lattice has `C` within 1% of 1 for both kernels at h/dx >= 1.3).
 pub const SURFACE_C: f64 = 0.9;
+
+/// One neighbour's terms of particle i's shifting sums (called inside the rate pass's pair loop,
+/// so the sums cost no pass of their own): its share of the kernel sum `C_i`,
+/// `V_j W(r, hbar_ij)`, and of the model's gradient sum, `V_j gradW(x_ij, hbar_ij)` (Fickian) or
+/// `V_j x_ij / r^3` (Xu). `d = x_i - x_j`, `r2 = |d|^2`, `r = |d|`; `f_hi` is `F(r, h_i)`,
+/// reused when the two smoothing lengths are equal.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn pair_terms(
+    kernel: &Kernel,
+    model: ShiftModel,
+    vol_j: f64,
+    d: DVec2,
+    r2: f64,
+    r: f64,
+    hi: f64,
+    hj: f64,
+    f_hi: f64,
+) -> (f64, DVec2) {
+    // Mean-h pair kernel; the same as h_i for equal sizes.
+    let hb = 0.5 * (hi + hj);
+    let c = vol_j * kernel.w(r, hb);
+    let g = match model {
+        ShiftModel::Xu => vol_j / (r2 * r) * d,
+        ShiftModel::Fickian => {
+            let f_hb = if hj == hi { f_hi } else { kernel.f(r, hb) };
+            vol_j * f_hb * d
+        }
+    };
+    (c, g)
+}
+
+/// Particle i's shifting velocity (m/s) from its sums: zero near a free surface (`c_sum`
+/// below `surface_c`), else `beta u_ref grad` (Xu) or `-A h_i u_ref grad` (Fickian), capped at
+/// [`SHIFT_CAP`] `u_ref`.
+pub fn shift_velocity(sp: &ShiftParams, c_sum: f64, grad: DVec2, hi: f64) -> DVec2 {
+    if c_sum < sp.surface_c {
+        return DVec2::ZERO;
+    }
+    let s = match sp.model {
+        ShiftModel::Xu => sp.beta * sp.u_ref * grad,
+        ShiftModel::Fickian => -sp.a * hi * sp.u_ref * grad,
+    };
+    let cap = SHIFT_CAP * sp.u_ref;
+    if s.length_squared() > cap * cap { s * (cap / s.length()) } else { s }
+}
