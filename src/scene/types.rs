@@ -658,17 +658,6 @@ pub enum BodyGeom {
     },
 }
 
-impl BodyGeom {
-    /// The shape's name as the scene file writes it.
-    pub fn name(&self) -> &'static str {
-        match self {
-            BodyGeom::Circle { .. } => "circle",
-            BodyGeom::Box { .. } => "box",
-            BodyGeom::Polygon { .. } => "polygon",
-        }
-    }
-}
-
 /// How a body's translation velocity evolves.
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
