@@ -84,7 +84,8 @@ impl Scene {
 }
 
 impl SceneSource {
-    /// Checks the `[[body]]` tables.
+    /// Checks the `[[body]]` tables (names, shapes, layers, motion, references), then the
+    /// probes.
     pub(super) fn validate_bodies(&self) -> Result<(), SceneError> {
         let s = &self.scene;
         for (k, b) in s.bodies.iter().enumerate() {
@@ -126,67 +127,7 @@ impl SceneSource {
                 }
             }
             self.check_layers(&key, b.layers)?;
-            let m = &b.motion;
-            let mkey = "motion";
-            if !m.angular_velocity.is_finite() {
-                return err(&format!("{mkey}.angular_velocity"), "expected a finite angular velocity (rad/s)".into());
-            }
-            let unused = |field: &str, set: bool| {
-                if set {
-                    err(
-                        &format!("{mkey}.{field}"),
-                        format!("`{key}.{mkey}.{field}` is not used by law = {:?}", m.law).to_lowercase(),
-                    )
-                } else {
-                    Ok(())
-                }
-            };
-            match m.law {
-                MotionLaw::Fixed => {
-                    unused("velocity", m.velocity.is_some())?;
-                    unused("ramp", m.ramp.is_some())?;
-                    unused("table", m.table.is_some())?;
-                }
-                MotionLaw::Ramp => {
-                    unused("table", m.table.is_some())?;
-                    if m.velocity.is_none() {
-                        return err(mkey, format!("`{key}.{mkey}`: law = \"ramp\" needs `velocity` (m/s)"));
-                    }
-                    let r = m.ramp.unwrap_or(f64::NAN);
-                    if !(r > 0.0 && r.is_finite()) {
-                        return err(
-                            &format!("{mkey}.ramp"),
-                            format!("`{key}.{mkey}.ramp`: law = \"ramp\" needs a positive start time `ramp` (s)"),
-                        );
-                    }
-                }
-                MotionLaw::Spheric6 => {
-                    unused("table", m.table.is_some())?;
-                    unused("ramp", m.ramp.is_some())?;
-                }
-                MotionLaw::Table => {
-                    unused("velocity", m.velocity.is_some())?;
-                    unused("ramp", m.ramp.is_some())?;
-                    let rows = m.table.as_deref().unwrap_or(&[]);
-                    if rows.is_empty() {
-                        return err(
-                            mkey,
-                            format!("`{key}.{mkey}`: law = \"table\" needs `table = [[t, vx, vy], ...]`"),
-                        );
-                    }
-                    if let Some(i) = rows.windows(2).position(|w| w[1][0] <= w[0][0]) {
-                        return err(
-                            &format!("{mkey}.table"),
-                            format!(
-                                "`{key}.{mkey}.table` row {}: t = {} must exceed the previous row's t = {}",
-                                i + 1,
-                                rows[i + 1][0],
-                                rows[i][0]
-                            ),
-                        );
-                    }
-                }
-            }
+            self.validate_motion(&key, &b.motion)?;
             if let Some(u) = b.u_ref
                 && u <= 0.0
             {
@@ -213,6 +154,12 @@ impl SceneSource {
             }
             self.check_body_stays_inside(k, b)?;
         }
+        self.validate_probes()
+    }
+
+    /// Checks the `[[probe]]` tables: names, point counts, sampling interval, body.
+    fn validate_probes(&self) -> Result<(), SceneError> {
+        let s = &self.scene;
         for (k, pr) in s.probes.iter().enumerate() {
             let key = format!("probe[{k}]");
             if !is_plain_name(&pr.name) {
@@ -240,6 +187,69 @@ impl SceneSource {
                 && s.body_group(name).is_none()
             {
                 return Err(self.error_at(&format!("{key}.body"), format!("`{key}.body` = {name:?}: no such body")));
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks a body's `[body.motion]`: the keys its law needs, and none it does not use.
+    fn validate_motion(&self, key: &str, m: &super::types::MotionCfg) -> Result<(), SceneError> {
+        let err = |field: &str, msg: String| Err(self.error_at(&format!("{key}.{field}"), msg));
+        let mkey = "motion";
+        if !m.angular_velocity.is_finite() {
+            return err(&format!("{mkey}.angular_velocity"), "expected a finite angular velocity (rad/s)".into());
+        }
+        let unused = |field: &str, set: bool| {
+            if set {
+                err(
+                    &format!("{mkey}.{field}"),
+                    format!("`{key}.{mkey}.{field}` is not used by law = {:?}", m.law).to_lowercase(),
+                )
+            } else {
+                Ok(())
+            }
+        };
+        match m.law {
+            MotionLaw::Fixed => {
+                unused("velocity", m.velocity.is_some())?;
+                unused("ramp", m.ramp.is_some())?;
+                unused("table", m.table.is_some())?;
+            }
+            MotionLaw::Ramp => {
+                unused("table", m.table.is_some())?;
+                if m.velocity.is_none() {
+                    return err(mkey, format!("`{key}.{mkey}`: law = \"ramp\" needs `velocity` (m/s)"));
+                }
+                let r = m.ramp.unwrap_or(f64::NAN);
+                if !(r > 0.0 && r.is_finite()) {
+                    return err(
+                        &format!("{mkey}.ramp"),
+                        format!("`{key}.{mkey}.ramp`: law = \"ramp\" needs a positive start time `ramp` (s)"),
+                    );
+                }
+            }
+            MotionLaw::Spheric6 => {
+                unused("table", m.table.is_some())?;
+                unused("ramp", m.ramp.is_some())?;
+            }
+            MotionLaw::Table => {
+                unused("velocity", m.velocity.is_some())?;
+                unused("ramp", m.ramp.is_some())?;
+                let rows = m.table.as_deref().unwrap_or(&[]);
+                if rows.is_empty() {
+                    return err(mkey, format!("`{key}.{mkey}`: law = \"table\" needs `table = [[t, vx, vy], ...]`"));
+                }
+                if let Some(i) = rows.windows(2).position(|w| w[1][0] <= w[0][0]) {
+                    return err(
+                        &format!("{mkey}.table"),
+                        format!(
+                            "`{key}.{mkey}.table` row {}: t = {} must exceed the previous row's t = {}",
+                            i + 1,
+                            rows[i + 1][0],
+                            rows[i][0]
+                        ),
+                    );
+                }
             }
         }
         Ok(())
