@@ -120,6 +120,61 @@ fn value_text(v: &toml::Value) -> Option<String> {
     }
 }
 
+/// A grid as the product of its axes, in key order: each point a list of `(key, value text)`.
+fn grid_points(
+    grid: &BTreeMap<String, Vec<toml::Value>>,
+    err: &dyn Fn(String) -> SceneError,
+) -> Result<Vec<Vec<(String, String)>>, SceneError> {
+    let mut points: Vec<Vec<(String, String)>> = vec![vec![]];
+    for (k, vs) in grid {
+        if vs.is_empty() {
+            return Err(err(format!("grid `{k}`: expected at least one value")));
+        }
+        let mut next = Vec::new();
+        for p in &points {
+            for v in vs {
+                let t = value_text(v)
+                    .ok_or_else(|| err(format!("grid `{k}`: expected numbers or names, found {}", v.type_str())))?;
+                let mut q = p.clone();
+                q.push((k.clone(), t));
+                next.push(q);
+            }
+        }
+        points = next;
+    }
+    Ok(points)
+}
+
+/// A configuration's overrides at one grid point: its `set`, then the point's values, then the
+/// `[quick]` table's (each later one replacing an earlier value of the same key).
+fn point_sets(
+    set: &BTreeMap<String, toml::Value>,
+    point: &[(String, String)],
+    quick: Option<&QuickCfg>,
+    err: &dyn Fn(String) -> SceneError,
+    quick_err: &dyn Fn(String) -> SceneError,
+) -> Result<Vec<(String, String)>, SceneError> {
+    let mut sets: Vec<(String, String)> = Vec::new();
+    let mut put = |k: &str, t: String| {
+        sets.retain(|(sk, _)| sk != k);
+        sets.push((k.to_string(), t));
+    };
+    for (k, v) in set {
+        let t = value_text(v)
+            .ok_or_else(|| err(format!("set `{k}`: expected a number or a name, found {}", v.type_str())))?;
+        put(k, t);
+    }
+    for (k, v) in point {
+        put(k, v.clone());
+    }
+    for (k, v) in quick.map(|q| &q.set).into_iter().flatten() {
+        let t = value_text(v)
+            .ok_or_else(|| quick_err(format!("`{k}`: expected a number or a name, found {}", v.type_str())))?;
+        put(k, t);
+    }
+    Ok(sets)
+}
+
 /// The last segment of a dotted key (`physics.density_diffusion.xi` -> `xi`), for names.
 fn short_key(key: &str) -> &str {
     key.rsplit('.').next().unwrap_or(key)
@@ -187,52 +242,9 @@ impl Sweep {
             }
             let mut grid = cfg.grid.clone();
             grid.extend(c.grid.clone());
-            for (k, vs) in &grid {
-                if vs.is_empty() {
-                    return Err(err(format!("grid `{k}`: expected at least one value")));
-                }
-            }
-            // The grid as a product, in key order.
-            let mut points: Vec<Vec<(String, String)>> = vec![vec![]];
-            for (k, vs) in &grid {
-                let mut next = Vec::new();
-                for p in &points {
-                    for v in vs {
-                        let t = value_text(v).ok_or_else(|| {
-                            err(format!("grid `{k}`: expected numbers or names, found {}", v.type_str()))
-                        })?;
-                        let mut q = p.clone();
-                        q.push((k.clone(), t));
-                        next.push(q);
-                    }
-                }
-                points = next;
-            }
-            for p in points {
-                let mut sets: Vec<(String, String)> = Vec::new();
-                for (k, v) in &c.set {
-                    let t = value_text(v).ok_or_else(|| {
-                        err(format!("set `{k}`: expected a number or a name, found {}", v.type_str()))
-                    })?;
-                    sets.push((k.clone(), t));
-                }
-                for (k, v) in &p {
-                    sets.retain(|(sk, _)| sk != k);
-                    sets.push((k.clone(), v.clone()));
-                }
-                if let Some(q) = &quick_cfg {
-                    for (k, v) in &q.set {
-                        let t = value_text(v).ok_or_else(|| {
-                            at(
-                                None,
-                                Some("quick.set"),
-                                format!("`{k}`: expected a number or a name, found {}", v.type_str()),
-                            )
-                        })?;
-                        sets.retain(|(sk, _)| sk != k);
-                        sets.push((k.clone(), t));
-                    }
-                }
+            let quick_err = |m: String| at(None, Some("quick.set"), m);
+            for p in grid_points(&grid, &err)? {
+                let sets = point_sets(&c.set, &p, quick_cfg.as_ref(), &err, &quick_err)?;
                 for (k, _) in &sets {
                     if params::param(k).is_none() {
                         return Err(err(format!("`{k}` is not a declared parameter (see `vrsph params`)")));
