@@ -9,6 +9,19 @@ impl ExplorerApp {
         ui.heading(&s.scene.scene.name);
         ui.label(unwrap_paragraphs(&s.scene.scene.description));
         ui.separator();
+        self.probe_section(ui, &s);
+        self.bodies_section(ui, &s);
+        self.errors_section(ui, &s);
+        ui.separator();
+        self.plots_section(ui, &s);
+        ui.separator();
+        ui.collapsing("Help", |ui| {
+            ui.label("space: play / pause\ns: single step\nr: reset\nf: fit the domain\nwheel: zoom, right or middle drag: pan\nleft drag: move a zone (Select), or draw one (Draw box / circle)\nhover: inspect a particle");
+        });
+    }
+
+    /// The particle under the cursor.
+    fn probe_section(&self, ui: &mut egui::Ui, s: &Snapshot) {
         ui.heading("Particle under the cursor");
         match &s.probe {
             Some(p) => {
@@ -42,6 +55,10 @@ impl ExplorerApp {
                 ui.weak("hover a particle");
             }
         }
+    }
+
+    /// Each body's drag and lift coefficients, force and moment.
+    fn bodies_section(&self, ui: &mut egui::Ui, s: &Snapshot) {
         if !s.bodies.is_empty() {
             ui.separator();
             ui.heading("Bodies");
@@ -60,6 +77,10 @@ impl ExplorerApp {
                 }
             });
         }
+    }
+
+    /// The errors against the analytic solution.
+    fn errors_section(&self, ui: &mut egui::Ui, s: &Snapshot) {
         if let Some(e) = &s.errors {
             ui.separator();
             ui.heading("Error against the analytic solution");
@@ -71,7 +92,10 @@ impl ExplorerApp {
                 }
             });
         }
-        ui.separator();
+    }
+
+    /// Kinetic energy, particle count, error and each body's coefficients against time.
+    fn plots_section(&self, ui: &mut egui::Ui, s: &Snapshot) {
         ui.heading("Plots");
         let h = &self.history;
         let series = |y: &[f64]| -> Vec<[f64; 2]> {
@@ -106,9 +130,5 @@ impl ExplorerApp {
                     p.line(egui_plot::Line::new("C_L", egui_plot::PlotPoints::from(line(1))));
                 });
         }
-        ui.separator();
-        ui.collapsing("Help", |ui| {
-            ui.label("space: play / pause\ns: single step\nr: reset\nf: fit the domain\nwheel: zoom, right or middle drag: pan\nleft drag: move a zone (Select), or draw one (Draw box / circle)\nhover: inspect a particle");
-        });
     }
 }
