@@ -24,6 +24,8 @@ fn momentum_rate(p: &Particles) -> (DVec2, f64) {
 
 #[test]
 fn pressure_term_conserves_momentum_with_mixed_h() {
+    // Conservation law: the pressure term (eq. 6) is pairwise antisymmetric, so sum m_i a_i = 0 to round-off
+    // for random positions, pressures and smoothing lengths (h ratio 3), with both kernels.
     let mut rng = Rng(3);
     for kind in [KernelKind::WendlandC2, KernelKind::CubicSpline] {
         let mut p = random_particles(600, 1.0, 0.03, 3.0, &mut rng);
@@ -44,6 +46,8 @@ fn pressure_term_conserves_momentum_with_mixed_h() {
 
 #[test]
 fn viscosity_conserves_momentum_and_dissipates() {
+    // Conservation law and the second law: the viscous term (eq. 7) conserves momentum to round-off
+    // and never raises the kinetic energy.
     let mut rng = Rng(5);
     let mut p = random_particles(600, 1.0, 0.03, 3.0, &mut rng);
     for i in 0..p.len() {
@@ -120,6 +124,7 @@ fn diffusion_alone_smooths_a_density_bump_and_conserves_mass() {
 
 #[test]
 fn vorticity_of_solid_body_rotation_is_twice_the_rate() {
+    // Analytic: a solid-body rotation at rate W has vorticity 2 W everywhere in the interior.
     let src = scene(
         r#"
 version = 1

@@ -35,6 +35,8 @@ fn same_with_one_and_two_threads(name: &str, src: &SceneSource, steps: usize) ->
 
 #[test]
 fn bitwise_equal_with_one_and_two_threads() {
+    // Determinism: the same case gives bit-identical states with one and two threads (dam break;
+    // jittered Taylor-Green with Xu shifting).
     same_with_one_and_two_threads("dam break", &case("dam_break.toml", &["resolution.dx=0.02"]), 60);
     let xu = case("taylor_green.toml", &["resolution.dx=0.04", "physics.shifting.model=xu", "physics.shifting.beta=1"]);
     assert!(xu.scene.physics.shifting.is_some());

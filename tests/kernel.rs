@@ -26,6 +26,7 @@ fn moments(k: &Kernel, h: f64, n: usize) -> (f64, f64, f64, f64) {
 
 #[test]
 fn normalisation_and_gradient_moments() {
+    // Analytic moments: int W = 1 and -int x_a dW/dx_b = delta_ab for every h (quadrature).
     for kind in [KernelKind::WendlandC2, KernelKind::CubicSpline] {
         let k = Kernel::new(kind);
         for h in [0.01, 0.5, 2.0] {
@@ -42,6 +43,7 @@ fn normalisation_and_gradient_moments() {
 
 #[test]
 fn gradient_factor_matches_finite_difference() {
+    // Oracle: dW/dr against a central finite difference of W; F = (dW/dr)/r is never positive.
     for kind in [KernelKind::WendlandC2, KernelKind::CubicSpline] {
         let k = Kernel::new(kind);
         let h = 0.7;
@@ -58,6 +60,7 @@ fn gradient_factor_matches_finite_difference() {
 
 #[test]
 fn compact_support_and_self_value() {
+    // Definition: W and F vanish from r = 2h on; W(0, h) is the kernel's w0(h); F(0) is finite.
     for kind in [KernelKind::WendlandC2, KernelKind::CubicSpline] {
         let k = Kernel::new(kind);
         let h = 1.3;

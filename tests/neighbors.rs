@@ -28,6 +28,8 @@ fn sorted(nl: &vrsph::sim::neighbors::NeighborList, n: usize) -> Vec<Vec<u32>> {
 
 #[test]
 fn matches_brute_force_periodic_mixed_h() {
+    // Oracle: the cell-list and class-grid lists equal an O(N^2) search over periodic images, h
+    // ratios 1 to 8.
     let mut rng = Rng(7);
     for &(n, ratio) in &[(300, 1.0), (500, 3.0), (400, 8.0)] {
         let p = random_particles(n, 1.0, 0.02, ratio, &mut rng);
@@ -38,6 +40,7 @@ fn matches_brute_force_periodic_mixed_h() {
 
 #[test]
 fn matches_brute_force_closed_and_with_walls() {
+    // Oracle: the same on a closed domain with a row of wall particles.
     let mut rng = Rng(11);
     let mut p = random_particles(400, 1.0, 0.03, 2.0, &mut rng);
     for k in 0..100 {

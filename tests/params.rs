@@ -24,6 +24,8 @@ fn another_value(d: &ParamDecl, current: Option<ParamValue>) -> ParamValue {
 
 #[test]
 fn every_live_key_reaches_the_running_simulation() {
+    // One table: every live key changed in a running simulation gives the parameters a rebuild
+    // from the changed scene would give.
     let live: Vec<&ParamDecl> = PARAMS.iter().filter(|d| d.live).collect();
     assert!(live.len() >= 8, "{} live keys", live.len());
     for file in ["taylor_green.toml", "dam_break.toml", "poiseuille.toml", "taylor_green_refined.toml"] {

@@ -27,6 +27,8 @@ fn run_errors(src: &SceneSource, t_end: f64, round_f32: bool) -> std::collection
 
 #[test]
 fn round_off_is_far_below_discretisation_error() {
+    // Round-off against discretisation: rounding the state to f32 every step moves the analytic
+    // L2 error by less than 1e-4 of itself, so f64 round-off is not what limits accuracy.
     let pois = narrow_poiseuille(case("poiseuille.toml", &[]));
     let tg = case("taylor_green.toml", &[]); // 100 x 100, the finest TG resolution tested
     for (name, src, t) in [("poiseuille", &pois, 0.05), ("taylor_green", &tg, 0.02)] {

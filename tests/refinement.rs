@@ -11,6 +11,8 @@ use vrsph::sim::refinement::zones::{Zone, ZoneShape};
 
 #[test]
 fn published_weights_cubic_hex_centre() {
+    // Literature: the split masses of Vacondio et al. 2013 (cubic spline, hexagon + centre,
+    // eps 0.4, alpha 0.9): vertices 0.1368823, centre 0.1787058.
     let r = SplitRule::solve(&Kernel::new(KernelKind::CubicSpline), Pattern::HexCentre, 0.4, 0.9);
     eprintln!("lambda = {:?}, E/int Wp^2 = {:.3e}", r.lambda, r.error_rel);
     let (lv, lc) = (r.lambda[0], r.lambda[6]);

@@ -160,6 +160,8 @@ fn two_resolution_lattice_with_an_h_jump_is_reported() {
 
 #[test]
 fn perturbed_lattice_becomes_more_regular() {
+    // Property of the models: shifting alone makes a 20%-perturbed lattice more regular (the spread
+    // of nearest-neighbour spacings falls) for both models.
     for model in [ShiftModel::Fickian, ShiftModel::Xu] {
         let (mut p, d) = perturbed_lattice(0.2, 42);
         let dx = 1.0 / 30.0;

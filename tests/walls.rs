@@ -31,6 +31,8 @@ side_velocity = { top = [1.0, 0.0] }
 
 #[test]
 fn a_container_lid_moves_and_drags_the_fluid() {
+    // Construction and no-slip: exactly the lid's band moves at the lid's speed, and the fluid
+    // next to it follows while the cavity's middle has barely started.
     let src = scene(CAVITY);
     let mut sim = src.scene.build(2);
     let p = &sim.parts;
