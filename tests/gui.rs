@@ -297,3 +297,35 @@ fn every_lesson_loads_steps_through_and_runs() {
         }
     }
 }
+
+#[test]
+fn editing_zones_mid_run_keeps_attached_zones_where_they_start() {
+    // The scene (what "Save scene" writes and a reset rebuilds) describes t = 0. After the
+    // moving square has travelled, sending its zones back unchanged (what any zone edit in the
+    // panel does) must leave the scene's zone where the file put it, around the square's
+    // starting position, not where the zone has moved to.
+    use vrsph::app::solver::SolverCore;
+    let src = common::case("moving_square.toml", &["resolution.dx=0.04"]);
+    let before = src.scene.zones.clone();
+    assert!(before[0].body.is_some(), "the case's zone follows the square");
+    let mut core = SolverCore::new(src, 1);
+    core.apply(Command::Step(900));
+    core.tick();
+    let s = core.snapshot();
+    assert!(s.time > 0.6, "the square has started moving: t = {}", s.time);
+    let moved = s.zones.clone();
+    assert_ne!(moved[0].shape, before[0].shape, "the live zone moved with the square");
+    core.apply(Command::SetZones(moved.clone()));
+    let after = core.snapshot();
+    let (
+        vrsph::sim::refinement::zones::ZoneShape::Box { min: a, max: b },
+        vrsph::sim::refinement::zones::ZoneShape::Box { min: c, max: d },
+    ) = (after.scene.scene.zones[0].shape, before[0].shape)
+    else {
+        panic!("box zones")
+    };
+    for k in 0..2 {
+        assert!((a[k] - c[k]).abs() < 1e-9 && (b[k] - d[k]).abs() < 1e-9, "scene zone {a:?}-{b:?}, file {c:?}-{d:?}");
+    }
+    assert_eq!(after.zones[0].shape, moved[0].shape, "the live zone stays where it is");
+}

@@ -252,9 +252,19 @@ impl SolverCore {
                 }
             }
             Command::SetZones(z) => {
-                let src = Arc::make_mut(&mut self.src);
-                let zones = z.iter().map(|z| crate::scene::ZoneCfg::from_zone(z, &src.scene)).collect();
-                src.scene.zones = zones;
+                // The scene describes t = 0: an attached zone is written where it was then,
+                // its group's travel since the start taken off, so that a saved scene or a
+                // reset puts it around its body or wall again.
+                let (sim, src) = (&self.sim, Arc::make_mut(&mut self.src));
+                let at_start = |z: &Zone| {
+                    let mut z = z.clone();
+                    if let Some(r) = z.attach.and_then(|k| sim.rigid.get(k)) {
+                        z.shape.translate(-r.travel);
+                        z.shape.wrap(&sim.params.domain);
+                    }
+                    crate::scene::ZoneCfg::from_zone(&z, &src.scene)
+                };
+                src.scene.zones = z.iter().map(at_start).collect();
                 if self.sim.params.refine.is_none() {
                     // The scene had no refinement: switch it on with the defaults.
                     self.sim.params.refine = src.scene.refine_params();
