@@ -229,6 +229,18 @@ fn split_lab_solves_the_published_masses_and_e_follows_eps() {
     h.get_by_label(&format!("E / int W^2 = {e_ref:.4e}"));
     let img = h.render().expect("render");
     img.save(std::env::temp_dir().join("vrsph_split_lab.png")).unwrap();
+    // The eps slider itself, from the keyboard: focused, each arrow press moves it one step.
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "x h: daughter distance").focus();
+    h.run();
+    for _ in 0..3 {
+        h.key_press(egui::Key::ArrowLeft);
+        h.run();
+    }
+    let moved = h.state_mut().lab_mut().split.eps;
+    assert!(moved < 0.4, "the slider moved eps: {moved}");
+    let e_moved = h.state_mut().lab_mut().split_result().rule.error_rel;
+    assert!(e_moved != e_ref, "E follows the slider: {e_moved:.4e} at eps {moved}");
+    h.get_by_label(&format!("E / int W^2 = {e_moved:.4e}"));
     h.state_mut().lab_mut().split.eps = 0.2;
     h.run();
     let e_02 = h.state_mut().lab_mut().split_result().rule.error_rel;
