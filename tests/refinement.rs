@@ -335,3 +335,82 @@ fn an_attached_zone_follows_its_wall_across_a_periodic_edge() {
     assert!(z.x > 0.0 && z.x < 0.2, "the zone wrapped with its wall: centre {z}");
     assert!(before > 150 && after as f64 > 0.7 * before as f64, "{before} -> {after}");
 }
+
+#[test]
+fn refinement_under_stress() {
+    // Conservation and bounds under abuse (issue 13): on the 40 x 40 Taylor-Green, one zone at
+    // dx/2 toggled every step, a second one at dx/2 overlapping it and dragged across the box
+    // at about 5 times the flow's top speed, and dx/8 (three levels) inside the first, for 2 000
+    // steps; then every zone off. Checked every 100 steps: the fluid mass exact to round-off
+    // (a split or merge conserves mass exactly), every state value finite, the count bounded,
+    // and the mass ratio of any two neighbours below 2 / lambda_min (one split of the lightest
+    // daughter, times a merged pair: 8 for the default square), the bound the zone cycles
+    // above hold (measured 4.01; at most 12 668 particles, 7.9 times the base, with the dx/8
+    // zone's bands). After the zones are gone the count comes back to near the base (below).
+    let src = zone_case_with("");
+    let mut sim = src.scene.build(2);
+    let m0 = sim.diagnostics().mass;
+    let n0 = sim.parts.fluid_count();
+    let lambda_min = sim.params.refine.as_ref().unwrap().rule.lambda_min();
+    let bx = |a: [f64; 2], b: [f64; 2], dx: f64| Zone {
+        shape: ZoneShape::Box { min: a, max: b },
+        dx,
+        enabled: true,
+        attach: None,
+    };
+    sim.zones_mut().unwrap().extend([
+        bx([0.3, 0.3], [0.7, 0.7], 0.0125),
+        bx([0.5, 0.2], [0.9, 0.6], 0.0125),
+        bx([0.45, 0.45], [0.55, 0.55], 0.003125),
+    ]);
+    let check = |sim: &vrsph::sim::Simulation, when: &str| -> (usize, f64) {
+        let d = sim.diagnostics();
+        assert!(((d.mass - m0) / m0).abs() < 1e-12, "{when}: mass {} vs {m0}", d.mass);
+        let p = &sim.parts;
+        for i in 0..p.len() {
+            let ok = p.x[i].is_finite() && p.v[i].is_finite() && p.rho[i].is_finite() && p.m[i].is_finite();
+            assert!(ok, "{when}: particle {i} not finite");
+        }
+        let mut worst: f64 = 1.0;
+        for i in 0..p.len() {
+            for j in sim.neighbours_in_support(i) {
+                worst = worst.max(p.m[i] / p.m[j]);
+            }
+        }
+        (p.fluid_count(), worst)
+    };
+    let (mut max_n, mut max_ratio) = (0, 1.0f64);
+    for step in 0..2000 {
+        {
+            let zs = sim.zones_mut().unwrap();
+            zs[0].enabled = step % 2 == 0;
+            zs[1].shape.translate(DVec2::new(0.004, 0.0));
+        }
+        sim.step().unwrap_or_else(|e| panic!("step {step}: {e}"));
+        if step % 100 == 99 {
+            let (n, r) = check(&sim, &format!("step {step}"));
+            max_n = max_n.max(n);
+            max_ratio = max_ratio.max(r);
+        }
+    }
+    eprintln!("under stress: at most {max_n} particles (base {n0}), neighbour mass ratio {max_ratio:.2}");
+    assert!(max_n > n0 && max_n < 10 * n0, "{max_n} particles against {n0} (measured 7.9 n0)");
+    assert!(max_ratio < 2.0 / lambda_min, "neighbour mass ratio {max_ratio} >= {}", 2.0 / lambda_min);
+    for z in sim.zones_mut().unwrap().iter_mut() {
+        z.enabled = false;
+    }
+    for step in 0..600 {
+        sim.step().unwrap_or_else(|e| panic!("after, step {step}: {e}"));
+    }
+    let (n, _) = check(&sim, "after the zones");
+    let mt = 1000.0 * 0.025 * 0.025;
+    let p = &sim.parts;
+    let (lo, hi) = (0..p.len()).map(|i| p.m[i] / mt).fold((f64::INFINITY, 0.0f64), |(a, b), r| (a.min(r), b.max(r)));
+    eprintln!("after the zones: {n} particles (base {n0}), masses {lo:.3} to {hi:.3} of the target");
+    // Coarsening goes by pairs of merge candidates (below r_merge = 0.6 of the target) whose
+    // merged mass stays below r_merge_max = 1.2: a quarter or a half whose neighbours are all
+    // above 0.6 stays (the hysteresis band, by design). Measured: 1 842 particles (1.15 n0)
+    // 600 steps after, still 1 834 after 3 000; masses 0.25 to 1.13 of the target.
+    assert!(n >= n0 && (n as f64) < 1.2 * n0 as f64, "{n} particles against the base {n0}");
+    assert!(lo >= 0.2 && hi <= 1.2, "masses {lo} to {hi} of the target after the zones");
+}
