@@ -140,6 +140,28 @@ fn a_blow_up_is_shown_and_reset_recovers() {
 }
 
 #[test]
+fn a_panic_in_the_solver_is_shown_and_reset_recovers() {
+    // A panic inside a step (injected through the test hook) is caught where the step runs,
+    // the run stops with the step named, the UI keeps drawing, and a reset brings it back.
+    let mut app = tg();
+    app.step_inline(3);
+    app.send(Command::InjectPanic);
+    app.step_inline(1);
+    let mut h = harness(app);
+    h.run();
+    let snap = h.state().snapshot().unwrap();
+    assert!(snap.error.as_deref().is_some_and(|e| e.contains("panicked at step 3")), "{:?}", snap.error);
+    h.get_by_label_contains("Stopped: the solver panicked at step 3");
+    assert!(h.render().is_ok(), "the app still renders");
+    h.get_by_label("Reset").click();
+    h.run();
+    h.state_mut().step_inline(5);
+    h.run();
+    let snap = h.state().snapshot().unwrap();
+    assert!(snap.error.is_none() && snap.steps == 5, "{:?} after {} steps", snap.error, snap.steps);
+}
+
+#[test]
 fn a_body_is_drawn_moving_with_its_loads() {
     let src = common::edited(common::case("moving_square.toml", &[]), |s| {
         assert_eq!(s.resolution.dx, 0.1);

@@ -48,6 +48,10 @@ pub enum Command {
     SetRerun(Option<crate::log::RerunTarget>),
     /// End the solver thread.
     Shutdown,
+    /// Test hook: panic inside the next step (the explorer's recovery from a solver panic is
+    /// tested with it).
+    #[doc(hidden)]
+    InjectPanic,
 }
 
 /// Everything about one particle, for the hover panel.
@@ -162,6 +166,8 @@ pub struct SolverCore {
     refine_at_publish: [u64; 2],
     /// The rerun log, the run observer `vrsph run --rerun-*` uses (a frame per tick).
     logger: Option<Box<dyn Observer + Send>>,
+    /// Set by [`Command::InjectPanic`]: the next step panics.
+    panic_next: bool,
 }
 
 impl SolverCore {
@@ -186,6 +192,7 @@ impl SolverCore {
             steps_at_publish: 0,
             refine_at_publish: [0, 0],
             logger: None,
+            panic_next: false,
         }
     }
 
@@ -280,6 +287,7 @@ impl SolverCore {
             Command::Probe(p) => self.probe = p,
             Command::SetRerun(t) => self.set_rerun(t),
             Command::Shutdown => return false,
+            Command::InjectPanic => self.panic_next = true,
         }
         true
     }
@@ -311,7 +319,11 @@ impl SolverCore {
                 self.notice = Some(format!("reached time.end = {} s", self.src.scene.time.end));
                 break;
             }
-            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.sim.step()));
+            let inject = std::mem::take(&mut self.panic_next);
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                assert!(!inject, "injected panic (test hook)");
+                self.sim.step()
+            }));
             match r {
                 Ok(Ok(())) => {}
                 Ok(Err(e)) => {
