@@ -54,3 +54,34 @@ fn bitwise_equal_with_refinement_shifting_and_a_moving_wall() {
     let [splits, merges] = same_with_one_and_two_threads("refined Taylor-Green", &src, 80);
     assert!(splits > 100 && merges > 0, "the run must split and merge: {splits} splits, {merges} merges");
 }
+
+#[test]
+fn bitwise_equal_with_a_moving_body_and_its_zone() {
+    // Determinism: the moving square (a body on the SPHERIC 6 law, Xu shifting, its zone
+    // travelling with it) from t = 0.45 s, when the square moves and particles split ahead of
+    // it and merge behind: 1 and 2 threads give bit-identical states, body loads included.
+    let src = case("moving_square.toml", &[]);
+    assert!(!src.scene.bodies.is_empty() && !src.scene.zones.is_empty());
+    let mut one = src.scene.build(1);
+    let mut two = src.scene.build(2);
+    while one.time < 0.45 {
+        one.step().unwrap();
+        two.step().unwrap();
+    }
+    for _ in 0..40 {
+        one.step().unwrap();
+        two.step().unwrap();
+    }
+    let bits = |s: &vrsph::sim::Simulation| -> Vec<u64> {
+        let p = &s.parts;
+        let mut v: Vec<u64> = (0..p.len())
+            .flat_map(|i| [p.x[i].x, p.x[i].y, p.v[i].x, p.v[i].y, p.rho[i], p.m[i]])
+            .map(f64::to_bits)
+            .collect();
+        v.extend(s.loads.iter().flat_map(|l| [l.force.x, l.force.y]).map(f64::to_bits));
+        v
+    };
+    assert_eq!(one.parts.len(), two.parts.len());
+    assert!(bits(&one) == bits(&two), "1 and 2 threads differ");
+    assert!(one.total_refine.splits > 0 && one.total_refine.merges > 0, "{:?}", one.total_refine);
+}
