@@ -32,11 +32,7 @@ impl ColorMap {
 
     /// Entry `i` of the map's table (`i < LUT_SIZE`), sRGB components in [0, 1].
     pub fn entry(self, i: usize) -> [f32; 3] {
-        let c = match self {
-            ColorMap::Viridis => colorous::VIRIDIS.eval_rational(i, LUT_SIZE),
-            ColorMap::Diverging => colorous::RED_BLUE.eval_rational(LUT_SIZE - 1 - i, LUT_SIZE),
-        };
-        [c.r as f32 / 255.0, c.g as f32 / 255.0, c.b as f32 / 255.0]
+        TABLES[self.index() as usize * LUT_SIZE + i]
     }
 
     /// Colour at `t` in [0, 1] (clamped; NaN gives the low end), sRGB components in [0, 1]:
@@ -64,6 +60,23 @@ impl ColorMap {
         Self::ALL.iter().flat_map(|m| (0..LUT_SIZE).map(move |i| m.entry(i))).map(|c| [c[0], c[1], c[2], 1.0]).collect()
     }
 }
+
+/// Every map's table, one after the other in index order, sampled from `colorous` once (the
+/// rerun logger colours every particle of every frame through it).
+static TABLES: std::sync::LazyLock<Vec<[f32; 3]>> = std::sync::LazyLock::new(|| {
+    ColorMap::ALL
+        .iter()
+        .flat_map(|m| {
+            (0..LUT_SIZE).map(move |i| {
+                let c = match m {
+                    ColorMap::Viridis => colorous::VIRIDIS.eval_rational(i, LUT_SIZE),
+                    ColorMap::Diverging => colorous::RED_BLUE.eval_rational(LUT_SIZE - 1 - i, LUT_SIZE),
+                };
+                [c.r as f32 / 255.0, c.g as f32 / 255.0, c.b as f32 / 255.0]
+            })
+        })
+        .collect()
+});
 
 /// How a field is shown (the explorer's canvas and legend, the rerun log): its colour map,
 /// from the field registry's `diverging` flag.
