@@ -32,12 +32,19 @@ pub struct SplitLabWindow {
     pub split: SplitSetup,
     /// The merge's settings.
     pub merge: MergeSetup,
-    solved: Option<(SplitLab, Field)>,
-    merged: Option<(MergeLab, Field)>,
+    solved: Option<Solved<SplitLab>>,
+    merged: Option<Solved<MergeLab>>,
     eps_curve: Option<(SplitSetup, Vec<[f64; 2]>)>,
     alpha_curve: Option<(SplitSetup, Vec<[f64; 2]>)>,
     dist_curve: Option<(MergeSetup, Vec<[f64; 2]>)>,
-    texture: Option<(Vec<u8>, TextureHandle)>,
+}
+
+/// A solved split or merge, its error field, and the field's image (made on first draw; a new
+/// solve drops it, so the image is never compared or rebuilt while nothing changes).
+struct Solved<L> {
+    lab: L,
+    field: Field,
+    texture: Option<TextureHandle>,
 }
 
 impl Default for SplitLabWindow {
@@ -52,7 +59,6 @@ impl Default for SplitLabWindow {
             eps_curve: None,
             alpha_curve: None,
             dist_curve: None,
-            texture: None,
         }
     }
 }
@@ -68,22 +74,22 @@ fn pattern_label(p: Pattern) -> &'static str {
 impl SplitLabWindow {
     /// The split for the current settings (solved when the settings changed).
     pub fn split_result(&mut self) -> &SplitLab {
-        if self.solved.as_ref().is_none_or(|(l, _)| l.setup != self.split) {
+        if self.solved.as_ref().is_none_or(|s| s.lab.setup != self.split) {
             let lab = SplitLab::solve(self.split);
-            let f = lab.error_field(FIELD_CELLS);
-            self.solved = Some((lab, f));
+            let field = lab.error_field(FIELD_CELLS);
+            self.solved = Some(Solved { lab, field, texture: None });
         }
-        &self.solved.as_ref().expect("solved above").0
+        &self.solved.as_ref().expect("solved above").lab
     }
 
     /// The merge for the current settings.
     pub fn merge_result(&mut self) -> &MergeLab {
-        if self.merged.as_ref().is_none_or(|(l, _)| l.setup != self.merge) {
+        if self.merged.as_ref().is_none_or(|s| s.lab.setup != self.merge) {
             let lab = MergeLab::solve(self.merge);
-            let f = lab.error_field(FIELD_CELLS);
-            self.merged = Some((lab, f));
+            let field = lab.error_field(FIELD_CELLS);
+            self.merged = Some(Solved { lab, field, texture: None });
         }
-        &self.merged.as_ref().expect("merged above").0
+        &self.merged.as_ref().expect("merged above").lab
     }
 
     /// `E` against eps for the current settings (other than eps), cached.
@@ -151,7 +157,8 @@ impl SplitLabWindow {
     fn split_ui(&mut self, ui: &mut egui::Ui) {
         let mode = self.split.split_h;
         let lab = self.split_result().clone();
-        let field = self.solved.as_ref().map(|(_, f)| f.clone()).expect("solved");
+        let (l2_rel, max_abs, ext) =
+            self.solved.as_ref().map(|s| (s.field.l2_rel, s.field.max_abs, s.field.extent)).expect("solved");
         ui.horizontal_top(|ui| {
             ui.vertical(|ui| {
                 ui.set_width(430.0);
@@ -161,8 +168,8 @@ impl SplitLabWindow {
                 ui.strong(format!("E / int W^2 = {:.4e}", lab.rule.error_rel));
                 ui.label(format!(
                     "error field: L2 {:.3}% of the mother's kernel, max |e| {:.3}% of W(0)",
-                    100.0 * field.l2_rel,
-                    100.0 * field.max_abs / lab.mother_at(DVec2::ZERO)
+                    100.0 * l2_rel,
+                    100.0 * max_abs / lab.mother_at(DVec2::ZERO)
                 ));
                 if mode == SplitH::Alpha && lab.rule.lambda.last().is_some_and(|l| *l > 0.999) {
                     ui.colored_label(
@@ -180,7 +187,8 @@ impl SplitLabWindow {
                 }
             });
             let marks: Vec<(DVec2, f64)> = lab.x.iter().zip(&lab.rule.lambda).map(|(x, l)| (*x, *l)).collect();
-            self.field_image(ui, &field, &marks, &[(DVec2::ZERO, 2.0)]);
+            let s = self.solved.as_mut().expect("solved");
+            field_image(ui, &s.field, &mut s.texture, &marks, &[(DVec2::ZERO, 2.0)]);
         });
         ui.separator();
         let eps = self.split.eps;
@@ -191,7 +199,6 @@ impl SplitLabWindow {
         ui.horizontal_top(|ui| {
             ui.vertical(|ui| {
                 ui.label("along y = 0 (units of m/h^2)");
-                let ext = field.extent;
                 let xs: Vec<f64> = (0..=200).map(|i| -ext + 2.0 * ext * i as f64 / 200.0).collect();
                 let prof = |f: &dyn Fn(DVec2) -> f64| -> Vec<[f64; 2]> {
                     xs.iter().map(|&x| [x, f(DVec2::new(x, 0.0))]).collect()
@@ -300,7 +307,7 @@ impl SplitLabWindow {
             ui.end_row();
         });
         let lab = self.merge_result().clone();
-        let field = self.merged.as_ref().map(|(_, f)| f.clone()).expect("merged");
+        let (l2_rel, max_abs) = self.merged.as_ref().map(|s| (s.field.l2_rel, s.field.max_abs)).expect("merged");
         let m = lab.merged;
         ui.label(format!(
             "merged: mass {:.4}, h {:.4} h_a, density {:.4} (volume kept); b has h {:.4} h_a",
@@ -311,14 +318,15 @@ impl SplitLabWindow {
         ));
         ui.strong(format!(
             "error field: L2 {:.3}% of the pair's kernels, max |e| {:.3} m_a/h_a^2",
-            100.0 * field.l2_rel,
-            field.max_abs
+            100.0 * l2_rel,
+            max_abs
         ));
         ui.horizontal_top(|ui| {
             let marks = [(lab.pair[0].x, 0.5), (lab.pair[1].x, 0.5), (m.x, 1.0)];
-            self.field_image(ui, &field, &marks, &[(m.x, 2.0 * m.h)]);
+            let s = self.merged.as_mut().expect("merged");
+            field_image(ui, &s.field, &mut s.texture, &marks, &[(m.x, 2.0 * m.h)]);
             let d = self.merge.distance;
-            let now = field.l2_rel;
+            let now = l2_rel;
             let c = self.dist_curve().to_vec();
             Self::curve_lin(ui, "lab_merge_dist", "L2 error against distance / h_a", &c, [d, now]);
         });
@@ -346,13 +354,21 @@ impl SplitLabWindow {
             });
         });
     }
+}
 
-    /// The error field as a diverging colour map, symmetric about zero (blue: the daughters
-    /// hold too little, red: too much), with particles marked (radius by weight) and circles
-    /// (centre, radius in h) drawn.
-    fn field_image(&mut self, ui: &mut egui::Ui, f: &Field, marks: &[(DVec2, f64)], circles: &[(DVec2, f64)]) {
-        let n = f.n;
-        let scale = if f.max_abs > 0.0 { f.max_abs } else { 1.0 };
+/// The error field as a diverging colour map, symmetric about zero (blue: the daughters
+/// hold too little, red: too much), with particles marked (radius by weight) and circles
+/// (centre, radius in h) drawn.
+fn field_image(
+    ui: &mut egui::Ui,
+    f: &Field,
+    texture: &mut Option<TextureHandle>,
+    marks: &[(DVec2, f64)],
+    circles: &[(DVec2, f64)],
+) {
+    let n = f.n;
+    let scale = if f.max_abs > 0.0 { f.max_abs } else { 1.0 };
+    let tex = texture.get_or_insert_with(|| {
         let mut rgba = Vec::with_capacity(n * n * 4);
         for row in (0..n).rev() {
             for col in 0..n {
@@ -360,33 +376,28 @@ impl SplitLabWindow {
                 rgba.extend_from_slice(&ColorMap::Diverging.rgba8(t as f32));
             }
         }
-        let stale = self.texture.as_ref().is_none_or(|(b, _)| *b != rgba);
-        if stale {
-            let img = egui::ColorImage::from_rgba_unmultiplied([n, n], &rgba);
-            let tex = ui.ctx().load_texture("lab_field", img, TextureOptions::LINEAR);
-            self.texture = Some((rgba, tex));
+        let img = egui::ColorImage::from_rgba_unmultiplied([n, n], &rgba);
+        ui.ctx().load_texture("lab_field", img, TextureOptions::LINEAR)
+    });
+    ui.vertical(|ui| {
+        ui.label(format!("error field, colour range +-{scale:.3e} (blue: too little, red: too much)"));
+        let side = 260.0;
+        let (rect, _) = ui.allocate_exact_size(Vec2::splat(side), egui::Sense::hover());
+        let painter = ui.painter_at(rect);
+        painter.image(tex.id(), rect, Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)), Color32::WHITE);
+        let to = |p: DVec2| -> Pos2 {
+            Pos2::new(
+                rect.min.x + ((p.x + f.extent) / (2.0 * f.extent)) as f32 * side,
+                rect.max.y - ((p.y + f.extent) / (2.0 * f.extent)) as f32 * side,
+            )
+        };
+        let px_per_h = side / (2.0 * f.extent) as f32;
+        for (c, r) in circles {
+            painter.circle_stroke(to(*c), *r as f32 * px_per_h, Stroke::new(1.0, Color32::from_gray(60)));
         }
-        let Some((_, tex)) = &self.texture else { return };
-        ui.vertical(|ui| {
-            ui.label(format!("error field, colour range +-{scale:.3e} (blue: too little, red: too much)"));
-            let side = 260.0;
-            let (rect, _) = ui.allocate_exact_size(Vec2::splat(side), egui::Sense::hover());
-            let painter = ui.painter_at(rect);
-            painter.image(tex.id(), rect, Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)), Color32::WHITE);
-            let to = |p: DVec2| -> Pos2 {
-                Pos2::new(
-                    rect.min.x + ((p.x + f.extent) / (2.0 * f.extent)) as f32 * side,
-                    rect.max.y - ((p.y + f.extent) / (2.0 * f.extent)) as f32 * side,
-                )
-            };
-            let px_per_h = side / (2.0 * f.extent) as f32;
-            for (c, r) in circles {
-                painter.circle_stroke(to(*c), *r as f32 * px_per_h, Stroke::new(1.0, Color32::from_gray(60)));
-            }
-            for (x, w) in marks {
-                painter.circle_filled(to(*x), 2.0 + 10.0 * (*w as f32).sqrt(), Color32::from_black_alpha(90));
-                painter.circle_stroke(to(*x), 2.0 + 10.0 * (*w as f32).sqrt(), Stroke::new(1.0, Color32::BLACK));
-            }
-        });
-    }
+        for (x, w) in marks {
+            painter.circle_filled(to(*x), 2.0 + 10.0 * (*w as f32).sqrt(), Color32::from_black_alpha(90));
+            painter.circle_stroke(to(*x), 2.0 + 10.0 * (*w as f32).sqrt(), Stroke::new(1.0, Color32::BLACK));
+        }
+    });
 }
