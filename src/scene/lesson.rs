@@ -155,19 +155,21 @@ pub fn validate(src: &SceneSource) -> Result<(), SceneError> {
             ));
         }
         if let Some(lab) = &step.lab {
+            // (name, value, lower bound, whether the bound itself is allowed, upper bound)
             let ranges = [
-                ("eps", lab.eps, 0.0, 1.0),
-                ("alpha", lab.alpha, 0.0, 1.0),
-                ("mass_ratio", lab.mass_ratio, 0.25, 4.0),
-                ("distance", lab.distance, 0.0, 2.0),
+                ("eps", lab.eps, 0.0, false, 1.0),
+                ("alpha", lab.alpha, 0.0, false, 1.0),
+                ("mass_ratio", lab.mass_ratio, 0.25, true, 4.0),
+                ("distance", lab.distance, 0.0, false, 2.0),
             ];
-            for (name, v, lo, hi) in ranges {
+            for (name, v, lo, lo_in, hi) in ranges {
                 if let Some(x) = v
-                    && !(x > lo && x <= hi || name == "mass_ratio" && x == lo)
+                    && !((x > lo || lo_in && x == lo) && x <= hi)
                 {
+                    let open = if lo_in { "[" } else { "(" };
                     return Err(src.error_at(
                         &format!("{key}.lab"),
-                        format!("`{key}.lab.{name}` = {x} is out of range: expected ({lo}, {hi}]"),
+                        format!("`{key}.lab.{name}` = {x} is out of range: expected {open}{lo}, {hi}]"),
                     ));
                 }
             }
