@@ -119,6 +119,16 @@ fn a_zone_added_in_the_ui_refines_and_deleting_it_coarsens() {
     assert!(h.state().snapshot().unwrap().zones.is_empty());
 }
 
+/// Clicks Reset and takes five steps: the run must go on without an error.
+fn reset_and_step_again(h: &mut Harness<'static, ExplorerApp>) {
+    h.get_by_label("Reset").click();
+    h.run();
+    h.state_mut().step_inline(5);
+    h.run();
+    let snap = h.state().snapshot().unwrap();
+    assert!(snap.error.is_none() && snap.steps == 5, "{:?} after {} steps", snap.error, snap.steps);
+}
+
 #[test]
 fn a_blow_up_is_shown_and_reset_recovers() {
     let mut app = tg();
@@ -131,12 +141,7 @@ fn a_blow_up_is_shown_and_reset_recovers() {
     h.get_by_label_contains("Stopped: unstable at step");
     // The app stays usable: relax the bound, reset, and step again.
     h.state_mut().send(Command::SetParam("time.density_bound".into(), ParamValue::Real(0.5)));
-    h.get_by_label("Reset").click();
-    h.run();
-    h.state_mut().step_inline(5);
-    h.run();
-    let snap = h.state().snapshot().unwrap();
-    assert!(snap.error.is_none() && snap.steps == 5, "{:?} after {} steps", snap.error, snap.steps);
+    reset_and_step_again(&mut h);
 }
 
 #[test]
@@ -153,12 +158,7 @@ fn a_panic_in_the_solver_is_shown_and_reset_recovers() {
     assert!(snap.error.as_deref().is_some_and(|e| e.contains("panicked at step 3")), "{:?}", snap.error);
     h.get_by_label_contains("Stopped: the solver panicked at step 3");
     assert!(h.render().is_ok(), "the app still renders");
-    h.get_by_label("Reset").click();
-    h.run();
-    h.state_mut().step_inline(5);
-    h.run();
-    let snap = h.state().snapshot().unwrap();
-    assert!(snap.error.is_none() && snap.steps == 5, "{:?} after {} steps", snap.error, snap.steps);
+    reset_and_step_again(&mut h);
 }
 
 #[test]
