@@ -306,6 +306,7 @@ fn bad_lessons_are_refused_at_the_step() {
     }
     let empty = format!("{GOOD}[lesson]\ntitle = \"t\"\nstep = []\n");
     assert!(check(&empty).unwrap_err().contains("no steps"));
+    assert!(check(&lesson("compare = true")).unwrap_err().contains("from the second step on"));
     let blank = lesson("").replace("do this", " ");
     assert!(check(&blank).unwrap_err().contains("lesson.step[0].text"));
 }

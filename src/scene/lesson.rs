@@ -144,6 +144,14 @@ pub fn validate(src: &SceneSource) -> Result<(), SceneError> {
                 format!("`{key}.text` is empty: say what to do and what to look for"),
             ));
         }
+        // The first step's changes are applied while the scene is still loading, before the
+        // explorer has a snapshot of it to build the uniform twin from.
+        if k == 0 && step.compare == Some(true) {
+            return Err(src.error_at(
+                &format!("{key}.compare"),
+                format!("`{key}.compare`: the compare mode can start from the second step on, not the first"),
+            ));
+        }
         step.params().map_err(|m| src.error_at(&format!("{key}.set"), format!("`{key}.set`: {m}")))?;
         if let Some(f) = &step.field
             && fields::field(f).is_none()
