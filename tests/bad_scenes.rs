@@ -310,3 +310,45 @@ fn bad_lessons_are_refused_at_the_step() {
     let blank = lesson("").replace("do this", " ");
     assert!(check(&blank).unwrap_err().contains("lesson.step[0].text"));
 }
+
+#[test]
+fn the_unknown_key_message_names_every_own_key_of_walls_and_bodies() {
+    // The message for an unknown key in a [[wall]] or [[body]] adds the table's own keys (serde
+    // lists only the shape's): those lists are every key the table serialises besides its shape's.
+    use vrsph::scene::{BodyCfg, BodyGeom, MotionCfg, SideVelocity, WallCfg, WallGeom};
+    let keys = |v: toml::Value, shape: &[&str]| -> Vec<String> {
+        let mut k: Vec<String> =
+            v.as_table().unwrap().keys().filter(|k| !shape.contains(&k.as_str())).cloned().collect();
+        k.sort();
+        k
+    };
+    let sorted = |own: &[&str]| -> Vec<String> {
+        let mut k: Vec<String> = own.iter().map(|s| s.to_string()).collect();
+        k.sort();
+        k
+    };
+    let wall = WallCfg {
+        geom: WallGeom::Circle { center: [0.5, 0.5], radius: 0.1 },
+        layers: Some(3),
+        velocity: [0.0, 0.0],
+        side_velocity: Some(SideVelocity::default()),
+        moves: true,
+    };
+    let shape = ["shape", "center", "radius"];
+    assert_eq!(keys(toml::Value::try_from(&wall).unwrap(), &shape), sorted(WallCfg::OWN_KEYS));
+    let body = BodyCfg {
+        name: "b".into(),
+        geom: BodyGeom::Circle { center: [0.5, 0.5], radius: 0.1 },
+        layers: Some(3),
+        motion: MotionCfg::default(),
+        u_ref: Some(1.0),
+        d_ref: Some(0.2),
+        stream: Some([1.0, 0.0]),
+        average_from: Some(0.0),
+    };
+    assert_eq!(keys(toml::Value::try_from(&body).unwrap(), &shape), sorted(BodyCfg::OWN_KEYS));
+    // And the message carries them.
+    let bad = format!("{GOOD}[[wall]]\nshape = \"circle\"\ncenter = [0.5, 0.5]\nradius = 0.1\ncolour = 1\n");
+    let err = check(&bad).unwrap_err();
+    assert!(err.contains("unknown field `colour`") && err.contains("layers, velocity, side_velocity, moves"), "{err}");
+}

@@ -14,6 +14,10 @@ fn is_plain_name(name: &str) -> bool {
 }
 
 impl BodyCfg {
+    /// A body table's own keys, beside its shape's (as [`super::WallCfg::OWN_KEYS`]).
+    pub const OWN_KEYS: &'static [&'static str] =
+        &["name", "layers", "motion", "u_ref", "d_ref", "stream", "average_from"];
+
     /// The prescribed motion; `None` for a fixed body that does not rotate.
     pub fn rigid_motion(&self) -> Option<RigidMotion> {
         let m = &self.motion;

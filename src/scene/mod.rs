@@ -284,12 +284,12 @@ impl SceneSource {
             let mut message = e.message().trim().to_string();
             // A wall's or body's geometry lists only its shape's keys: add the table's own.
             let own = match key.as_deref() {
-                Some(k) if k.starts_with("wall[") => Some("layers, velocity, side_velocity, moves"),
-                Some(k) if k.starts_with("body[") => Some("name, layers, motion, u_ref, d_ref, stream, average_from"),
+                Some(k) if k.starts_with("wall[") => Some(WallCfg::OWN_KEYS),
+                Some(k) if k.starts_with("body[") => Some(BodyCfg::OWN_KEYS),
                 _ => None,
             };
             if let Some(own) = own.filter(|_| message.starts_with("unknown field")) {
-                message = format!("{message} (for this shape), or {own}");
+                message = format!("{message} (for this shape), or {}", own.join(", "));
             }
             SceneError {
                 file: file.to_string(),

@@ -383,6 +383,10 @@ pub struct WallCfg {
 }
 
 impl WallCfg {
+    /// A wall table's own keys, beside its shape's (named in the unknown-key message, which
+    /// lists only the shape's).
+    pub const OWN_KEYS: &'static [&'static str] = &["layers", "velocity", "side_velocity", "moves"];
+
     /// A container's sides that get a wall: `sides`, or all four.
     pub fn sides_or_all(&self) -> Vec<Side> {
         match &self.geom {
