@@ -1,5 +1,5 @@
 // Particles as instanced quads drawn as discs. Colour from the colour maps' lookup tables
-// (viridis, or blue-white-red for signed fields); walls grey. Twin structs: src/render/mod.rs (Uniforms, Instance).
+// (viridis, or blue-white-red for signed fields); walls grey, open-boundary buffers faded. Twin structs: src/render/mod.rs (Uniforms, Instance).
 
 struct Uniforms {
     // NDC = (pos - center) * scale
@@ -70,5 +70,9 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     }
     let span = max(u.range.y - u.range.x, 1e-30);
     let t = clamp((in.value - u.range.x) / span, 0.0, 1.0);
+    if (in.kind == 2u) {
+        // Open-boundary buffer: the field's colour, faded towards the background.
+        return vec4<f32>(mix(colour(u.colormap, t), vec3<f32>(0.07, 0.07, 0.09), 0.55), 1.0);
+    }
     return vec4<f32>(colour(u.colormap, t), 1.0);
 }

@@ -352,3 +352,58 @@ fn the_unknown_key_message_names_every_own_key_of_walls_and_bodies() {
     let err = check(&bad).unwrap_err();
     assert!(err.contains("unknown field `colour`") && err.contains("layers, velocity, side_velocity, moves"), "{err}");
 }
+
+/// A closed channel with an inlet and an outlet, for the open-boundary checks.
+const OPEN: &str = r#"version = 1
+name = "open"
+[domain]
+min = [0.0, 0.0]
+max = [1.0, 0.2]
+[fluid]
+rho0 = 1000.0
+u_max = 1.0
+[resolution]
+dx = 0.02
+[time]
+end = 0.1
+[[block]]
+min = [0.0, 0.0]
+max = [1.0, 0.2]
+[[inlet]]
+a = [0.0, 0.0]
+b = [0.0, 0.2]
+u = 0.5
+[[outlet]]
+a = [1.0, 0.0]
+b = [1.0, 0.2]
+pressure = 0.0
+"#;
+
+fn expect_open(edit: (&str, &str), want: &[&str]) {
+    let text = OPEN.replacen(edit.0, edit.1, 1);
+    assert_ne!(text, OPEN, "edit {edit:?} did not apply");
+    let err = check(&text).expect_err(&format!("accepted: {edit:?}"));
+    for w in want {
+        assert!(err.contains(w), "error for {edit:?} was `{err}`, expected it to contain `{w}`");
+    }
+}
+
+#[test]
+fn bad_inlets_and_outlets_are_refused_where_they_are_written() {
+    check(OPEN).unwrap();
+    expect_open(("u = 0.5", "u = 0.5\nu_max = 0.5"), &["bad.toml:16:1", "inlet[0]", "exactly one of"]);
+    expect_open(("u = 0.5", "ramp = 1.0"), &["inlet[0]", "exactly one of"]);
+    expect_open(("u = 0.5", "u = -0.5"), &["inlet[0]", "expected >= 0"]);
+    expect_open(("u = 0.5", "u = 1.5"), &["inlet[0]", "exceeds `fluid.u_max`"]);
+    expect_open(("u = 0.5", "u = 0.5\nramp = -1.0"), &["bad.toml:20:8", "inlet[0].ramp"]);
+    expect_open(("u = 0.5", "u = 0.5\nlayers = 1"), &["bad.toml:20:10", "inlet[0].layers", "columns"]);
+    expect_open(("u = 0.5", "table = [[0.1, 0.5], [0.05, 0.2]]"), &["bad.toml:19:9", "inlet[0].table", "increasing"]);
+    expect_open(("b = [0.0, 0.2]", "b = [0.0, 0.01]"), &["bad.toml:18:5", "inlet[0]", "at least 2 dx"]);
+    expect_open(("u = 0.5", "u = 0.5\nscale = 3.0"), &["inlet", "scale", "[0, 2]"]);
+    expect_open(
+        ("a = [1.0, 0.0]\nb = [1.0, 0.2]", "a = [0.0, 0.1]\nb = [1.0, 0.1]"),
+        &["outlet[0]", "domain's centre"],
+    );
+    expect_open(("pressure = 0.0", "pressure = 0.0\nwidth = 2"), &["bad.toml:24:1", "unknown field `width`"]);
+    expect_open(("[[inlet]]\na = [0.0, 0.0]\nb = [0.0, 0.2]\nu = 0.5\n", ""), &["outlet[0]", "absorbing", "inlet"]);
+}

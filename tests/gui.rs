@@ -363,3 +363,22 @@ fn editing_zones_mid_run_keeps_attached_zones_where_they_start() {
     }
     assert_eq!(after.zones[0].shape, moved[0].shape, "the live zone stays where it is");
 }
+
+#[test]
+fn open_boundaries_are_drawn_and_the_inflow_is_live() {
+    let mut app = ExplorerApp::inline(common::case("channel_open.toml", &[]));
+    app.step_inline(100);
+    let mut h = harness(app);
+    h.run();
+    let snap = h.state().snapshot().unwrap();
+    let buffers = snap.instances.iter().filter(|i| i.kind == 2).count();
+    assert!(buffers >= 2 * 20 * 4, "{buffers} buffer particles drawn (2 boundaries x 20 columns x 4 layers)");
+    // The inflow scale is a live parameter of the panel.
+    h.get_by_label("scale 1");
+    h.state_mut().send(Command::SetParam("inlet.scale".into(), ParamValue::Real(0.5)));
+    h.state_mut().step_inline(10);
+    h.run();
+    let snap = h.state().snapshot().unwrap();
+    assert_eq!(snap.scene.scene.inlets[0].scale, 0.5);
+    assert!(h.render().is_ok());
+}

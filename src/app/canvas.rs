@@ -150,6 +150,37 @@ impl ExplorerApp {
             Stroke::new(1.0, Color32::from_gray(90)),
             egui::StrokeKind::Middle,
         );
+        // Open boundaries: the segment, its buffer's outline and what it prescribes.
+        for ob in s.scene.scene.open_boundaries() {
+            let (inlet, colour) = match ob.kind {
+                crate::sim::open::OpenKind::Inlet { .. } => (true, Color32::from_rgb(120, 220, 140)),
+                crate::sim::open::OpenKind::Outlet { .. } => (false, Color32::from_rgb(240, 150, 110)),
+            };
+            let back = -ob.depth * ob.normal;
+            let corners = [ob.a, ob.b, ob.b + back, ob.a + back].map(|p| self.view.to_screen(rect, p));
+            let faint = Stroke::new(1.0, colour.gamma_multiply(0.5));
+            painter.add(egui::Shape::closed_line(corners.to_vec(), faint));
+            painter.line_segment([corners[0], corners[1]], Stroke::new(2.5, colour));
+            let mid = 0.5 * (ob.a + ob.b);
+            let label = if inlet {
+                let u = ob.inflow(0.5 * ob.len(), s.time).length();
+                format!("inlet {u:.3} m/s")
+            } else {
+                "outlet".to_string()
+            };
+            // The arrow points along the flow: into the fluid at an inlet, out at an outlet.
+            let dir = if inlet { ob.normal } else { -ob.normal };
+            let tip = self.view.to_screen(rect, mid + 0.5 * ob.depth * dir);
+            let tail = self.view.to_screen(rect, mid - 0.5 * ob.depth * dir);
+            painter.arrow(tail, tip - tail, Stroke::new(2.0, colour));
+            painter.text(
+                self.view.to_screen(rect, mid + back),
+                egui::Align2::CENTER_TOP,
+                label,
+                egui::FontId::proportional(12.0),
+                colour,
+            );
+        }
         // Bodies: filled outlines over their particles.
         for b in &s.bodies {
             let pts: Vec<Pos2> = b.outline.iter().map(|p| self.view.to_screen(rect, DVec2::from(*p))).collect();

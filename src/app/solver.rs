@@ -368,8 +368,7 @@ impl SolverCore {
         let instances: Vec<Instance> = (0..p.len())
             .map(|i| {
                 let v = values[i] as f32;
-                let wall = p.kind[i] == Kind::Wall;
-                if !wall && v.is_finite() {
+                if p.kind[i] == Kind::Fluid && v.is_finite() {
                     fluid_vals.push(v);
                 }
                 Instance {
@@ -378,7 +377,7 @@ impl SolverCore {
                     // whatever h/dx a split or merge left.
                     radius: crate::colormap::disc_radius(p.m[i], p.rho[i]) as f32,
                     value: v,
-                    kind: wall as u32,
+                    kind: p.kind[i] as u32,
                 }
             })
             .collect();

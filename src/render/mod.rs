@@ -16,7 +16,7 @@ pub struct Instance {
     pub radius: f32,
     /// Value of the colour field.
     pub value: f32,
-    /// 0 fluid, 1 wall.
+    /// 0 fluid, 1 wall, 2 open-boundary buffer.
     pub kind: u32,
 }
 const _: () = assert!(std::mem::size_of::<Instance>() == 20);

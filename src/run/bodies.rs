@@ -19,6 +19,11 @@ pub struct BodySummary {
     pub cl_mean: Option<f64>,
     /// Half the peak-to-peak of `C_L` over the window's metrics rows.
     pub cl_amplitude: Option<f64>,
+    /// The largest `C_D` of the window's metrics rows (each an interval mean over
+    /// `output.metrics_every`; Schafer & Turek's "C_D max" of a periodic flow).
+    pub cd_max: Option<f64>,
+    /// The largest `C_L` of the window's metrics rows.
+    pub cl_max: Option<f64>,
     /// `f d_ref / u_ref` with `f` the dominant frequency of `C_L` over the window; null when
     /// `C_L` does not oscillate (amplitude below 0.01, fewer than two periods in the window, or a
     /// spectral peak whose sinusoid has less than half the amplitude: noise).
@@ -113,6 +118,7 @@ impl BodyLog {
                 let (lo, hi) =
                     rows.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, r| (a.0.min(r.2), a.1.max(r.2)));
                 let cl_amplitude = (!rows.is_empty()).then_some(0.5 * (hi - lo));
+                let cd_max = rows.iter().map(|r| r.1).reduce(f64::max);
                 let strouhal = cl_amplitude
                     .filter(|&a| a >= 0.01)
                     .and_then(|_| dominant_frequency(rows))
@@ -123,6 +129,8 @@ impl BodyLog {
                     cd_rms,
                     cl_mean: mean.map(|m| m.y),
                     cl_amplitude,
+                    cd_max,
+                    cl_max: (!rows.is_empty()).then_some(hi),
                     strouhal,
                     average_from: b.average_from,
                     average_to: end,

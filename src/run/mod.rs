@@ -75,8 +75,13 @@ pub struct Summary {
     pub interactions_per_sec: f64,
     /// Solver threads.
     pub threads: usize,
-    /// (M_end - M_0) / M_0 for the fluid mass.
+    /// The fluid mass budget `(M_end - M_0 - mass_in + mass_out) / M_0`: round-off where
+    /// nothing but the open boundaries changes the mass.
     pub mass_rel_drift: f64,
+    /// Fluid mass that entered through inlets (kg/m); 0 without open boundaries.
+    pub mass_in: f64,
+    /// Fluid mass that left through outlets (kg/m); 0 without open boundaries.
+    pub mass_out: f64,
     /// |P_end - P_0| of the fluid momentum (kg m/s per m).
     pub momentum_abs_drift: f64,
     /// Kinetic energy at the end (J/m).
@@ -238,6 +243,8 @@ pub fn run_with(
         interactions_per_sec: if wall > 0.0 { sim.interactions as f64 / wall } else { 0.0 },
         threads: sim.threads(),
         mass_rel_drift: 0.0,
+        mass_in: 0.0,
+        mass_out: 0.0,
         momentum_abs_drift: 0.0,
         kinetic_energy: d.kinetic_energy,
         density_err_range: [d.density_err_min, d.density_err_max],

@@ -93,6 +93,10 @@ impl Metrics {
             ("density_err_min".into(), format!("{:.6e}", d.density_err_min)),
             ("density_err_max".into(), format!("{:.6e}", d.density_err_max)),
         ];
+        if !sim.params.open.is_empty() {
+            cols.push(("mass_in".into(), format!("{:.12e}", sim.open_state.mass_in)));
+            cols.push(("mass_out".into(), format!("{:.12e}", sim.open_state.mass_out)));
+        }
         let errs = f.analytic.map(|a| a.errors(sim)).unwrap_or_default();
         for k in self.keys {
             cols.push(((*k).into(), errs.get(*k).map(|v| format!("{v:.6e}")).unwrap_or_default()));
@@ -144,13 +148,23 @@ pub struct Tally {
     current: usize,
     max: usize,
     mass: [f64; 2],
+    /// Mass in and out through the open boundaries, at the start and at the end.
+    flux: [(f64, f64); 2],
     momentum: [DVec2; 2],
 }
 
 impl Tally {
     /// Empty totals (filled from `start` and `finish`).
     pub fn new() -> Self {
-        Tally { fluid_steps: 0, steps: 0, current: 0, max: 0, mass: [0.0; 2], momentum: [DVec2::ZERO; 2] }
+        Tally {
+            fluid_steps: 0,
+            steps: 0,
+            current: 0,
+            max: 0,
+            mass: [0.0; 2],
+            flux: [(0.0, 0.0); 2],
+            momentum: [DVec2::ZERO; 2],
+        }
     }
 }
 
@@ -166,6 +180,8 @@ impl Observer for Tally {
         self.current = f.sim.parts.fluid_count();
         self.max = self.current;
         self.mass = [d.mass; 2];
+        let o = &f.sim.open_state;
+        self.flux = [(o.mass_in, o.mass_out); 2];
         self.momentum = [DVec2::from(d.momentum); 2];
         Ok(())
     }
@@ -182,6 +198,7 @@ impl Observer for Tally {
     fn finish(&mut self, f: &Frame) -> anyhow::Result<()> {
         let d = f.sim.diagnostics();
         self.mass[1] = d.mass;
+        self.flux[1] = (f.sim.open_state.mass_in, f.sim.open_state.mass_out);
         self.momentum[1] = DVec2::from(d.momentum);
         self.max = self.max.max(d.fluid_particles);
         Ok(())
@@ -192,7 +209,10 @@ impl Observer for Tally {
             if self.steps > 0 { self.fluid_steps as f64 / self.steps as f64 } else { self.current as f64 };
         s.particles_max = self.max;
         s.particle_steps_per_sec = if s.wall_secs > 0.0 { self.fluid_steps as f64 / s.wall_secs } else { 0.0 };
-        s.mass_rel_drift = (self.mass[1] - self.mass[0]) / self.mass[0];
+        let (mass_in, mass_out) = (self.flux[1].0 - self.flux[0].0, self.flux[1].1 - self.flux[0].1);
+        s.mass_in = mass_in;
+        s.mass_out = mass_out;
+        s.mass_rel_drift = (self.mass[1] - self.mass[0] - mass_in + mass_out) / self.mass[0];
         s.momentum_abs_drift = (self.momentum[1] - self.momentum[0]).length();
     }
 }

@@ -10,6 +10,7 @@ pub mod analytic;
 pub mod bodies;
 pub mod geometry;
 pub mod lesson;
+pub mod open;
 pub mod params;
 pub mod types;
 
@@ -373,6 +374,7 @@ impl SceneSource {
             self.validate_wall(k, w, h)?;
         }
         self.validate_bodies()?;
+        self.validate_open()?;
         self.validate_zones()?;
         self.validate_refinement()?;
         self.validate_analytic()
@@ -794,6 +796,7 @@ impl Scene {
         p.shift = fresh.shift;
         p.cfl = fresh.cfl;
         p.density_bound = fresh.density_bound;
+        p.open = fresh.open;
     }
 
     /// The solver parameters of this scene.
@@ -827,6 +830,7 @@ impl Scene {
             resort_every: 20,
             skin: 0.3,
             refine: self.refine_params(),
+            open: self.open_boundaries(),
         }
     }
 
@@ -1015,6 +1019,7 @@ impl Scene {
                 });
             }
         }
+        self.push_buffers(&mut parts);
         parts
     }
 

@@ -491,6 +491,16 @@ pub const PARAMS: &[ParamDecl] = &[
         set: |s, v| refinement(s).every = real(v).round() as u64,
     },
     ParamDecl {
+        key: "inlet.scale",
+        unit: "1",
+        kind: r(0.0, 2.0),
+        help: "factor on every inlet's inflow profile (1: as the file gives it)",
+        live: true,
+        on: None,
+        get: |s| s.inlets.first().map(|i| ParamValue::Real(i.scale)),
+        set: |s, v| s.inlets.iter_mut().for_each(|i| i.scale = real(v)),
+    },
+    ParamDecl {
         key: "output.metrics_every",
         unit: "s",
         kind: r(0.0, 1e6),

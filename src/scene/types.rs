@@ -40,6 +40,12 @@ pub struct Scene {
     /// Probe lines sampled during a run (`vrsph run --probes DIR`).
     #[serde(default, rename = "probe", skip_serializing_if = "Vec::is_empty")]
     pub probes: Vec<ProbeCfg>,
+    /// Velocity inlets (open boundaries).
+    #[serde(default, rename = "inlet", skip_serializing_if = "Vec::is_empty")]
+    pub inlets: Vec<InletCfg>,
+    /// Outlets (open boundaries).
+    #[serde(default, rename = "outlet", skip_serializing_if = "Vec::is_empty")]
+    pub outlets: Vec<OutletCfg>,
     /// Splitting and coalescing settings (on when this table or any zone is present).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub refinement: Option<RefinementCfg>,
@@ -772,4 +778,75 @@ impl ProbeCfg {
             })
             .collect()
     }
+}
+
+/// `[[inlet]]`: a velocity inlet on the segment `a`-`b`, with a buffer of `layers` columns
+/// behind it (on the side away from the domain's centre). The profile is given by exactly one
+/// of `u` (uniform), `u_max` or `u_mean` (parabolic across the segment) and `table`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct InletCfg {
+    /// Segment start (m).
+    pub a: [f64; 2],
+    /// Segment end (m).
+    pub b: [f64; 2],
+    /// Uniform inflow speed along the inward normal (m/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub u: Option<f64>,
+    /// Parabolic profile with this largest speed, mid-segment (m/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub u_max: Option<f64>,
+    /// Parabolic profile with this mean speed (m/s): `u_max = 3/2 u_mean`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub u_mean: Option<f64>,
+    /// Piecewise-linear profile `[[s, u], ...]`: `s` the distance from `a` (m), increasing;
+    /// `u` the speed (m/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub table: Option<Vec<[f64; 2]>>,
+    /// Smooth start (s): the speed grows as `sin^2(pi t / (2 ramp))` until `ramp` (default 0:
+    /// full speed at once).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub ramp: f64,
+    /// Buffer columns (default: the kernel support plus the lists' skin, `ceil(2.3 h/dx) + 1`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub layers: Option<u32>,
+    /// A factor on the speed, the live `inlet.scale` (default 1).
+    #[serde(default = "default_one", skip_serializing_if = "is_one")]
+    pub scale: f64,
+}
+
+/// `[[outlet]]`: an outlet on the segment `a`-`b`, with a buffer of `layers` columns behind it.
+/// The buffer's velocity is extrapolated with zero normal gradient; its pressure too, unless
+/// `pressure` prescribes it.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OutletCfg {
+    /// Segment start (m).
+    pub a: [f64; 2],
+    /// Segment end (m).
+    pub b: [f64; 2],
+    /// Prescribed pressure (Pa, gauge: the equation of state's background pressure is added);
+    /// absent: zero-gradient extrapolation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pressure: Option<f64>,
+    /// With `pressure`: let outgoing pressure waves leave, `p_b = p_out + rho0 c0 (u_n - u_ref)`
+    /// (`u_n` the buffer's mean outflow speed, `u_ref` the speed that carries away what the
+    /// inlets bring in), instead of reflecting them (default true; needs an inlet).
+    #[serde(default = "default_true", skip_serializing_if = "is_true")]
+    pub absorbing: bool,
+    /// Buffer columns (default as for an inlet).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub layers: Option<u32>,
+}
+
+fn default_one() -> f64 {
+    1.0
+}
+
+fn is_one(x: &f64) -> bool {
+    *x == 1.0
+}
+
+fn is_true(x: &bool) -> bool {
+    *x
 }

@@ -61,7 +61,7 @@ pub fn dt_limits(parts: &Particles, cfl: f64, c0: f64, nu: Option<f64>) -> DtLim
 
 /// First kick, drift and prediction: afterwards `v`, `rho` hold the half-step values, `x` the
 /// new positions, `v_eval`, `rho_eval` the predicted end-of-step state. Walls are moved by their
-/// motion law (`Simulation::step`), not here.
+/// motion law (`Simulation::step`), not here; open-boundary buffer particles drift with `v`.
 pub fn kick_drift_predict(parts: &mut Particles, dt: f64, domain: &Domain) {
     let half = 0.5 * dt;
     let Particles { x, v, rho, a, drho, v_eval, rho_eval, shift, kind, .. } = parts;
@@ -79,6 +79,11 @@ pub fn kick_drift_predict(parts: &mut Particles, dt: f64, domain: &Domain) {
                 *xi = domain.wrap(*xi + dt * (*vi + shift[i]));
                 *ve = *vi + half * a[i];
                 *re = *rhoi + half * drho[i];
+            } else if kind[i] == Kind::Buffer {
+                // Open-boundary buffer: drifts with its prescribed or extrapolated velocity.
+                *xi = domain.wrap(*xi + dt * *vi);
+                *ve = *vi;
+                *re = *rhoi;
             }
         });
 }

@@ -17,6 +17,7 @@ pub mod kernel;
 pub mod momentum;
 pub mod motion;
 pub mod neighbors;
+pub mod open;
 pub mod particles;
 pub mod rates;
 pub mod refinement;
@@ -69,6 +70,8 @@ pub struct SimParams {
     pub skin: f64,
     /// Splitting and coalescing; `None`: off.
     pub refine: Option<refinement::RefineParams>,
+    /// Inlets and outlets (empty: none, and no cost).
+    pub open: Vec<open::OpenBoundary>,
 }
 
 /// Wall-clock seconds spent in each stage.
@@ -208,6 +211,8 @@ pub struct Simulation {
     pub rigid: Vec<motion::RigidState>,
     /// Per body of `params.bodies`: the load of the last rate pass.
     pub loads: Vec<forces::Load>,
+    /// The open boundaries' mass budget and waiting particles.
+    pub open_state: open::OpenState,
     pool: Arc<rayon::ThreadPool>,
 }
 
@@ -243,6 +248,7 @@ impl Simulation {
             neighbour_builds: 0,
             rigid: Vec::new(),
             loads: Vec::new(),
+            open_state: open::OpenState::default(),
             pool: Arc::new(pool),
         };
         sim.rigid = sim
@@ -258,7 +264,7 @@ impl Simulation {
         let pool = sim.pool.clone();
         pool.install(|| {
             let mut t = StageTimes::default();
-            sim.sort_and_find_neighbours(true, &mut t);
+            sim.sort_and_find_neighbours(true, &mut t, 0.0);
             sim.evaluate_rates(&mut t, 0.0);
         });
         sim
@@ -312,11 +318,15 @@ impl Simulation {
         }
     }
 
-    fn sort_and_find_neighbours(&mut self, resort: bool, t: &mut StageTimes) {
+    /// Rebuilds the neighbour lists if they are stale (or `resort`), for the state at time `at`
+    /// (s): the open boundaries add and remove their particles first.
+    fn sort_and_find_neighbours(&mut self, resort: bool, t: &mut StageTimes, at: f64) {
         let mut sw = Stopwatch::start();
         // Stale once some particle has moved half the skin (or the particle set changed).
         let stale = resort || 4.0 * self.moved2_since_build() >= self.margin_built * self.margin_built;
         if stale {
+            let rho0 = self.params.eos.rho0;
+            open::materialise(&mut self.parts, &self.params.open, &self.params.domain, rho0, at, &mut self.open_state);
             let margin = self.params.skin * self.parts.h_min();
             if resort {
                 // Cells of the coarsest support (the permutation's order; finer cells measured no
@@ -349,6 +359,19 @@ impl Simulation {
                         *p = eos.pressure(*r);
                     }
                 },
+            );
+        }
+        if !self.params.open.is_empty() {
+            open::extrapolate(
+                &mut self.parts,
+                &self.levels,
+                &self.params.domain,
+                &self.params.kernel,
+                &eos,
+                &self.params.open,
+                self.params.body_force.unwrap_or(DVec2::ZERO),
+                at,
+                self.margin_built,
             );
         }
         // Each moving group's acceleration enters its pressure extrapolation (g - a_w): the law's
@@ -523,7 +546,7 @@ impl Simulation {
             // This rebuild stands for the next step's: a re-sort due then is made now.
             let resort = self.take_resort();
             self.invalidate_neighbours();
-            self.sort_and_find_neighbours(resort, t);
+            self.sort_and_find_neighbours(resort, t, self.time);
         }
         self.last_refine = c;
         self.total_refine.splits += c.splits;
@@ -620,10 +643,11 @@ impl Simulation {
         }
         integrate::kick_drift_predict(&mut self.parts, dt, &self.params.domain);
         let moved = self.move_rigid(self.time, dt);
+        open::exchange(&mut self.parts, &self.params.open, &self.params.domain, self.time + dt, &mut self.open_state);
         sw.lap(&mut t.integrate);
 
         let resort = self.take_resort();
-        self.sort_and_find_neighbours(resort, &mut t);
+        self.sort_and_find_neighbours(resort, &mut t, self.time + dt);
         self.evaluate_rates(&mut t, self.time + dt);
 
         let mut sw = Stopwatch::start();

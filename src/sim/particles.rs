@@ -15,6 +15,10 @@ pub enum Kind {
     Fluid = 0,
     /// Boundary (wall) particle: prescribed velocity, pressure extrapolated from the fluid.
     Wall = 1,
+    /// Open-boundary buffer particle (`sim::open`): a neighbour of the fluid like a fluid
+    /// particle, its state prescribed or extrapolated, drifting with its own velocity; its
+    /// `group` is the index of its open boundary.
+    Buffer = 2,
 }
 
 /// The data that creates one particle.
@@ -30,11 +34,11 @@ pub struct NewParticle {
     pub m: f64,
     /// Smoothing length (m).
     pub h: f64,
-    /// Fluid or wall.
+    /// Fluid, wall or buffer.
     pub kind: Kind,
     /// Refinement level (0 = base resolution).
     pub level: u8,
-    /// Wall group (index of the scene wall), 0 for fluid.
+    /// Wall group (index of the scene wall), open boundary for a buffer particle, 0 for fluid.
     pub group: u16,
 }
 

@@ -110,6 +110,8 @@ impl Row {
                 ("cd_rms", b.cd_rms),
                 ("cl_mean", b.cl_mean),
                 ("cl_amplitude", b.cl_amplitude),
+                ("cd_max", b.cd_max),
+                ("cl_max", b.cl_max),
                 ("strouhal", b.strouhal),
             ];
             for (k, v) in coefficients {

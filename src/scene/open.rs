@@ -1,0 +1,200 @@
+//! `[[inlet]]` and `[[outlet]]`: their checks, the solver's [`OpenBoundary`] values and the
+//! buffer particles at `t = 0`.
+
+use super::types::{InletCfg, Scene};
+use super::{SceneError, SceneSource};
+use crate::sim::kernel::SUPPORT;
+use crate::sim::open::{OpenBoundary, OpenKind, Profile};
+use crate::sim::particles::{Kind, NewParticle, Particles};
+use glam::DVec2;
+
+/// The neighbour lists' skin as a fraction of h (the solver's `skin`): a buffer is deeper than
+/// the kernel support by this much, so that particles added only at a rebuild are never seen
+/// missing.
+const SKIN: f64 = 0.3;
+
+/// The fewest buffer columns that cover the kernel support and the lists' skin.
+pub fn min_layers(h_over_dx: f64) -> u32 {
+    ((SUPPORT + SKIN) * h_over_dx - 1e-9).ceil() as u32
+}
+
+impl InletCfg {
+    /// The profile the keys give (`None` unless exactly one of `u`, `u_max`, `u_mean`, `table`).
+    pub fn profile(&self) -> Option<Profile> {
+        match (self.u, self.u_max, self.u_mean, &self.table) {
+            (Some(u), None, None, None) => Some(Profile::Uniform(u)),
+            (None, Some(u), None, None) => Some(Profile::Parabolic(u)),
+            (None, None, Some(u), None) => Some(Profile::Parabolic(1.5 * u)),
+            (None, None, None, Some(t)) => Some(Profile::Table(t.iter().map(|p| (p[0], p[1])).collect())),
+            _ => None,
+        }
+    }
+}
+
+impl Scene {
+    /// The inward unit normal of the segment `a`-`b`: the side holding the domain's centre.
+    fn inward(&self, a: [f64; 2], b: [f64; 2]) -> DVec2 {
+        let (a, b) = (DVec2::from(a), DVec2::from(b));
+        let c = 0.5 * (DVec2::from(self.domain.min) + DVec2::from(self.domain.max));
+        let n = (b - a).perp().normalize_or_zero();
+        if (c - a).dot(n) >= 0.0 { n } else { -n }
+    }
+
+    /// The spacing at a point (m): the finest enabled zone holding it at t = 0, else `dx`.
+    pub fn dx_at(&self, x: DVec2) -> f64 {
+        let domain = self.sim_domain();
+        self.sim_zones()
+            .iter()
+            .filter(|z| z.enabled && z.shape.distance_in(x, &domain) == 0.0)
+            .map(|z| z.dx)
+            .fold(self.resolution.dx, f64::min)
+    }
+
+    fn open_boundary(&self, a: [f64; 2], b: [f64; 2], layers: Option<u32>, kind: OpenKind) -> OpenBoundary {
+        let mid = 0.5 * (DVec2::from(a) + DVec2::from(b));
+        let dx = self.dx_at(mid);
+        let level = (self.resolution.dx / dx).log2().round().max(0.0) as u8;
+        let layers = layers.unwrap_or_else(|| min_layers(self.resolution.h_over_dx) + 1);
+        OpenBoundary {
+            a: DVec2::from(a),
+            b: DVec2::from(b),
+            normal: self.inward(a, b),
+            depth: layers as f64 * dx,
+            dx,
+            h: self.resolution.h_over_dx * dx,
+            level,
+            kind,
+        }
+    }
+
+    /// The open boundaries as the solver sees them: inlets, then outlets.
+    pub fn open_boundaries(&self) -> Vec<OpenBoundary> {
+        let p_b = self.fluid.background_pressure;
+        let inlets = self.inlets.iter().map(|i| {
+            let profile = i.profile().unwrap_or(Profile::Uniform(0.0));
+            self.open_boundary(i.a, i.b, i.layers, OpenKind::Inlet { profile, ramp: i.ramp, scale: i.scale })
+        });
+        let outlets = self.outlets.iter().map(|o| {
+            let kind = OpenKind::Outlet { pressure: o.pressure.map(|p| p + p_b), absorbing: o.absorbing };
+            self.open_boundary(o.a, o.b, o.layers, kind)
+        });
+        inlets.chain(outlets).collect()
+    }
+
+    /// Appends every open boundary's buffer particles at `t = 0` (rest density; the first rate
+    /// pass sets their state).
+    pub(super) fn push_buffers(&self, parts: &mut Particles) {
+        let domain = self.sim_domain();
+        let rho0 = self.fluid.rho0;
+        for (k, ob) in self.open_boundaries().iter().enumerate() {
+            for x in ob.buffer_sites() {
+                let (s, _) = ob.coords(x, &domain);
+                parts.push(NewParticle {
+                    x: domain.wrap(x),
+                    v: ob.inflow(s, 0.0),
+                    rho: rho0,
+                    m: rho0 * ob.dx * ob.dx,
+                    h: ob.h,
+                    kind: Kind::Buffer,
+                    level: ob.level,
+                    group: k as u16,
+                });
+            }
+        }
+    }
+}
+
+impl SceneSource {
+    /// Checks the `[[inlet]]` and `[[outlet]]` tables.
+    pub(super) fn validate_open(&self) -> Result<(), SceneError> {
+        let s = &self.scene;
+        let min = min_layers(s.resolution.h_over_dx);
+        let segment = |key: &str, a: [f64; 2], b: [f64; 2], layers: Option<u32>| -> Result<(), SceneError> {
+            let len = DVec2::from(a).distance(DVec2::from(b));
+            let dx = s.dx_at(0.5 * (DVec2::from(a) + DVec2::from(b)));
+            if len < 2.0 * dx {
+                return Err(self.error_at(
+                    &format!("{key}.b"),
+                    format!(
+                        "`{key}`: the segment from `a` to `b` is {len} m long; it must span at least 2 dx = {} m",
+                        2.0 * dx
+                    ),
+                ));
+            }
+            let c = 0.5 * (DVec2::from(s.domain.min) + DVec2::from(s.domain.max));
+            let n = (DVec2::from(b) - DVec2::from(a)).perp().normalize_or_zero();
+            if ((c - DVec2::from(a)).dot(n)).abs() < 1e-9 * len {
+                return Err(self.error_at(
+                    &format!("{key}.a"),
+                    format!("`{key}`: the segment's line passes through the domain's centre, so its fluid side is unknown; an open boundary lies on the domain's edge"),
+                ));
+            }
+            if let Some(l) = layers
+                && !(min..=32).contains(&l)
+            {
+                return Err(self.error_at(
+                    &format!("{key}.layers"),
+                    format!("`{key}.layers` = {l}: expected {min} to 32 columns (the buffer must cover the kernel support 2h and the lists' skin 0.3 h)"),
+                ));
+            }
+            Ok(())
+        };
+        for (k, i) in s.inlets.iter().enumerate() {
+            let key = format!("inlet[{k}]");
+            segment(&key, i.a, i.b, i.layers)?;
+            let Some(profile) = i.profile() else {
+                return Err(self.error_at(
+                    &key,
+                    format!("`{key}`: give exactly one of `u` (uniform, m/s), `u_max` or `u_mean` (parabolic, m/s) and `table` ([[s, u], ...])"),
+                ));
+            };
+            let speeds: Vec<f64> = match &profile {
+                Profile::Uniform(u) | Profile::Parabolic(u) => vec![*u],
+                Profile::Table(t) => {
+                    if t.len() < 2 || t.windows(2).any(|w| w[1].0 <= w[0].0) {
+                        return Err(self.error_at(
+                            &format!("{key}.table"),
+                            format!("`{key}.table` needs at least 2 rows [s, u] with s (m from `a`) increasing"),
+                        ));
+                    }
+                    t.iter().map(|p| p.1).collect()
+                }
+            };
+            if let Some(u) = speeds.iter().find(|u| **u < 0.0) {
+                return Err(self.error_at(
+                    &key,
+                    format!("`{key}`: inflow speed {u} m/s: expected >= 0 (an inlet lets fluid in; use an outlet for outflow)"),
+                ));
+            }
+            let top = speeds.iter().copied().fold(0.0, f64::max) * i.scale;
+            if top > s.fluid.u_max {
+                return Err(self.error_at(
+                    &key,
+                    format!("`{key}`: inflow speed up to {top} m/s exceeds `fluid.u_max` = {} m/s (the speed of sound is set from it)", s.fluid.u_max),
+                ));
+            }
+            if i.ramp < 0.0 {
+                return Err(
+                    self.error_at(&format!("{key}.ramp"), format!("`{key}.ramp` = {}: expected a time >= 0 s", i.ramp))
+                );
+            }
+            if !(0.0..=2.0).contains(&i.scale) {
+                return Err(self.error_at(
+                    &format!("{key}.scale"),
+                    format!("`{key}.scale` = {}: expected a factor in [0, 2]", i.scale),
+                ));
+            }
+        }
+        for (k, o) in s.outlets.iter().enumerate() {
+            let key = format!("outlet[{k}]");
+            segment(&key, o.a, o.b, o.layers)?;
+            if o.pressure.is_some() && o.absorbing && s.inlets.is_empty() {
+                return Err(self.error_at(
+                    &format!("{key}.pressure"),
+                    format!("`{key}`: an absorbing outlet (the default with `pressure`) measures waves against the flow the inlets bring in, and this scene has no inlet: add `absorbing = false`"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}

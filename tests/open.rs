@@ -1,0 +1,142 @@
+//! Open boundaries: a velocity inlet and a pressure outlet on the shipped open channel, the
+//! mass budget, and determinism with particles entering and leaving.
+
+mod common;
+
+use common::{case, edited};
+use glam::DVec2;
+use vrsph::sim::particles::Kind;
+
+/// The shipped open channel (parabolic inlet, absorbing outlet at zero gauge pressure) settles
+/// to the inlet's parabola all along the channel, and its mass budget closes.
+///
+/// Bounds: the 2% on the time-averaged profile (measured 0.8% mid-channel and 0.2% near
+/// the outlet, averaged over t in [4, 6] s when the start-up has passed: a pressure wave left
+/// over from it still moves the flux by about 1% at t = 4, so one snapshot is not enough); the
+/// budget `M_end - M_0 - mass_in + mass_out` to round-off (1e-12 of the mass: nothing else
+/// changes it); the outflow within 2% of the inflow over the run's second half (the channel's
+/// mass is steady once developed).
+#[test]
+fn open_channel_reproduces_the_parabola_and_closes_its_budget() {
+    let src = case("channel_open.toml", &[]);
+    let mut sim = src.scene.build(2);
+    let (h, u) = (0.1, 0.1);
+    let ys: Vec<f64> = (1..19).map(|k| (k as f64 + 0.5) * 0.005).collect();
+    let lines = [0.2, 0.36];
+    let pts: Vec<DVec2> = lines.iter().flat_map(|&x| ys.iter().map(move |&y| DVec2::new(x, y))).collect();
+    let mut sum = vec![0.0; pts.len()];
+    let mut samples = 0;
+    let m0 = sim.diagnostics().mass;
+    let mut flux_half = None;
+    let mut next = 4.0;
+    while sim.time < 6.0 {
+        sim.step().unwrap_or_else(|e| panic!("{e}"));
+        if flux_half.is_none() && sim.time >= 3.0 {
+            flux_half = Some((sim.open_state.mass_in, sim.open_state.mass_out));
+        }
+        if sim.time >= next {
+            for (s, v) in sum.iter_mut().zip(sim.sample(&pts)) {
+                *s += v.v.x;
+            }
+            samples += 1;
+            next += 0.1;
+        }
+    }
+    assert!(samples >= 19, "{samples} samples");
+    for (l, x) in lines.iter().enumerate() {
+        let (mut num, mut den) = (0.0, 0.0);
+        for (k, y) in ys.iter().enumerate() {
+            let got = sum[l * ys.len() + k] / samples as f64;
+            let exact = 4.0 * u * y * (h - y) / (h * h);
+            num += (got - exact) * (got - exact);
+            den += exact * exact;
+        }
+        let l2 = (num / den).sqrt();
+        assert!(l2 < 0.02, "profile at x = {x}: L2 {l2:.4} (bound 2%)");
+    }
+    let st = &sim.open_state;
+    let m1 = sim.diagnostics().mass;
+    let budget = (m1 - m0 - st.mass_in + st.mass_out) / m0;
+    assert!(budget.abs() < 1e-12, "mass budget off by {budget:e}");
+    let (in0, out0) = flux_half.unwrap();
+    let (din, dout) = (st.mass_in - in0, st.mass_out - out0);
+    assert!(din > 0.0 && ((dout - din) / din).abs() < 0.02, "in {din}, out {dout} over t in [3, 6] s");
+    // Nothing is left behind the inlet or in front of the outlet.
+    let bad = (0..sim.parts.len())
+        .filter(|&i| sim.parts.kind[i] == Kind::Fluid && !(-0.005..=0.405).contains(&sim.parts.x[i].x))
+        .count();
+    assert_eq!(bad, 0, "fluid particles outside the channel");
+}
+
+/// The same state with 1 and 2 threads while particles enter and leave: the exchange runs in
+/// slot order, the extrapolation writes each buffer particle's own slot.
+#[test]
+fn open_boundaries_are_deterministic() {
+    let src = edited(case("channel_open.toml", &[]), |s| s.inlets[0].ramp = 0.0);
+    let run = |threads| {
+        let mut sim = src.scene.build(threads);
+        for _ in 0..600 {
+            sim.step().unwrap_or_else(|e| panic!("{e}"));
+        }
+        sim
+    };
+    let (a, b) = (run(1), run(2));
+    assert!(a.open_state.entered > 0 && a.open_state.left > 0, "nothing crossed: {:?}", a.open_state);
+    assert_eq!(a.parts.len(), b.parts.len());
+    assert_eq!(a.parts.x, b.parts.x);
+    assert_eq!(a.parts.v, b.parts.v);
+    assert_eq!(a.parts.rho, b.parts.rho);
+    assert_eq!(a.open_state, b.open_state);
+}
+
+/// A still channel with the inlet at zero speed stays still and exchanges nothing: the buffers
+/// are a quiet continuation of the fluid.
+#[test]
+fn a_closed_inlet_leaves_the_channel_at_rest() {
+    let src = edited(case("channel_open.toml", &[]), |s| s.inlets[0].scale = 0.0);
+    let mut sim = src.scene.build(2);
+    for _ in 0..1000 {
+        sim.step().unwrap_or_else(|e| panic!("{e}"));
+    }
+    let d = sim.diagnostics();
+    assert_eq!(sim.open_state.entered, 0);
+    assert!(d.v_max < 1e-6, "v_max {} m/s", d.v_max);
+}
+
+/// The shipped Schafer-Turek 2D-1 case (D/10, 9 000 particles) to t = 3 s, C_D averaged over
+/// t in [2, 3] s (it has settled by t = 2: the 0.5 s means are 5.76, 5.76, 5.75, 5.74 from
+/// t = 2 to 4 at this resolution), the recirculation length from the wake axis at the end.
+///
+/// Bounds: C_D within 10% of the benchmark's 5.57-5.59 (the bound for a coarse run;
+/// measured 5.76, +3.2%), the recirculation length within 25% of 0.0842-0.0852 m (measured
+/// 0.079-0.081 m to t = 6: 4-7% short; the probe's spacing is 0.005 m and the bubble holds
+/// 8 particles along the axis at D/10), the steady lift small (|C_L| < 0.1: the benchmark's
+/// 0.0106 is below the coarse run's noise), the mass budget to round-off.
+#[test]
+fn a_coarse_schafer_turek_2d1_gives_the_drag_within_ten_percent() {
+    let src = case("schafer_turek_2d1.toml", &[]);
+    let mut sim = src.scene.build(2);
+    let m0 = sim.diagnostics().mass;
+    let k = 2.0 / (1.0 * 0.2 * 0.2 * 0.1);
+    let (mut f_dt, mut t_win) = (DVec2::ZERO, 0.0);
+    while sim.time < 3.0 {
+        let t0 = sim.time;
+        sim.step().unwrap_or_else(|e| panic!("{e}"));
+        if t0 >= 2.0 {
+            f_dt += sim.loads[0].force * (sim.time - t0);
+            t_win += sim.time - t0;
+        }
+    }
+    let (cd, cl) = (k * f_dt.x / t_win, k * f_dt.y / t_win);
+    assert!((cd / 5.58 - 1.0).abs() < 0.10, "C_D {cd:.3}, benchmark 5.57-5.59");
+    assert!(cl.abs() < 0.1, "C_L {cl:.3}");
+    let axis: Vec<DVec2> = (0..=60).map(|i| DVec2::new(0.25 + 0.005 * i as f64, 0.2)).collect();
+    let u: Vec<f64> = sim.sample(&axis).iter().map(|s| s.v.x).collect();
+    let end = (1..u.len()).find(|&i| u[i - 1] < 0.0 && u[i] >= 0.0).expect("no reversed flow behind the cylinder");
+    let x_end = axis[end - 1].x + 0.005 * (-u[end - 1]) / (u[end] - u[end - 1]);
+    let l_a = x_end - 0.25;
+    assert!((l_a / 0.0847 - 1.0).abs() < 0.25, "recirculation length {l_a:.4} m, benchmark 0.0842-0.0852");
+    let st = &sim.open_state;
+    let budget = (sim.diagnostics().mass - m0 - st.mass_in + st.mass_out) / m0;
+    assert!(budget.abs() < 1e-12, "mass budget off by {budget:e}");
+}
