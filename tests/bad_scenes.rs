@@ -405,5 +405,9 @@ fn bad_inlets_and_outlets_are_refused_where_they_are_written() {
         &["outlet[0]", "domain's centre"],
     );
     expect_open(("pressure = 0.0", "pressure = 0.0\nwidth = 2"), &["bad.toml:24:1", "unknown field `width`"]);
-    expect_open(("[[inlet]]\na = [0.0, 0.0]\nb = [0.0, 0.2]\nu = 0.5\n", ""), &["outlet[0]", "absorbing", "inlet"]);
+    let no_inlet = OPEN.replacen("[[inlet]]\na = [0.0, 0.0]\nb = [0.0, 0.2]\nu = 0.5\n", "", 1);
+    check(&no_inlet).unwrap();
+    let err = check(&no_inlet.replacen("pressure = 0.0", "pressure = 0.0\nabsorbing = true", 1)).unwrap_err();
+    assert!(err.contains("bad.toml:20:13") && err.contains("outlet[0]") && err.contains("no inlet"), "{err}");
+    expect_open(("pressure = 0.0", "absorbing = true"), &["outlet[0].absorbing", "needs `pressure`"]);
 }

@@ -1,4 +1,4 @@
-//! Open boundaries: a velocity inlet and a pressure outlet on the shipped open channel, the
+//! Open boundaries: a velocity inlet and a held-pressure outlet on the shipped open channel, the
 //! mass budget, and determinism with particles entering and leaving.
 
 mod common;
@@ -10,9 +10,9 @@ use vrsph::sim::particles::Kind;
 /// The shipped open channel (parabolic inlet, absorbing outlet at zero gauge pressure) settles
 /// to the inlet's parabola all along the channel, and its mass budget closes.
 ///
-/// Bounds: the 2% on the time-averaged profile (measured 0.8% mid-channel and 0.2% near
+/// Bounds: the 2% on the time-averaged profile (measured 0.86% mid-channel and 0.63% near
 /// the outlet, averaged over t in [4, 6] s when the start-up has passed: a pressure wave left
-/// over from it still moves the flux by about 1% at t = 4, so one snapshot is not enough); the
+/// over from it still moves the flux by 1.5% (rms) after t = 4, so one snapshot is not enough); the
 /// budget `M_end - M_0 - mass_in + mass_out` to round-off (1e-12 of the mass: nothing else
 /// changes it); the outflow within 2% of the inflow over the run's second half (the channel's
 /// mass is steady once developed).
@@ -103,15 +103,16 @@ fn a_closed_inlet_leaves_the_channel_at_rest() {
     assert!(d.v_max < 1e-6, "v_max {} m/s", d.v_max);
 }
 
-/// The shipped Schafer-Turek 2D-1 case (D/10, 9 000 particles) to t = 3 s, C_D averaged over
-/// t in [2, 3] s (it has settled by t = 2: the 0.5 s means are 5.76, 5.76, 5.75, 5.74 from
-/// t = 2 to 4 at this resolution), the recirculation length from the wake axis at the end.
+/// The shipped Schafer-Turek 2D-1 case (D/10, 9 000 particles) to t = 3.5 s, C_D averaged over
+/// t in [3, 3.5] s, the recirculation length from the wake axis at the end. The start-up's
+/// pressure wave rings between the velocity inlet and the held outlet and decays slowly: the
+/// 0.5 s means of C_D are 5.93, 5.83, 5.76, 5.67, 5.66 from t = 2 to 4.5, 5.65 over [4, 6].
 ///
 /// Bounds: C_D within 10% of the benchmark's 5.57-5.59 (the bound for a coarse run;
-/// measured 5.76, +3.2%), the recirculation length within 25% of 0.0842-0.0852 m (measured
-/// 0.079-0.081 m to t = 6: 4-7% short; the probe's spacing is 0.005 m and the bubble holds
-/// 8 particles along the axis at D/10), the steady lift small (|C_L| < 0.1: the benchmark's
-/// 0.0106 is below the coarse run's noise), the mass budget to round-off.
+/// measured 5.76 here, +3%), the recirculation length within 25% of 0.0842-0.0852 m (measured
+/// 0.083-0.088 m over t in [4, 6]; the bubble holds 8 particles along the axis at D/10 and is
+/// still growing at t = 3.5), the steady lift small (|C_L| < 0.1: the benchmark's 0.0106 is
+/// below the coarse run's noise), the mass budget to round-off.
 #[test]
 fn a_coarse_schafer_turek_2d1_gives_the_drag_within_ten_percent() {
     let src = case("schafer_turek_2d1.toml", &[]);
@@ -119,10 +120,10 @@ fn a_coarse_schafer_turek_2d1_gives_the_drag_within_ten_percent() {
     let m0 = sim.diagnostics().mass;
     let k = 2.0 / (1.0 * 0.2 * 0.2 * 0.1);
     let (mut f_dt, mut t_win) = (DVec2::ZERO, 0.0);
-    while sim.time < 3.0 {
+    while sim.time < 3.5 {
         let t0 = sim.time;
         sim.step().unwrap_or_else(|e| panic!("{e}"));
-        if t0 >= 2.0 {
+        if t0 >= 3.0 {
             f_dt += sim.loads[0].force * (sim.time - t0);
             t_win += sim.time - t0;
         }

@@ -188,10 +188,16 @@ impl SceneSource {
         for (k, o) in s.outlets.iter().enumerate() {
             let key = format!("outlet[{k}]");
             segment(&key, o.a, o.b, o.layers)?;
-            if o.pressure.is_some() && o.absorbing && s.inlets.is_empty() {
+            if o.absorbing && o.pressure.is_none() {
                 return Err(self.error_at(
-                    &format!("{key}.pressure"),
-                    format!("`{key}`: an absorbing outlet (the default with `pressure`) measures waves against the flow the inlets bring in, and this scene has no inlet: add `absorbing = false`"),
+                    &format!("{key}.absorbing"),
+                    format!("`{key}.absorbing` needs `pressure`: it absorbs waves about a prescribed outlet pressure"),
+                ));
+            }
+            if o.absorbing && s.inlets.is_empty() {
+                return Err(self.error_at(
+                    &format!("{key}.absorbing"),
+                    format!("`{key}`: an absorbing outlet measures waves against the flow the inlets bring in, and this scene has no inlet: leave `absorbing` out (the pressure is then held)"),
                 ));
             }
         }

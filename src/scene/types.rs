@@ -831,8 +831,8 @@ pub struct OutletCfg {
     pub pressure: Option<f64>,
     /// With `pressure`: let outgoing pressure waves leave, `p_b = p_out + rho0 c0 (u_n - u_ref)`
     /// (`u_n` the buffer's mean outflow speed, `u_ref` the speed that carries away what the
-    /// inlets bring in), instead of reflecting them (default true; needs an inlet).
-    #[serde(default = "default_true", skip_serializing_if = "is_true")]
+    /// inlets bring in), instead of reflecting them (default false; needs `pressure` and an inlet).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub absorbing: bool,
     /// Buffer columns (default as for an inlet).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -845,8 +845,4 @@ fn default_one() -> f64 {
 
 fn is_one(x: &f64) -> bool {
     *x == 1.0
-}
-
-fn is_true(x: &bool) -> bool {
-    *x
 }

@@ -367,8 +367,11 @@ pub fn extrapolate(
     let mut sum = vec![(0.0, 0usize); open.len()];
     for &(i, v, _) in &out {
         let k = parts.group[i] as usize;
-        sum[k].0 -= v.dot(open[k].normal);
-        sum[k].1 += 1;
+        // Only the buffer proper: particles past its end wait for removal at the next rebuild.
+        if open[k].coords(parts.x[i], domain).1 > -open[k].depth {
+            sum[k].0 -= v.dot(open[k].normal);
+            sum[k].1 += 1;
+        }
     }
     let fluct: Vec<f64> = sum.iter().map(|&(s, n)| if n > 0 { s / n as f64 - u_ref } else { 0.0 }).collect();
     for (i, v, p) in out {
