@@ -29,8 +29,13 @@ fn check(text: &str) -> Result<(), String> {
 }
 
 fn expect(edit: (&str, &str), want: &[&str]) {
-    let text = GOOD.replacen(edit.0, edit.1, 1);
-    assert_ne!(text, GOOD, "edit {edit:?} did not apply");
+    expect_in(GOOD, edit, want)
+}
+
+/// Edits `base` once and checks the error holds every `want`.
+fn expect_in(base: &str, edit: (&str, &str), want: &[&str]) {
+    let text = base.replacen(edit.0, edit.1, 1);
+    assert_ne!(text, base, "edit {edit:?} did not apply");
     let err = check(&text).expect_err(&format!("accepted: {edit:?}"));
     for w in want {
         assert!(err.contains(w), "error for {edit:?} was `{err}`, expected it to contain `{w}`");
@@ -380,12 +385,7 @@ pressure = 0.0
 "#;
 
 fn expect_open(edit: (&str, &str), want: &[&str]) {
-    let text = OPEN.replacen(edit.0, edit.1, 1);
-    assert_ne!(text, OPEN, "edit {edit:?} did not apply");
-    let err = check(&text).expect_err(&format!("accepted: {edit:?}"));
-    for w in want {
-        assert!(err.contains(w), "error for {edit:?} was `{err}`, expected it to contain `{w}`");
-    }
+    expect_in(OPEN, edit, want)
 }
 
 #[test]
@@ -409,5 +409,9 @@ fn bad_inlets_and_outlets_are_refused_where_they_are_written() {
     check(&no_inlet).unwrap();
     let err = check(&no_inlet.replacen("pressure = 0.0", "pressure = 0.0\nabsorbing = true", 1)).unwrap_err();
     assert!(err.contains("bad.toml:20:13") && err.contains("outlet[0]") && err.contains("no inlet"), "{err}");
+    expect_open(
+        ("max = [1.0, 0.2]\n[fluid]", "max = [1.0, 0.2]\nperiodic = [true, false]\n[fluid]"),
+        &["inlet[0]", "periodic"],
+    );
     expect_open(("pressure = 0.0", "absorbing = true"), &["outlet[0].absorbing", "needs `pressure`"]);
 }

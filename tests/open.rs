@@ -141,3 +141,69 @@ fn a_coarse_schafer_turek_2d1_gives_the_drag_within_ten_percent() {
     let budget = (sim.diagnostics().mass - m0 - st.mass_in + st.mass_out) / m0;
     assert!(budget.abs() < 1e-12, "mass budget off by {budget:e}");
 }
+
+/// Open boundaries with refinement: the open channel with a zone at half the spacing over its
+/// middle third (coarse inlet, coarse outlet, a fine region in between). Particles split as they
+/// enter the zone and merge as they leave it, and the budget closes with split and merged
+/// particles crossing the outlet.
+///
+/// **A known defect, held, not the goal:** past the zone the time-averaged profile is 5.5% low
+/// (L2 at x = 0.36 m over t in [4, 5] s; uniform: 0.63%) and the channel keeps filling at
+/// about 5% of the inflow (mass in 26.7, out 25.8 kg/m to t = 5): the merged particles pack
+/// more mass into the channel than their continuity density says (docs/open_boundaries.md).
+/// The bound, 8%, catches a change for the worse; the goal is the uniform case's 2%. The mass
+/// budget is held to round-off.
+#[test]
+fn an_open_channel_with_a_refined_middle_closes_its_budget() {
+    let src = case_with_zone("channel_open.toml");
+    let mut sim = src.scene.build(2);
+    let (h, u) = (0.1, 0.1);
+    let ys: Vec<f64> = (1..19).map(|k| (k as f64 + 0.5) * 0.005).collect();
+    let pts: Vec<DVec2> = ys.iter().map(|&y| DVec2::new(0.36, y)).collect();
+    let mut sum = vec![0.0; pts.len()];
+    let mut samples = 0;
+    let m0 = sim.diagnostics().mass;
+    let mut next = 4.0;
+    while sim.time < 5.0 {
+        sim.step().unwrap_or_else(|e| panic!("{e}"));
+        if sim.time >= next {
+            for (s, v) in sum.iter_mut().zip(sim.sample(&pts)) {
+                *s += v.v.x;
+            }
+            samples += 1;
+            next += 0.1;
+        }
+    }
+    let (mut num, mut den) = (0.0, 0.0);
+    for (k, y) in ys.iter().enumerate() {
+        let exact = 4.0 * u * y * (h - y) / (h * h);
+        let got = sum[k] / samples as f64;
+        num += (got - exact) * (got - exact);
+        den += exact * exact;
+    }
+    let l2 = (num / den).sqrt();
+    let t = sim.total_refine;
+    assert!(t.splits > 100 && t.merges > 100, "splits {}, merges {}", t.splits, t.merges);
+    assert!(l2 < 0.08, "profile past the zone: L2 {l2:.4} (bound 8%: a known defect, see above)");
+    let st = &sim.open_state;
+    let budget = (sim.diagnostics().mass - m0 - st.mass_in + st.mass_out) / m0;
+    assert!(budget.abs() < 1e-12, "mass budget off by {budget:e}");
+}
+
+/// The open channel with a zone at dx/2 over x in [0.13, 0.27] m, across the channel.
+fn case_with_zone(name: &str) -> vrsph::scene::SceneSource {
+    common::case_with(
+        name,
+        r#"
+[refinement]
+pattern = "square"
+split_h = "spacing"
+merge_h = "spacing"
+[[zone]]
+shape = "box"
+min = [0.13, -0.01]
+max = [0.27, 0.11]
+dx = 0.0025
+"#,
+    )
+}

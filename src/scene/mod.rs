@@ -1028,13 +1028,7 @@ impl Scene {
     /// body at the base spacing under finer fluid would let the small particles through its
     /// gaps and see a coarse, noisy wall.
     pub fn body_dx(&self, b: &BodyCfg) -> f64 {
-        let c = geometry::body_center(b);
-        let domain = self.sim_domain();
-        self.sim_zones()
-            .iter()
-            .filter(|z| z.enabled && z.shape.distance_in(c, &domain) == 0.0)
-            .map(|z| z.dx)
-            .fold(self.resolution.dx, f64::min)
+        self.dx_at(geometry::body_center(b))
     }
 
     /// Builds the simulation (`threads = 0`: all cores).

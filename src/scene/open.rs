@@ -129,6 +129,13 @@ impl SceneSource {
                     format!("`{key}`: the segment's line passes through the domain's centre, so its fluid side is unknown; an open boundary lies on the domain's edge"),
                 ));
             }
+            let axis = if n.x.abs() >= n.y.abs() { 0 } else { 1 };
+            if s.domain.periodic[axis] {
+                return Err(self.error_at(
+                    &format!("{key}.a"),
+                    format!("`{key}`: the segment faces along {}, which `domain.periodic` makes periodic; an open boundary needs a closed axis", ["x", "y"][axis]),
+                ));
+            }
             if let Some(l) = layers
                 && !(min..=32).contains(&l)
             {

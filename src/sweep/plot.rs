@@ -116,6 +116,8 @@ impl PlotData {
             };
             let (x0, x1) = span(&walls, (0.1, 10.0));
             let (y0, y1) = span(&errs, (1e-3, 1.0));
+            // Headroom for the legend in the upper right: a fifth of the decades shown.
+            let y1 = y1 * (y1 / y0).powf(0.2).max(1.0);
             let mut chart = ChartBuilder::on(&root)
                 .caption(&self.title, ("sans-serif", 20))
                 .margin(20)
