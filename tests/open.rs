@@ -149,8 +149,9 @@ fn a_coarse_schafer_turek_2d1_gives_the_drag_within_ten_percent() {
 ///
 /// **A known defect, held, not the goal:** past the zone the time-averaged profile is 5.5% low
 /// (L2 at x = 0.36 m over t in [4, 5] s; uniform: 0.63%) and the channel keeps filling at
-/// about 5% of the inflow (mass in 26.7, out 25.8 kg/m to t = 5): the merged particles pack
-/// more mass into the channel than their continuity density says (docs/open_boundaries.md).
+/// about 5% of the inflow (mass in 26.7, out 25.8 kg/m to t = 5): from the zone's entry on, the
+/// particles pack 2-6% more mass per area than their continuity density says (the resolution
+/// jump's continuity error, docs/open_boundaries.md).
 /// The bound, 8%, catches a change for the worse; the goal is the uniform case's 2%. The mass
 /// budget is held to round-off.
 #[test]
