@@ -299,3 +299,18 @@ fn a_probe_line_samples_the_analytic_field() {
     assert!(worst < 0.02 * amp, "worst {worst:.4e} against amplitude {amp:.3}");
     assert!(out.summary.stable);
 }
+
+/// A fixed body (no motion law) keeps its centre as its reference point: the outline the
+/// explorer draws is round it, and the moment is about it (it used to be about the origin,
+/// with the outline drawn there).
+#[test]
+fn a_fixed_body_is_drawn_and_measured_about_its_centre() {
+    let src = case("schafer_turek_2d1.toml", &[]);
+    let sim = src.scene.build(1);
+    let g = sim.params.bodies[0].group as usize;
+    assert_eq!(sim.rigid[g].center, DVec2::new(0.2, 0.2));
+    let now = vrsph::scene::bodies::bodies_now(&src.scene.bodies, &sim);
+    let n = now[0].outline.len() as f64;
+    let c = now[0].outline.iter().fold(DVec2::ZERO, |a, p| a + DVec2::from(*p)) / n;
+    assert!((c - DVec2::new(0.2, 0.2)).length() < 1e-9, "outline centred at {c}");
+}

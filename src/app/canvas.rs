@@ -62,7 +62,13 @@ impl ExplorerApp {
     /// button.
     fn navigate(&mut self, ui: &egui::Ui, resp: &egui::Response, rect: Rect, s: &Snapshot) {
         let d = &s.scene.scene.domain;
+        // An automatic fit follows the canvas while it settles (the side panels take their
+        // widths over the first frames) until the user zooms or pans.
+        if self.fitted_rect.is_some_and(|r| r != rect) {
+            self.fit_pending = true;
+        }
         if self.fit_pending {
+            self.fitted_rect = Some(rect);
             // Fit the domain and any walls.
             let (mut lo, mut hi) = (DVec2::from(d.min), DVec2::from(d.max));
             for inst in s.instances.iter() {
@@ -79,10 +85,12 @@ impl ExplorerApp {
                 && let Some(p) = pos
             {
                 self.view.zoom_at(rect, p, (scroll as f64 * 0.002).exp());
+                self.fitted_rect = None;
             }
         }
         if resp.dragged_by(egui::PointerButton::Secondary) || resp.dragged_by(egui::PointerButton::Middle) {
             self.view.pan(resp.drag_delta());
+            self.fitted_rect = None;
         }
     }
 

@@ -131,6 +131,8 @@ pub struct ExplorerApp {
     snap: Option<Snapshot>,
     view: View,
     fit_pending: bool,
+    /// The canvas rectangle of the last automatic fit, while the view is still that fit.
+    fitted_rect: Option<Rect>,
     tool: Tool,
     drag: Option<Drag>,
     draft_zones: Option<Vec<Zone>>,
@@ -193,6 +195,7 @@ impl ExplorerApp {
             snap: None,
             view: View::default(),
             fit_pending: true,
+            fitted_rect: None,
             tool: Tool::Select,
             drag: None,
             draft_zones: None,

@@ -76,6 +76,7 @@ impl Scene {
                     d_ref: b.d_ref.unwrap_or_else(|| geometry::body_extent(b, stream.perp())),
                     stream,
                     average_from: b.average_from.unwrap_or(0.5 * self.time.end),
+                    center: geometry::body_center(b),
                 }
             })
             .collect()

@@ -114,6 +114,8 @@ pub struct BodyParams {
     pub stream: DVec2,
     /// Start of the averaging window of the summary (s).
     pub average_from: f64,
+    /// The body's reference point at t = 0 (m): the moment's, and where a fixed body stays.
+    pub center: DVec2,
 }
 
 impl BodyParams {

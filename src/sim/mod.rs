@@ -257,6 +257,15 @@ impl Simulation {
             .iter()
             .map(|m| motion::RigidState { center: m.as_ref().map_or(DVec2::ZERO, |m| m.center), ..Default::default() })
             .collect();
+        // A fixed body has no motion law; its reference point (the moment's, the outline's) is
+        // its centre all the same.
+        for b in &sim.params.bodies {
+            if let (Some(r), Some(None)) =
+                (sim.rigid.get_mut(b.group as usize), sim.params.motions.get(b.group as usize))
+            {
+                r.center = b.center;
+            }
+        }
         for i in 0..sim.parts.len() {
             sim.parts.v_eval[i] = sim.parts.v[i];
             sim.parts.rho_eval[i] = sim.parts.rho[i];
