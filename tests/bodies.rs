@@ -311,6 +311,6 @@ fn a_fixed_body_is_drawn_and_measured_about_its_centre() {
     assert_eq!(sim.rigid[g].center, DVec2::new(0.2, 0.2));
     let now = vrsph::scene::bodies::bodies_now(&src.scene.bodies, &sim);
     let n = now[0].outline.len() as f64;
-    let c = now[0].outline.iter().fold(DVec2::ZERO, |a, p| a + DVec2::from(*p)) / n;
+    let c = now[0].outline.iter().fold(DVec2::ZERO, |a, p| a + *p) / n;
     assert!((c - DVec2::new(0.2, 0.2)).length() < 1e-9, "outline centred at {c}");
 }
