@@ -224,6 +224,10 @@ fn non_finite(text: &str) -> Option<(String, String, std::ops::Range<usize>)> {
 /// the allocator's slack get 3.5 times that.
 pub const BYTES_PER_PARTICLE: f64 = 1024.0;
 
+/// The neighbour lists' Verlet skin as a fraction of the smallest h (`SimParams::skin`); the
+/// open boundaries' buffers are deeper than the kernel support by it.
+pub const SKIN: f64 = 0.3;
+
 /// The default particle budget: half the memory available now (`MemAvailable` of
 /// /proc/meminfo; 8 GiB where that cannot be read) over [`BYTES_PER_PARTICLE`].
 pub fn default_max_particles() -> u64 {
@@ -828,7 +832,7 @@ impl Scene {
                 .collect(),
             bodies: self.body_params(),
             resort_every: 20,
-            skin: 0.3,
+            skin: SKIN,
             refine: self.refine_params(),
             open: self.open_boundaries(),
         }

@@ -8,14 +8,10 @@ use crate::sim::open::{OpenBoundary, OpenKind, Profile};
 use crate::sim::particles::{Kind, NewParticle, Particles};
 use glam::DVec2;
 
-/// The neighbour lists' skin as a fraction of h (the solver's `skin`): a buffer is deeper than
-/// the kernel support by this much, so that particles added only at a rebuild are never seen
-/// missing.
-const SKIN: f64 = 0.3;
-
-/// The fewest buffer columns that cover the kernel support and the lists' skin.
+/// The fewest buffer columns that cover the kernel support and the lists' skin (a buffer
+/// deeper than both never shows a fluid particle the particles that wait for a rebuild).
 pub fn min_layers(h_over_dx: f64) -> u32 {
-    ((SUPPORT + SKIN) * h_over_dx - 1e-9).ceil() as u32
+    ((SUPPORT + super::SKIN) * h_over_dx - 1e-9).ceil() as u32
 }
 
 impl InletCfg {
@@ -32,12 +28,19 @@ impl InletCfg {
 }
 
 impl Scene {
-    /// The inward unit normal of the segment `a`-`b`: the side holding the domain's centre.
-    fn inward(&self, a: [f64; 2], b: [f64; 2]) -> DVec2 {
+    /// A unit normal of the segment `a`-`b` and the signed distance of the domain's centre from
+    /// the segment's line along it (m).
+    fn centre_side(&self, a: [f64; 2], b: [f64; 2]) -> (DVec2, f64) {
         let (a, b) = (DVec2::from(a), DVec2::from(b));
         let c = 0.5 * (DVec2::from(self.domain.min) + DVec2::from(self.domain.max));
         let n = (b - a).perp().normalize_or_zero();
-        if (c - a).dot(n) >= 0.0 { n } else { -n }
+        (n, (c - a).dot(n))
+    }
+
+    /// The inward unit normal of the segment `a`-`b`: the side holding the domain's centre.
+    fn inward(&self, a: [f64; 2], b: [f64; 2]) -> DVec2 {
+        let (n, side) = self.centre_side(a, b);
+        if side >= 0.0 { n } else { -n }
     }
 
     /// The spacing at a point (m): the finest enabled zone holding it at t = 0, else `dx`.
@@ -121,9 +124,8 @@ impl SceneSource {
                     ),
                 ));
             }
-            let c = 0.5 * (DVec2::from(s.domain.min) + DVec2::from(s.domain.max));
-            let n = (DVec2::from(b) - DVec2::from(a)).perp().normalize_or_zero();
-            if ((c - DVec2::from(a)).dot(n)).abs() < 1e-9 * len {
+            let (n, side) = s.centre_side(a, b);
+            if side.abs() < 1e-9 * len {
                 return Err(self.error_at(
                     &format!("{key}.a"),
                     format!("`{key}`: the segment's line passes through the domain's centre, so its fluid side is unknown; an open boundary lies on the domain's edge"),

@@ -163,8 +163,12 @@ impl OpenBoundary {
         if !self.is_inlet() {
             return 0.0;
         }
-        let cols = (self.len() / self.dx).round().max(1.0) as usize;
-        (0..cols).map(|k| self.inflow((k as f64 + 0.5) * self.dx, t).dot(self.normal)).sum::<f64>() * self.dx
+        (0..self.columns()).map(|k| self.inflow((k as f64 + 0.5) * self.dx, t).dot(self.normal)).sum::<f64>() * self.dx
+    }
+
+    /// Buffer columns along the segment: `len / dx`, at least one.
+    fn columns(&self) -> usize {
+        (self.len() / self.dx).round().max(1.0) as usize
     }
 
     /// Whether this is an absorbing outlet.
@@ -181,8 +185,7 @@ impl OpenBoundary {
     /// lattice `a + (k + 1/2) dx t - (l + 1/2) dx n`.
     pub fn buffer_sites(&self) -> Vec<DVec2> {
         let (t, n) = (self.tangent(), self.normal);
-        let cols = (self.len() / self.dx).round().max(1.0) as usize;
-        let layers = (self.depth / self.dx).round() as usize;
+        let (cols, layers) = (self.columns(), (self.depth / self.dx).round() as usize);
         let mut out = Vec::with_capacity(cols * layers);
         for l in 0..layers {
             for k in 0..cols {
@@ -223,8 +226,9 @@ pub struct OpenState {
 /// The scaled determinant below which the first-order interpolation falls back to Shepard's.
 const DET_MIN: f64 = 1e-3;
 
-/// Value and gradient of `f` at `xg` from the fluid, first-order corrected; `None` when no
-/// fluid particle is within the support.
+/// Value and gradient of `f` at `xg` from the fluid, first-order corrected; the gradient is
+/// `None` where the Shepard fallback gave the value. `None` when no fluid particle is within
+/// the support.
 #[allow(clippy::too_many_arguments)]
 fn interpolate<const N: usize>(
     parts: &Particles,
@@ -235,7 +239,7 @@ fn interpolate<const N: usize>(
     h: f64,
     margin: f64,
     f: impl Fn(usize) -> [f64; N],
-) -> Option<([f64; N], [DVec2; N])> {
+) -> Option<([f64; N], Option<[DVec2; N]>)> {
     // Rows: [W, grad_x W, grad_y W]; columns [1, (x_j - x_g)/h, (y_j - y_g)/h]: scaled by h so
     // that the determinant is dimensionless (-> Tafuni's threshold applies at any h).
     let mut m = [[0.0f64; 3]; 3];
@@ -273,19 +277,19 @@ fn interpolate<const N: usize>(
     }
     let det = det3(&m);
     let mut val = [0.0; N];
-    let mut grad = [DVec2::ZERO; N];
-    if det.abs() >= DET_MIN {
-        for k in 0..N {
-            let s = solve3(&m, &rhs[k], det);
-            val[k] = s[0];
-            grad[k] = DVec2::new(s[1], s[2]) / h;
-        }
-    } else {
+    if det.abs() < DET_MIN {
         for k in 0..N {
             val[k] = rhs[k][0] / m[0][0];
         }
+        return Some((val, None));
     }
-    Some((val, grad))
+    let mut grad = [DVec2::ZERO; N];
+    for k in 0..N {
+        let s = solve3(&m, &rhs[k], det);
+        val[k] = s[0];
+        grad[k] = DVec2::new(s[1], s[2]) / h;
+    }
+    Some((val, Some(grad)))
 }
 
 fn det3(m: &[[f64; 3]; 3]) -> f64 {
@@ -322,7 +326,7 @@ pub fn extrapolate(
     margin: f64,
 ) {
     let ps = &*parts;
-    let out: Vec<(usize, DVec2, f64)> = (0..ps.len())
+    let out: Vec<(usize, f64, DVec2, f64)> = (0..ps.len())
         .into_par_iter()
         .with_min_len(256)
         .filter(|&i| ps.kind[i] == Kind::Buffer)
@@ -334,16 +338,11 @@ pub fn extrapolate(
             let hydro = eos.rho0 * g.dot(dxb);
             match &ob.kind {
                 OpenKind::Inlet { .. } => {
-                    let p = interpolate(ps, grids, domain, kernel, xg, ps.h[i], margin, |j| [ps.p[j]]).map_or(
-                        eos.p_background,
-                        |(v, gr)| {
-                            let first = v[0] + gr[0].dot(dxb);
-                            // The gradient holds the hydrostatic part where it is first order;
-                            // the Shepard fallback (zero gradient) adds it explicitly.
-                            if gr[0] == DVec2::ZERO { first + hydro } else { first }
-                        },
-                    );
-                    (i, ob.inflow(s, t), p)
+                    // The first-order gradient holds the hydrostatic part; the Shepard fallback
+                    // has none and adds it explicitly.
+                    let p = interpolate(ps, grids, domain, kernel, xg, ps.h[i], margin, |j| [ps.p[j]])
+                        .map_or(eos.p_background, |(v, gr)| v[0] + gr.map_or(hydro, |gr| gr[0].dot(dxb)));
+                    (i, d, ob.inflow(s, t), p)
                 }
                 OpenKind::Outlet { .. } => {
                     let got = interpolate(ps, grids, domain, kernel, xg, ps.h[i], margin, |j| {
@@ -354,27 +353,31 @@ pub fn extrapolate(
                     // Keep the flow leaving: a buffer particle must not drift back into the fluid.
                     let vn = v.dot(ob.normal);
                     let v = if vn > 0.0 { v - vn * ob.normal } else { v };
-                    (i, v, p)
+                    (i, d, v, p)
                 }
             }
         })
         .collect();
     // Absorbing outlets: the buffer's mean outflow speed now against the speed that carries
     // away what the inlets bring in (steady incompressible flow).
-    let inflow: f64 = open.iter().map(|ob| ob.volume_rate(t)).sum();
     let outlet_len: f64 = open.iter().filter(|ob| ob.absorbs()).map(OpenBoundary::len).sum();
-    let u_ref = if outlet_len > 0.0 { inflow / outlet_len } else { 0.0 };
-    let mut sum = vec![(0.0, 0usize); open.len()];
-    for &(i, v, _) in &out {
-        let k = parts.group[i] as usize;
-        // Only the buffer proper: particles past its end wait for removal at the next rebuild.
-        if open[k].coords(parts.x[i], domain).1 > -open[k].depth {
-            sum[k].0 -= v.dot(open[k].normal);
-            sum[k].1 += 1;
+    let mut fluct = vec![0.0; open.len()];
+    if outlet_len > 0.0 {
+        let u_ref = open.iter().map(|ob| ob.volume_rate(t)).sum::<f64>() / outlet_len;
+        let mut sum = vec![(0.0, 0usize); open.len()];
+        for &(i, d, v, _) in &out {
+            let k = parts.group[i] as usize;
+            // Only the buffer proper: particles past its end wait for removal at the next rebuild.
+            if d > -open[k].depth {
+                sum[k].0 -= v.dot(open[k].normal);
+                sum[k].1 += 1;
+            }
+        }
+        for (f, &(s, n)) in fluct.iter_mut().zip(&sum) {
+            *f = if n > 0 { s / n as f64 - u_ref } else { 0.0 };
         }
     }
-    let fluct: Vec<f64> = sum.iter().map(|&(s, n)| if n > 0 { s / n as f64 - u_ref } else { 0.0 }).collect();
-    for (i, v, p) in out {
+    for (i, _, v, p) in out {
         let k = parts.group[i] as usize;
         let p = match open[k].kind {
             // A plane wave leaving (p' = rho0 c0 u'_n) passes; no wave comes back.
@@ -443,8 +446,7 @@ pub fn exchange(parts: &mut Particles, open: &[OpenBoundary], domain: &Domain, t
 }
 
 /// At a neighbour rebuild: removes the outlet buffer particles past the buffer's end and adds
-/// the pending inlet particles, advanced with the inflow to time `t`. Returns whether the
-/// particle set changed.
+/// the pending inlet particles, advanced with the inflow to time `t`.
 pub fn materialise(
     parts: &mut Particles,
     open: &[OpenBoundary],
@@ -452,9 +454,9 @@ pub fn materialise(
     rho0: f64,
     t: f64,
     state: &mut OpenState,
-) -> bool {
+) {
     if open.is_empty() {
-        return false;
+        return;
     }
     let gone: Vec<bool> = (0..parts.len())
         .map(|i| {
@@ -465,11 +467,9 @@ pub fn materialise(
             }
         })
         .collect();
-    let removed = gone.iter().any(|&g| g);
-    if removed {
+    if gone.iter().any(|&g| g) {
         parts.remove_marked(&gone);
     }
-    let added = !state.pending.is_empty();
     for p in state.pending.drain(..) {
         let ob = &open[p.open as usize];
         let (s, _) = ob.coords(p.x, domain);
@@ -486,5 +486,4 @@ pub fn materialise(
             group: p.open,
         });
     }
-    removed || added
 }
