@@ -1,6 +1,7 @@
-//! Throughput benchmark: Taylor-Green (Wendland C2, h/dx 1.3) at about 10k, 40k and 160k
-//! particles with 1 and 2 threads. Reports particle-steps and pair interactions per second
-//! (median of repeated runs measured in one process) and the 1 -> 2 thread speed-up.
+//! Throughput benchmark: the default case, Taylor-Green (its kernel and h/dx unless `--set`),
+//! at about 10k, 40k and 160k particles with 1 and 2 threads. Reports particle-steps and pair
+//! interactions per second (median of repeated runs measured in one process) and the 1 -> 2
+//! thread speed-up.
 //!
 //! `cargo bench --bench throughput` (add `-- --quick` for fewer repetitions, `-- --skin X` to
 //! set the neighbour lists' Verlet skin in units of h_min; the scene default is 0.3, 0 rebuilds
@@ -24,8 +25,11 @@ fn main() {
         args.iter().position(|a| a == "--skin").and_then(|k| args.get(k + 1)).and_then(|v| v.parse().ok());
     let sets: Vec<String> = args.windows(2).filter(|w| w[0] == "--set").map(|w| w[1].clone()).collect();
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/taylor_green.toml");
+    let res = SceneSource::open(&path, &sets).expect("scene").scene.resolution;
     println!(
-        "# Taylor-Green, Wendland C2, h/dx 1.3; median of {reps} runs each; skin {}; sets {sets:?}",
+        "# Taylor-Green, {}, h/dx {}; median of {reps} runs each; skin {}; sets {sets:?}",
+        res.kernel.name(),
+        res.h_over_dx,
         skin.map_or("0.3 (default)".to_string(), |s| s.to_string())
     );
     println!(

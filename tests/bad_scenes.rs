@@ -53,7 +53,7 @@ fn a_dozen_bad_scenes() {
     expect(("dx = 0.05", "dx = 0.05\nh_over_dx = 3.0"), &["bad.toml:12:13", "resolution.h_over_dx", "[1, 2.5]"]);
     expect(("u_max = 1.0", "u_max = 1.0\nc0 = 2.0"), &["bad.toml:10:6", "fluid.c0", "at least 5 u_max"]);
     expect(("nu = 0.01", "nu = -0.01"), &["bad.toml:15:6", "physics.viscosity.nu"]);
-    expect(("[[block]]\n", "[[block]]\njitter = 0.7\n"), &["bad.toml:17:10", "block[0].jitter", "[0, 0.5)"]);
+    expect(("[[block]]\n", "[[block]]\njitter = 0.7\n"), &["bad.toml:17:10", "block[0].jitter", "[0, 0.49]"]);
     expect(
         ("nu = 0.01", "nu = 0.01\n[physics.shifting]\nmodel = \"lind\""),
         &["bad.toml:17:9", "unknown variant `lind`", "fickian` or `xu"],

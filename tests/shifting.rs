@@ -158,6 +158,51 @@ fn two_resolution_lattice_with_an_h_jump_is_reported() {
     check_two_resolution(0.5, [(ShiftModel::Fickian, 1.6), (ShiftModel::Xu, 4.5)]);
 }
 
+/// Shifting alone, `iterations` times with `u_ref dt = 0.02` of the fine spacing, on the
+/// two-resolution lattice: returns the interface push before and after (over the model's
+/// 10%-disorder push) and the largest displacement in fine spacings.
+fn settle_two_resolution(h_ratio: f64, model: ShiftModel, iterations: usize) -> (f64, f64, f64) {
+    let (mut p, d) = two_resolution_lattice(h_ratio);
+    let df = 1.0 / 80.0;
+    let x0 = p.x.clone();
+    let scale = disorder_scale(model);
+    shift_velocities(&mut p, &d, model);
+    let first = bulk_and_interface(&p).1 / scale;
+    for _ in 0..iterations {
+        for i in 0..p.len() {
+            p.x[i] = d.wrap(p.x[i] + 0.02 * df * p.shift[i]);
+        }
+        shift_velocities(&mut p, &d, model);
+    }
+    let last = bulk_and_interface(&p).1 / scale;
+    let moved = (0..p.len()).map(|i| d.delta(p.x[i], x0[i]).length()).fold(0.0, f64::max) / df;
+    (first, last, moved)
+}
+
+#[test]
+fn two_resolution_lattice_settles_next_to_its_start() {
+    // The interface of the default split (h ratio 0.5) is pushed at first (previous test), but a
+    // fixed point of shifting lies next to it: under shifting alone the push dies away while no
+    // particle moves more than a fraction of the fine spacing, and the refined case starts from
+    // there. Measured (Wendland C2, 100 iterations of u_ref dt = 0.02 dx_fine): Fickian push 1.32
+    // -> 0.053 of the 10%-disorder push, largest displacement 0.09 dx_fine (0.006 after 400
+    // iterations); Xu 3.77 -> 1.29, 0.43 dx_fine. Bounds: Fickian below 0.2 of the disorder
+    // push after 100 iterations (the "at rest" bound, reached after a settling of 2
+    // fine spacings of shifting travel), displacement below 0.25 dx_fine; Xu, whose interface
+    // is a weaker fixed point (its 1/r^2 pair term weighs the nearest, unequal neighbours),
+    // must at least settle to half its first push.
+    let (first, last, moved) = settle_two_resolution(0.5, ShiftModel::Fickian, 100);
+    eprintln!(
+        "Fickian, h ratio 0.5: interface push {first:.3} -> {last:.3} of the disorder push, moved {moved:.3} dx_fine"
+    );
+    assert!(first > 1.0, "the unsettled interface is pushed (the previous test's figure): {first}");
+    assert!(last < 0.2, "Fickian interface after settling: {last}");
+    assert!(moved < 0.25, "Fickian settling displacement {moved} dx_fine");
+    let (first, last, moved) = settle_two_resolution(0.5, ShiftModel::Xu, 100);
+    eprintln!("Xu, h ratio 0.5: interface push {first:.3} -> {last:.3} of the disorder push, moved {moved:.3} dx_fine");
+    assert!(last < 0.5 * first, "Xu interface after settling: {first} -> {last}");
+}
+
 #[test]
 fn perturbed_lattice_becomes_more_regular() {
     // Property of the models: shifting alone makes a 20%-perturbed lattice more regular (the spread

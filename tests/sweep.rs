@@ -90,6 +90,11 @@ fn bad_sweep_files_are_refused_with_their_location() {
         ("[grid]\n\"time.cfl\" = [[1]]\n", "sweep.toml", "expected numbers or names"),
         ("until = \"soon\"\n[[config]]\nname = \"a\"\n", "sweep.toml:2:", "invalid type"),
         ("", "sweep.toml", "at least one [[config]]"),
+        (
+            "[quick]\nskip = [\"a[dx=0.1]\"]\n[[config]]\nname = \"a\"\n",
+            "sweep.toml",
+            "`a[dx=0.1]` names no configuration",
+        ),
     ];
     for (body, place, what) in cases {
         let p = sweep_file(dir.path(), body);

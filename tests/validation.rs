@@ -15,26 +15,33 @@ fn errors_at(src: &SceneSource, t: f64) -> std::collections::BTreeMap<String, f6
 
 #[test]
 fn taylor_green_decay_and_convergence() {
-    // 50 x 50 and 25 x 25 particles, Re 100, to t = 0.05 (before the particle disorder that
-    // ends accuracy without shifting sets in, see README). Measured: decay error 2.4e-4
-    // (50^2), velocity L2 error 0.67% (50^2) and 0.92% (25^2). The L2 error saturates near
-    // Ma^2 = 1% (c0 = 10 U): the weak-compressibility error. Tolerances: decay 0.5%
-    // (20x the measurement, 10x below the few-percent goal), L2 1.5%.
-    let fine = errors_at(&case("taylor_green.toml", &["resolution.dx=0.02"]), 0.05);
-    let coarse = errors_at(&case("taylor_green.toml", &["resolution.dx=0.04"]), 0.05);
+    // The shipped case (cubic spline at h/dx 1.3, Xu shifting beta 1) at 50 x 50 and 25 x 25
+    // particles, Re 100, to its end, t = 0.5. Measured: 50^2 decay error 0.23%, velocity L2
+    // 1.24%; 25^2 L2 2.77%: a ratio of 0.45, order 1.2 (docs/accuracy.md has 25^2 to 200^2).
+    // Tolerances: decay 0.5% and L2 1.5% at 50^2 (the measured figures with a margin of 2x and
+    // 1.2x; the uniform Wendland C2 runs of before gave 1.34% and 3.1% here), and the fine
+    // error below 0.6 of the coarse one (at least order 0.7).
+    // (Before shifting this test stopped at t = 0.05, ahead of the tensile instability; with
+    // the cubic spline both resolutions are at 0.25% there, the start-up's compressible error,
+    // so that early time no longer shows convergence.)
+    let fine = errors_at(&case("taylor_green.toml", &["resolution.dx=0.02"]), 0.5);
+    let coarse = errors_at(&case("taylor_green.toml", &["resolution.dx=0.04"]), 0.5);
+    eprintln!(
+        "Taylor-Green t = 0.5: 50^2 decay {:.4}, L2 {:.4}; 25^2 L2 {:.4}",
+        fine["decay_rel"], fine["velocity_l2_rel"], coarse["velocity_l2_rel"]
+    );
     assert!(fine["decay_rel"] < 5e-3, "decay error {}", fine["decay_rel"]);
     assert!(fine["velocity_l2_rel"] < 1.5e-2, "L2 {}", fine["velocity_l2_rel"]);
-    // Convergence: the error must fall with dx (measured ratio 0.73).
     assert!(
-        fine["velocity_l2_rel"] < 0.85 * coarse["velocity_l2_rel"],
+        fine["velocity_l2_rel"] < 0.6 * coarse["velocity_l2_rel"],
         "fine {} vs coarse {}",
         fine["velocity_l2_rel"],
         coarse["velocity_l2_rel"]
     );
     // The amplitude follows exp(-8 pi^2 nu t / L^2): with a doubled viscosity (the reading of
-    // rho_ij as a mean in eq. 7) the decay error here would be 4%.
+    // rho_ij as a mean in eq. 7) the decay error here would be 33%.
     let a = fine["amplitude"];
-    let exact = (-8.0 * std::f64::consts::PI.powi(2) * 0.01 * 0.05f64).exp();
+    let exact = (-8.0 * std::f64::consts::PI.powi(2) * 0.01 * 0.5f64).exp();
     assert!((a / exact - 1.0).abs() < 5e-3, "amplitude {a} vs {exact}");
 }
 
@@ -135,11 +142,12 @@ fn taylor_green_with_a_refinement_zone() {
         assert!(rf.splits > 100 && rf.merges > 50 && rf.particles_per_level.len() >= 2, "{rf:?}");
         s.errors.as_ref().unwrap()["velocity_l2_rel"]
     };
-    // The uniform references with the refined case's shifting (Fickian, A = 10), not the
-    // uniform case's own (Xu): like against like.
-    let fickian = "physics.shifting.model=fickian";
-    let uniform =
-        |dx: &str| errors_at(&jittered(case("taylor_green.toml", &[dx, fickian, shift]), 0.05), 0.5)["velocity_l2_rel"];
+    // The uniform references with the refined case's shifting (Fickian, A = 10) and kernel
+    // (Wendland C2), not the uniform case's own (Xu, cubic spline): like against like.
+    let (fickian, wendland) = ("physics.shifting.model=fickian", "resolution.kernel=wendland_c2");
+    let uniform = |dx: &str| {
+        errors_at(&jittered(case("taylor_green.toml", &[dx, fickian, shift, wendland]), 0.05), 0.5)["velocity_l2_rel"]
+    };
     let coarse = uniform("resolution.dx=0.04");
     let fine = uniform("resolution.dx=0.02");
     eprintln!("Taylor-Green t = 0.5, L2: refined {r:.4}, uniform 25^2 {coarse:.4}, uniform 50^2 {fine:.4}");
@@ -149,14 +157,16 @@ fn taylor_green_with_a_refinement_zone() {
 
 #[test]
 fn the_default_case_is_accurate_from_a_lattice_and_from_a_jittered_start() {
-    // cases/taylor_green.toml as shipped (100 x 100, Re 100, Xu shifting with beta = 1) to its
-    // end, t = 0.5, from its lattice and from the lattice jittered by 0.1 dx (PySPH's start).
-    // Measured: lattice decay 0.09%, velocity L2 0.96%, max-speed decay 0.93%; jittered 0.29%,
-    // 0.92%, 0.88% (without shifting the lattice start ends 65% off). Bounds: the accuracy
-    // goals of the best WCSPH codes on this case (PySPH EDAC: 0.63% max-speed decay, 0.9% L1
-    // velocity): decay 0.5%, L2 1%. The max-speed decay is above PySPH's 0.63%: held at 1.2%,
-    // so that it does not get worse (it is the largest particle speed, so particle noise adds
-    // to it directly).
+    // cases/taylor_green.toml as shipped (100 x 100, Re 100, cubic spline at h/dx 1.3, Xu
+    // shifting with beta = 1) to its end, t = 0.5, from its lattice and from the lattice
+    // jittered by 0.1 dx (PySPH's start). Measured: lattice decay 0.093%, max-speed decay 0.137%,
+    // velocity L2 0.645%; jittered 0.271%, 0.082%, 0.757% (without shifting the lattice start
+    // ends 65% off; with Wendland C2, the previous default, 0.09/0.93/0.96% and
+    // 0.29/0.88/0.92%). Bounds: the goals, set by the best WCSPH codes on this case
+    // (PySPH EDAC: 0.63% max-speed decay, 0.9% L1 velocity): decay 0.5%, L2 1%, max-speed
+    // decay 0.6%. The max-speed figure is the largest particle speed, so particle noise (up)
+    // and the amplitude's decay error (down) partly cancel in it; the decay and L2 bounds
+    // hold the amplitude and the field on their own.
     let shipped = case("taylor_green.toml", &[]);
     assert!(shipped.scene.physics.shifting.is_some(), "the default case ships with shifting");
     for (name, src) in [("lattice", shipped.clone()), ("jittered 0.1 dx", jittered(shipped, 0.1))] {
@@ -167,6 +177,6 @@ fn the_default_case_is_accurate_from_a_lattice_and_from_a_jittered_start() {
         );
         assert!(e["decay_rel"] < 5e-3, "{name}: decay {}", e["decay_rel"]);
         assert!(e["velocity_l2_rel"] < 1e-2, "{name}: L2 {}", e["velocity_l2_rel"]);
-        assert!(e["decay_max_rel"] < 1.2e-2, "{name}: max-speed decay {}", e["decay_max_rel"]);
+        assert!(e["decay_max_rel"] < 6e-3, "{name}: max-speed decay {}", e["decay_max_rel"]);
     }
 }

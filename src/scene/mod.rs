@@ -469,10 +469,10 @@ impl SceneSource {
                     ));
                 }
             }
-            if !(b.jitter >= 0.0 && b.jitter < 0.5) {
+            if !(b.jitter >= 0.0 && b.jitter <= params::JITTER_MAX) {
                 return Err(self.error_at(
                     &format!("{key}.jitter"),
-                    format!("`{key}.jitter` = {}: expected a fraction of dx in [0, 0.5)", b.jitter),
+                    format!("`{key}.jitter` = {}: expected a fraction of dx in [0, {}]", b.jitter, params::JITTER_MAX),
                 ));
             }
             if matches!(b.initial, Initial::Hydrostatic) && s.physics.body_force.is_none() {

@@ -7,6 +7,10 @@ use crate::sim::kernel::KernelKind;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
+/// Largest lattice jitter of a fluid block, in units of dx (below half a spacing, so that
+/// neighbouring points cannot swap or meet).
+pub const JITTER_MAX: f64 = 0.49;
+
 /// The kind of value and its allowed range.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ParamKind {
@@ -243,6 +247,18 @@ pub const PARAMS: &[ParamDecl] = &[
                 s.resolution.kernel = KernelKind::from_name(n).unwrap_or_default();
             }
         },
+    },
+    ParamDecl {
+        key: "block.jitter",
+        unit: "1",
+        kind: r(0.0, JITTER_MAX),
+        help: "start from a disturbed lattice: every fluid block's points moved by up to this fraction of dx on each axis (deterministic; 0: a perfect lattice)",
+        live: false,
+        on: None,
+        // The first block's value; one out of range is left to the block check, which names
+        // the block and the value's line and column.
+        get: |s| s.blocks.first().map(|b| b.jitter).filter(|j| (0.0..=JITTER_MAX).contains(j)).map(ParamValue::Real),
+        set: |s, v| s.blocks.iter_mut().for_each(|b| b.jitter = real(v)),
     },
     ParamDecl {
         key: "time.end",

@@ -260,7 +260,8 @@ pub struct BlockCfg {
     #[serde(default)]
     pub velocity: [f64; 2],
     /// Random displacement of each lattice point, up to this fraction of dx on each axis
-    /// (deterministic: a hash of the point's index). 0 (the default): a perfect lattice.
+    /// (deterministic: a hash of the point's index), in [0, `JITTER_MAX`]. 0 (the default): a
+    /// perfect lattice.
     /// A perfect lattice is an unstable equilibrium in some flows (Taylor-Green: the error
     /// jumps from 0.6% to 7% between t = 0.05 and 0.1 at 50 x 50); a small jitter avoids it.
     #[serde(default, skip_serializing_if = "is_zero")]

@@ -37,8 +37,8 @@
 //! unusually close from flinging a particle through a wall by Xu's `1/r^2` pair term: without it
 //! the refined moving square lost a particle through the tank's lid at t = 1.72 s. It does not
 //! bind on the default Taylor-Green from its lattice or jittered by 0.1 dx (errors identical to
-//! the uncapped run); a cap at `u_ref` did (max-speed decay 0.88% became 1.22% from the
-//! jittered start).
+//! the uncapped run; measured with Wendland C2, the case's kernel then); a cap at `u_ref` did
+//! (max-speed decay 0.88% became 1.22% from the jittered start).
 
 use crate::sim::kernel::Kernel;
 use glam::DVec2;

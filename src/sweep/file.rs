@@ -223,6 +223,19 @@ impl Sweep {
             },
         )];
         let entries: &[toml::Spanned<ConfigCfg>] = if cfg.configs.is_empty() { &implicit } else { &cfg.configs };
+        if let Some(q) = &cfg.quick {
+            let names: Vec<&str> = entries.iter().map(|e| e.get_ref().name.as_str()).collect();
+            if let Some(s) = q.skip.iter().find(|s| !names.contains(&s.as_str())) {
+                return Err(at(
+                    None,
+                    Some("quick.skip"),
+                    format!(
+                        "`{s}` names no configuration: `skip` takes [[config]] names as written, before any grid expands them ({})",
+                        names.join(", ")
+                    ),
+                ));
+            }
+        }
         let mut configs = Vec::new();
         for entry in entries {
             let offset = entry.span().start;

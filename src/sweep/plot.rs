@@ -115,6 +115,17 @@ impl PlotData {
                 if lo.is_finite() && hi.is_finite() { (lo / 1.6, hi * 1.6) } else { d0 }
             };
             let (x0, x1) = span(&walls, (0.1, 10.0));
+            // Room for the rightmost point's label (about 7 px a character at 13 px, in a plot
+            // area about 820 px wide), so that it is not cut at the frame.
+            let labels = self.points.iter().map(|p| (p.wall, p.name.len()));
+            let labels = labels.chain(self.unstable.iter().map(|u| (u.1, u.0.len() + " (unstable)".len())));
+            let x1 = match labels.filter(|l| l.0 > 0.0).max_by(|a, b| a.0.total_cmp(&b.0)) {
+                Some((wall, chars)) if x0 > 0.0 && wall > x0 => {
+                    let f = ((7 * chars + 16) as f64 / 820.0).min(0.6);
+                    x1.max(((wall.ln() - f * x0.ln()) / (1.0 - f)).exp())
+                }
+                _ => x1,
+            };
             let (y0, y1) = span(&errs, (1e-3, 1.0));
             // Headroom for the legend in the upper right: a fifth of the decades shown.
             let y1 = y1 * (y1 / y0).powf(0.2).max(1.0);
