@@ -64,6 +64,9 @@ pub struct Summary {
     pub particles_max: usize,
     /// Steps taken.
     pub steps: u64,
+    /// Neighbour-list builds (each a cell-grid and list rebuild; with the Verlet skin far
+    /// fewer than `steps`): with `stage_secs.neighbours`, what the neighbour stage cost.
+    pub neighbour_builds: u64,
     /// Simulated time reached (s).
     pub sim_time: f64,
     /// Wall-clock time of the stepping loop (s).
@@ -238,6 +241,7 @@ pub fn run_with(
         particles_max: 0,
         steps: sim.steps,
         sim_time: sim.time,
+        neighbour_builds: sim.neighbour_builds,
         wall_secs: wall,
         particle_steps_per_sec: 0.0,
         interactions_per_sec: if wall > 0.0 { sim.interactions as f64 / wall } else { 0.0 },
