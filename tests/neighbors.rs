@@ -119,3 +119,23 @@ fn skin_lists_stay_complete_between_rebuilds() {
         assert!(builds < steps as u64, "{name}: the skin should spare some rebuilds ({builds} in {steps})");
     }
 }
+
+#[test]
+fn levels_and_merged_particles_have_classes_of_their_own() {
+    // The class grids' cells are as wide as their class's largest support: a level's particles
+    // must not share a class with the merged ones (h = sqrt 2 times their level's), nor be split
+    // across two classes when h_min has drifted below the finest level's h (by up to 1%, as
+    // splitting and merging make it), or the finest class's cells widen by sqrt 2.
+    use vrsph::sim::neighbors::h_class;
+    for drift in [1.0, 0.999, 0.995, 0.99] {
+        let h_min = 0.013 * drift;
+        let classes: Vec<usize> = (0..8).map(|k| h_class(0.013 * 2f64.powf(k as f64 / 2.0), h_min)).collect();
+        assert_eq!(classes, (0..8).collect::<Vec<_>>(), "h_min drift {drift}");
+        // A level's particles a round-off either side of its h stay in its class.
+        for k in 0..8 {
+            let h = 0.013 * 2f64.powf(k as f64 / 2.0);
+            assert_eq!(h_class(h * (1.0 + 1e-12), h_min), k);
+            assert_eq!(h_class(h * (1.0 - 1e-12), h_min), k);
+        }
+    }
+}

@@ -85,8 +85,8 @@ impl CellGrid {
         let (origin, width, n) = (self.origin, self.width, self.n);
         self.cell_of.par_iter_mut().enumerate().with_min_len(1024).for_each(|(k, c)| {
             let p = pos(k);
-            let cx = (((p.x - origin.x) / width.x).floor() as isize).clamp(0, n[0] as isize - 1);
-            let cy = (((p.y - origin.y) / width.y).floor() as isize).clamp(0, n[1] as isize - 1);
+            let cx = floor_i((p.x - origin.x) / width.x).clamp(0, n[0] as isize - 1);
+            let cy = floor_i((p.y - origin.y) / width.y).clamp(0, n[1] as isize - 1);
             *c = (cy as usize * n[0] + cx as usize) as u32;
         });
         self.start.clear();
@@ -112,8 +112,8 @@ impl CellGrid {
     fn for_each_near(&self, x: DVec2, reach: f64, mut f: impl FnMut(u32)) {
         let axis = |ax: usize| -> (isize, isize, isize, bool) {
             let n = self.n[ax] as isize;
-            let s = ((reach / self.width[ax]).ceil() as isize).max(1);
-            let c = ((x[ax] - self.origin[ax]) / self.width[ax]).floor() as isize;
+            let s = ceil_i(reach / self.width[ax]).max(1);
+            let c = floor_i((x[ax] - self.origin[ax]) / self.width[ax]);
             if self.periodic[ax] {
                 let c = c.clamp(0, n - 1);
                 if 2 * s + 1 >= n { (0, n - 1, n, false) } else { (c - s, c + s, n, true) }
@@ -125,14 +125,32 @@ impl CellGrid {
         };
         let (y0, y1, ny, wrap_y) = axis(1);
         let (x0, x1, nx, wrap_x) = axis(0);
+        // The cells of one row between two columns are contiguous in `order`: one slice a row
+        // (two where the columns wrap), in the same order as cell by cell.
+        let (order, start) = (&self.order, &self.start);
+        let mut cells = |row: isize, a: isize, b: isize| {
+            let (a, b) = ((row * nx + a) as usize, (row * nx + b) as usize);
+            for &j in &order[start[a] as usize..start[b + 1] as usize] {
+                f(j);
+            }
+        };
         for y in y0..=y1 {
-            let yy = if wrap_y { y.rem_euclid(ny) } else { y };
-            for xc in x0..=x1 {
-                let xx = if wrap_x { xc.rem_euclid(nx) } else { xc };
-                let cell = (yy * nx + xx) as usize;
-                for &j in &self.order[self.start[cell] as usize..self.start[cell + 1] as usize] {
-                    f(j);
-                }
+            // |y - yy| < ny: the stencil is narrower than the axis where it wraps.
+            let yy = if !wrap_y || (0..ny).contains(&y) {
+                y
+            } else if y < 0 {
+                y + ny
+            } else {
+                y - ny
+            };
+            if !wrap_x || (x0 >= 0 && x1 < nx) {
+                cells(yy, x0, x1);
+            } else if x0 < 0 {
+                cells(yy, x0 + nx, nx - 1);
+                cells(yy, 0, x1);
+            } else {
+                cells(yy, x0, nx - 1);
+                cells(yy, 0, x1 - nx);
             }
         }
     }
@@ -189,20 +207,47 @@ impl CellGrid {
     }
 }
 
-/// Smoothing-length classes: class `k` holds the particles with `2^k h_min <= h < 2^(k+1) h_min`
-/// (the last class everything above). Refinement by a spacing ratio of 2 puts each level in its
-/// own class.
-pub const MAX_CLASSES: usize = 8;
+/// `v.floor()` as an integer (saturating, NaN to 0), without the library call `floor` is on
+/// the baseline x86-64 target (no SSE4.1 rounding): the class-grid search takes four a grid
+/// and particle.
+#[inline(always)]
+fn floor_i(v: f64) -> isize {
+    let t = v as isize;
+    if (t as f64) > v { t - 1 } else { t }
+}
 
-/// The class of smoothing length `h` (see [`MAX_CLASSES`]).
+/// `v.ceil()` as an integer (saturating, NaN to 0); see [`floor_i`].
+#[inline(always)]
+fn ceil_i(v: f64) -> isize {
+    let t = v as isize;
+    if (t as f64) < v { t + 1 } else { t }
+}
+
+/// Smoothing-length classes per doubling of h: class `k` holds the particles with
+/// `2^((2k-1)/4) h_min <= h < 2^((2k+1)/4) h_min` (the last class everything above), a class
+/// centred on each of `h_min`, `sqrt 2 h_min`, `2 h_min`, ... Refinement by a spacing ratio of
+/// 2 puts each level in its own class, and the transition band's merged particles (h about
+/// `sqrt 2` times their level's) in the class between, each well inside its class (h_min drifts
+/// by a fraction of a percent as particles split and merge, so an edge on a level's h would
+/// split it by round-off). With one class per doubling, edges at `2^k h_min`, the merged
+/// particles fell in the finest class, widened its cells by `sqrt 2`, and its particles scanned
+/// 1.6 times the candidates (the refined Taylor-Green's neighbour stage, per particle and build,
+/// cost 1.6 times the uniform one's).
+pub const CLASSES_PER_OCTAVE: f64 = 2.0;
+
+/// Most smoothing-length classes (see [`CLASSES_PER_OCTAVE`]): h up to `2^(21/4)`, about 38
+/// times h_min (five levels of refinement), each in its own class.
+pub const MAX_CLASSES: usize = 12;
+
+/// The class of smoothing length `h` (see [`CLASSES_PER_OCTAVE`]).
 #[inline]
 pub fn h_class(h: f64, h_min: f64) -> usize {
-    // A relative tolerance keeps lengths a round-off below 2^k h_min in class k.
-    let k = ((h / h_min).log2() + 1e-9).floor();
+    let k = (CLASSES_PER_OCTAVE * (h / h_min).log2() + 0.5).floor();
     if k.is_finite() && k > 0.0 { (k as usize).min(MAX_CLASSES - 1) } else { 0 }
 }
 
-/// Neighbour search for mixed smoothing lengths: one cell grid per smoothing-length class, each
+/// Neighbour search for mixed smoothing lengths: one cell grid per smoothing-length class
+/// ([`CLASSES_PER_OCTAVE`]), each
 /// with cells as wide as its own largest support (plus the margin), as SPHinXsys's
 /// multi-resolution cell lists and PySPH's stratified hash do. A particle scans every class's
 /// grid within `2 max(h_i, h_class_max) + margin`: the 3 x 3 cells of its own and coarser
