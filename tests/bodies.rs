@@ -229,7 +229,64 @@ fn the_coarse_moving_square_has_a_smooth_drag_history() {
 /// (blockage 10%), towed to t = 10 (10 diameters). The literature's steady, unbounded C_D is
 /// 2.00-2.19 (Fornberg 1980 2.00, Dennis & Chang 1970 2.05, Tritton 1959 2.09, Calhoun 2002
 /// 2.19); 10% blockage raises it and at t = 10 a towed start is still above its steady value,
-/// so the bound is one-sided loose: [2.0, 2.8]. Measured 2.38 (D/10: 2.40, the same).
+/// so the bound is one-sided loose: [2.0, 2.8]. Measured 2.495 with the case's Fickian shifting
+/// (D/10: 2.475; Xu: 2.38 and 2.40).
+/// `cylinder_re20.toml` in a 20 x 10 D tank to t = 10 (C_D over [8, 10]), the cylinder at
+/// (4, 5), at base spacing `dx`; with `zone_dx`, one zone at that spacing from 6 D behind to
+/// 3.5 D ahead and 5 D high (half the tank) following the body, else no refinement.
+fn small_tank_cylinder(sets: &[&str], dx: f64, zone_dx: Option<f64>) -> vrsph::scene::SceneSource {
+    edited(case("cylinder_re20.toml", sets), |s| {
+        use vrsph::scene::{BodyGeom, WallGeom};
+        use vrsph::sim::refinement::zones::ZoneShape;
+        assert_eq!(s.domain.max, [40.0, 20.0]);
+        s.domain.max = [20.0, 10.0];
+        s.blocks[0].max = [20.0, 10.0];
+        let WallGeom::Container { max, .. } = &mut s.walls[0].geom else { panic!("a container") };
+        *max = [20.0, 10.0];
+        let BodyGeom::Circle { center, .. } = &mut s.bodies[0].geom else { panic!("a circle") };
+        assert_eq!(*center, [4.0, 10.0]);
+        *center = [4.0, 5.0];
+        s.bodies[0].average_from = Some(8.0);
+        s.time.end = 10.0;
+        s.resolution.dx = dx;
+        match zone_dx {
+            Some(zdx) => {
+                s.zones.truncate(1);
+                s.zones[0].shape = ZoneShape::Box { min: [-2.0, 2.5], max: [7.5, 7.5] };
+                s.zones[0].dx = zdx;
+            }
+            None => {
+                s.zones.clear();
+                s.refinement = None;
+            }
+        }
+    })
+}
+
+fn small_tank_cd(src: &vrsph::scene::SceneSource) -> f64 {
+    let out = vrsph::run::run(src, &vrsph::run::RunOptions { threads: 2, ..Default::default() }).unwrap();
+    assert!(out.summary.stable, "{:?}", out.summary.error);
+    out.summary.bodies[0].cd_mean.unwrap()
+}
+
+/// A resolution edge along the flow beside a towed body adds no drag with the case's Fickian
+/// shifting: D/2.5 far field and a D/5 zone half the tank high against uniform D/5. Measured
+/// (release): 2.500 against 2.495 (+0.2%); with Xu shifting (beta 1) the same zone gives 2.803
+/// (+12%): Xu pushes the particles at the jump (tests/shifting.rs), and the edge acts as a
+/// constriction (docs/bodies.md; at D/5 and D/10, +8.4% against +1.3%). Bounds: Fickian within
+/// 3% of uniform (the quick study's goal for equal drag); Xu more than 6% above, so that the
+/// comparison is shown to see the effect it guards against.
+#[test]
+fn a_zone_edge_along_the_flow_adds_no_drag() {
+    let uniform = small_tank_cd(&small_tank_cylinder(&[], 0.2, None));
+    let fickian = small_tank_cd(&small_tank_cylinder(&[], 0.4, Some(0.2)));
+    let xu =
+        small_tank_cd(&small_tank_cylinder(&["physics.shifting.model=xu", "physics.shifting.beta=1"], 0.4, Some(0.2)));
+    eprintln!("C_D uniform D/5 {uniform:.3}, half-height D/5 zone: Fickian {fickian:.3}, Xu {xu:.3}");
+    assert!((fickian - uniform).abs() < 0.03 * uniform, "Fickian: {fickian} against uniform {uniform}");
+    assert!(xu > 1.06 * uniform, "Xu's constriction: {xu} against uniform {uniform}");
+}
+
 #[test]
 fn the_coarse_cylinder_at_re_20_has_the_literature_drag() {
     let src = edited(case("cylinder_re20.toml", &[]), |s| {

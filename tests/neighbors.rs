@@ -139,3 +139,28 @@ fn levels_and_merged_particles_have_classes_of_their_own() {
         }
     }
 }
+
+#[test]
+fn matches_brute_force_with_classes_apart_in_a_closed_box() {
+    // Oracle: each class grid covers only its own particles' extent, so in a closed box a
+    // particle of another class can lie beyond a grid's edge by more than its reach (fine
+    // particles in one corner, coarse ones in the opposite one, a band of both between).
+    let mut rng = Rng(5);
+    let mut p = Particles::new();
+    for (lo, hi, h, n) in [(0.0, 0.25, 0.01, 300), (0.6, 1.0, 0.04, 200), (0.2, 0.7, 0.02, 200)] {
+        for _ in 0..n {
+            p.push(NewParticle {
+                x: DVec2::new(rng.range(lo, hi), rng.range(lo, hi)),
+                v: DVec2::ZERO,
+                rho: 1000.0,
+                m: 1000.0 * (h / 1.3) * (h / 1.3),
+                h,
+                kind: Kind::Fluid,
+                level: 0,
+                group: 0,
+            });
+        }
+    }
+    let d = Domain { min: DVec2::ZERO, max: DVec2::ONE, periodic: [false, false] };
+    assert_eq!(fast(&p, &d), brute_force(&p, &d));
+}

@@ -129,6 +129,10 @@ impl CellGrid {
         // (two where the columns wrap), in the same order as cell by cell.
         let (order, start) = (&self.order, &self.start);
         let mut cells = |row: isize, a: isize, b: isize| {
+            // A point beyond a closed grid's edge by more than the reach has no columns.
+            if b < a {
+                return;
+            }
             let (a, b) = ((row * nx + a) as usize, (row * nx + b) as usize);
             for &j in &order[start[a] as usize..start[b + 1] as usize] {
                 f(j);
