@@ -289,21 +289,7 @@ fn a_zone_edge_along_the_flow_adds_no_drag() {
 
 #[test]
 fn the_coarse_cylinder_at_re_20_has_the_literature_drag() {
-    let src = edited(case("cylinder_re20.toml", &[]), |s| {
-        use vrsph::scene::{BodyGeom, WallGeom};
-        assert_eq!(s.domain.max, [40.0, 20.0]);
-        s.domain.max = [20.0, 10.0];
-        s.blocks[0].max = [20.0, 10.0];
-        let WallGeom::Container { max, .. } = &mut s.walls[0].geom else { panic!("a container") };
-        *max = [20.0, 10.0];
-        let BodyGeom::Circle { center, .. } = &mut s.bodies[0].geom else { panic!("a circle") };
-        assert_eq!(*center, [4.0, 10.0]);
-        *center = [4.0, 5.0];
-        s.bodies[0].average_from = Some(8.0);
-        s.time.end = 10.0;
-        s.zones.clear();
-        s.refinement = None;
-    });
+    let src = small_tank_cylinder(&[], 0.2, None);
     let out = vrsph::run::run(&src, &vrsph::run::RunOptions { threads: 2, ..Default::default() }).unwrap();
     assert!(out.summary.stable, "{:?}", out.summary.error);
     let b = &out.summary.bodies[0];
