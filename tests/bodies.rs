@@ -150,6 +150,25 @@ fn a_body_follows_its_motion_law() {
     }
 }
 
+/// A table's stream direction and reference speed come from the velocity it holds at its end,
+/// so a transverse pulse that triggers a wake (faster than the final speed) tilts neither.
+#[test]
+fn a_table_with_a_transverse_pulse_keeps_the_stream_of_its_final_velocity() {
+    let pulse = "law = \"table\"\ntable = [[0.0, 0.0, 0.0], [0.02, 0.4, 0.0], [0.03, 0.4, 0.3], [0.04, 0.4, 0.0]]";
+    let src =
+        scene(&tank_with_disk(0.02, 0.1, pulse, "").replace("u_ref = 1.0\n", "").replace("end = 1.0", "end = 0.1"));
+    let b = &src.scene.body_params()[0];
+    assert!((b.stream - DVec2::new(-1.0, 0.0)).length() < 1e-15, "stream {:?}", b.stream);
+    assert!((b.u_ref - 0.4).abs() < 1e-15, "u_ref {}", b.u_ref);
+    // A table that brings the body back to rest keeps its fastest row.
+    let stop = "law = \"table\"\ntable = [[0.0, 0.0, 0.0], [0.02, 0.0, 0.4], [0.04, 0.0, 0.0]]";
+    let src =
+        scene(&tank_with_disk(0.02, 0.1, stop, "").replace("u_ref = 1.0\n", "").replace("end = 1.0", "end = 0.1"));
+    let b = &src.scene.body_params()[0];
+    assert!((b.stream - DVec2::new(0.0, -1.0)).length() < 1e-15, "stream {:?}", b.stream);
+    assert!((b.u_ref - 0.4).abs() < 1e-15, "u_ref {}", b.u_ref);
+}
+
 /// A disk spun up in fluid at rest is braked by it: the moment opposes the rotation.
 #[test]
 fn a_spinning_disk_is_braked() {
@@ -247,6 +266,9 @@ fn small_tank_cylinder(sets: &[&str], dx: f64, zone_dx: Option<f64>) -> vrsph::s
         assert_eq!(*center, [4.0, 10.0]);
         *center = [4.0, 5.0];
         s.bodies[0].average_from = Some(8.0);
+        assert_eq!(s.probes[0].a, [3.5, 10.0]);
+        s.probes[0].a = [3.5, 5.0];
+        s.probes[0].b = [-1.5, 5.0];
         s.time.end = 10.0;
         s.resolution.dx = dx;
         match zone_dx {
@@ -287,11 +309,44 @@ fn a_zone_edge_along_the_flow_adds_no_drag() {
     assert!(xu > 1.06 * uniform, "Xu's constriction: {xu} against uniform {uniform}");
 }
 
+/// The coarse towed cylinder's drag is in a bound around the literature's, and the summary's
+/// recirculation length is the one its wake probe's file gives: the first zero of the window's
+/// mean `vx - U` behind the cylinder, from `DIR/wake_axis.csv` independently of the solver.
 #[test]
 fn the_coarse_cylinder_at_re_20_has_the_literature_drag() {
     let src = small_tank_cylinder(&[], 0.2, None);
-    let out = vrsph::run::run(&src, &vrsph::run::RunOptions { threads: 2, ..Default::default() }).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let opts = vrsph::run::RunOptions { threads: 2, probes: Some(dir.path().to_path_buf()), ..Default::default() };
+    let out = vrsph::run::run(&src, &opts).unwrap();
     assert!(out.summary.stable, "{:?}", out.summary.error);
+    let text = std::fs::read_to_string(dir.path().join("wake_axis.csv")).unwrap();
+    let mut profile: std::collections::BTreeMap<u64, (f64, f64, u32)> = Default::default();
+    for line in text.lines().skip(1) {
+        let f: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
+        if f[0] >= 8.0 - 1e-9 && f[4].is_finite() {
+            let e = profile.entry((f[1] * 1e6).round() as u64).or_insert((f[1], 0.0, 0));
+            e.1 += f[4] - 1.0;
+            e.2 += 1;
+        }
+    }
+    // vx - U > 0: the fluid overtakes the cylinder, reversed flow in its frame.
+    let pts: Vec<(f64, f64)> = profile.values().map(|&(s, sum, n)| (s, sum / f64::from(n))).collect();
+    let from_file = match pts.iter().position(|p| p.1 > 0.0) {
+        None => Some(0.0),
+        Some(i) => {
+            pts[i..].windows(2).find(|w| w[1].1 <= 0.0).map(|w| w[0].0 + (w[1].0 - w[0].0) * w[0].1 / (w[0].1 - w[1].1))
+        }
+    };
+    let p = &out.summary.probes[0];
+    eprintln!("coarse cylinder wake: {p:?}, from the file {from_file:?}");
+    assert_eq!(p.name, "wake_axis");
+    assert_eq!(p.samples, 5, "samples every 0.5 s over [8, 10]");
+    match (p.recirculation_length, from_file) {
+        // The file holds 7 significant digits of vx: about 1e-5 m of L_w where the mean profile
+        // crosses zero at 0.05 U/m; 1e-4 m (D/10 000) is the bound.
+        (Some(a), Some(b)) => assert!((a - b).abs() < 1e-4, "summary {a} against the file's {b}"),
+        (a, b) => assert_eq!(a, b),
+    }
     let b = &out.summary.bodies[0];
     eprintln!("coarse cylinder, Re 20: {b:?}");
     let cd = b.cd_mean.unwrap();

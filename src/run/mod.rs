@@ -6,6 +6,7 @@ pub mod observe;
 mod probes;
 
 pub use bodies::{BodySummary, dominant_frequency};
+pub use probes::{ProbeSummary, recirculation_length};
 
 use crate::scene::SceneSource;
 use crate::sim::{SimError, Simulation, StageTimes};
@@ -116,6 +117,9 @@ pub struct Summary {
     /// Each body's load over its averaging window, when the scene has bodies.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub bodies: Vec<BodySummary>,
+    /// Each probe that follows a body: the recirculation length behind it over the body's window.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub probes: Vec<ProbeSummary>,
 }
 
 /// The `refinement` object of the summary.
@@ -266,6 +270,7 @@ pub fn run_with(
             .as_ref()
             .map(|_| RefinementSummary::new(&sim.total_refine, sim.particles_per_level())),
         bodies: Vec::new(),
+        probes: Vec::new(),
     };
     for o in &observers {
         o.report(&mut summary);

@@ -1,12 +1,59 @@
 //! Probe lines in the runner: one CSV per `[[probe]]` (`time, s, x, y, vx, vy, p, vorticity,
-//! shepard`), a row per point every `every` seconds of simulated time.
+//! shepard`), a row per point every `every` seconds of simulated time, and for a probe that
+//! follows a body, the recirculation length behind it (the summary's `probes`).
 
+use super::Summary;
 use super::observe::{Frame, Observer};
 use crate::scene::Scene;
 use crate::sim::Simulation;
 use glam::DVec2;
+use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
+
+/// The summary's entry for a probe that follows a body: the recirculation behind it.
+#[derive(Clone, Debug, Serialize)]
+pub struct ProbeSummary {
+    /// The probe's name.
+    pub name: String,
+    /// The body it follows.
+    pub body: String,
+    /// Distance along the probe (m) from its first point to where the window-mean streamwise
+    /// velocity in the body's frame turns from reversed to downstream (linear between points):
+    /// with the first point on the body's rear surface, the recirculation length L_w. 0 when
+    /// the flow is nowhere reversed; null when it is reversed up to the probe's end or no
+    /// sample fell in the window.
+    pub recirculation_length: Option<f64>,
+    /// `recirculation_length / d_ref` of the body (L_w / D).
+    pub lw_over_d: Option<f64>,
+    /// The most negative window-mean streamwise velocity along the probe over `u_ref` (the
+    /// strength of the reversed flow; positive when there is none).
+    pub reversed_min: Option<f64>,
+    /// Samples in the window (one per `every`).
+    pub samples: usize,
+    /// The body's averaging window (s).
+    pub average_from: f64,
+}
+
+/// The recirculation length of a mean streamwise velocity profile `u` at distances `s` (m):
+/// where `u` first turns from negative to non-negative after being negative, interpolated
+/// linearly; 0 when `u` is never negative, `None` when it is negative up to the last point.
+pub fn recirculation_length(s: &[f64], u: &[f64]) -> Option<f64> {
+    let Some(first) = u.iter().position(|&v| v < 0.0) else { return Some(0.0) };
+    let k = (first + 1..u.len()).find(|&k| u[k] >= 0.0)?;
+    let (u0, u1) = (u[k - 1], u[k]);
+    Some(s[k - 1] + (s[k] - s[k - 1]) * (-u0) / (u1 - u0))
+}
+
+/// A body-following probe's running mean of the streamwise body-frame velocity.
+struct Wake {
+    /// Index of the body in `sim.params.bodies`.
+    body: usize,
+    sum: Vec<f64>,
+    /// Finite samples per point (none where no fluid reaches).
+    count: Vec<u32>,
+    samples: usize,
+}
 
 struct Probe {
     points: Vec<DVec2>,
@@ -15,38 +62,60 @@ struct Probe {
     group: Option<usize>,
     every: f64,
     next: f64,
-    out: std::io::BufWriter<std::fs::File>,
+    name: String,
+    /// The CSV (with `--probes DIR`).
+    out: Option<std::io::BufWriter<std::fs::File>>,
+    wake: Option<Wake>,
 }
 
 /// The scene's probes and their files.
 pub(super) struct Probes {
     probes: Vec<Probe>,
+    /// The scene's bodies (for the wake's reference values in the report).
+    bodies: Vec<crate::sim::forces::BodyParams>,
 }
 
 impl Probes {
-    /// Creates `DIR/NAME.csv` for every probe (and `DIR`), before any work is done.
+    /// Creates `DIR/NAME.csv` for every probe (and `DIR`), before any work is done. Without a
+    /// directory only the probes that follow a body are sampled, for their recirculation length.
     pub(super) fn new(dir: Option<&Path>, scene: &Scene) -> anyhow::Result<Self> {
-        let Some(dir) = dir else { return Ok(Probes { probes: Vec::new() }) };
-        std::fs::create_dir_all(dir).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
+        if let Some(dir) = dir {
+            std::fs::create_dir_all(dir).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
+        }
         let mut probes = Vec::new();
         for p in &scene.probes {
-            let path = dir.join(format!("{}.csv", p.name));
-            let f =
-                std::fs::File::create(&path).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", path.display()))?;
-            let mut out = std::io::BufWriter::new(f);
-            writeln!(out, "time,s,x,y,vx,vy,p,vorticity,shepard")?;
+            let body = p.body.as_deref().and_then(|n| scene.bodies.iter().position(|b| b.name == n));
+            let out = match dir {
+                Some(dir) => {
+                    let path = dir.join(format!("{}.csv", p.name));
+                    let f = std::fs::File::create(&path)
+                        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", path.display()))?;
+                    let mut out = std::io::BufWriter::new(f);
+                    writeln!(out, "time,s,x,y,vx,vy,p,vorticity,shepard")?;
+                    Some(out)
+                }
+                None if body.is_some() => None,
+                None => continue,
+            };
             let points: Vec<DVec2> = p.points().into_iter().map(DVec2::from).collect();
             let s = points.iter().map(|x| x.distance(points[0])).collect();
             probes.push(Probe {
+                wake: body.map(|body| Wake {
+                    body,
+                    sum: vec![0.0; points.len()],
+                    count: vec![0; points.len()],
+                    samples: 0,
+                }),
                 points,
                 s,
                 group: p.body.as_deref().and_then(|n| scene.body_group(n)),
                 every: p.every.unwrap_or(scene.output.metrics_every),
                 next: 0.0,
+                name: p.name.clone(),
                 out,
             });
         }
-        Ok(Probes { probes })
+        Ok(Probes { probes, bodies: scene.body_params() })
     }
 
     /// Samples the probes that are due at `sim.time` (all of them with `force`), in one pass
@@ -67,12 +136,34 @@ impl Probes {
             let n = p.points.len();
             let (pts, samples) = (&pts[at..at + n], &samples[at..at + n]);
             at += n;
-            for ((x, s), q) in pts.iter().zip(&p.s).zip(samples) {
-                writeln!(
-                    p.out,
-                    "{:.9e},{s:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.4}",
-                    sim.time, x.x, x.y, q.v.x, q.v.y, q.p, q.vorticity, q.shepard
-                )?;
+            if let Some(out) = &mut p.out {
+                for ((x, s), q) in pts.iter().zip(&p.s).zip(samples) {
+                    writeln!(
+                        out,
+                        "{:.9e},{s:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.4}",
+                        sim.time, x.x, x.y, q.v.x, q.v.y, q.p, q.vorticity, q.shepard
+                    )?;
+                }
+            }
+            if let Some(w) = &mut p.wake
+                && let Some(b) = sim.params.bodies.get(w.body)
+                && sim.time >= b.average_from - 1e-12
+            {
+                // The body's translation velocity: the frame the probe moves in.
+                let vb = sim
+                    .params
+                    .motions
+                    .get(b.group as usize)
+                    .and_then(|m| m.as_ref())
+                    .map_or(DVec2::ZERO, |m| m.velocity_at(sim.time, DVec2::ZERO));
+                for ((acc, n), q) in w.sum.iter_mut().zip(&mut w.count).zip(samples) {
+                    let u = (q.v - vb).dot(b.stream);
+                    if u.is_finite() {
+                        *acc += u;
+                        *n += 1;
+                    }
+                }
+                w.samples += 1;
             }
             p.next = if p.every > 0.0 { (sim.time / p.every).floor() * p.every + p.every } else { sim.time };
         }
@@ -91,9 +182,47 @@ impl Observer for Probes {
 
     /// Flushes the files.
     fn finish(&mut self, _f: &Frame) -> anyhow::Result<()> {
-        for p in &mut self.probes {
-            p.out.flush()?;
+        for out in self.probes.iter_mut().filter_map(|p| p.out.as_mut()) {
+            out.flush()?;
         }
         Ok(())
+    }
+
+    fn report(&self, summary: &mut Summary) {
+        for p in &self.probes {
+            let Some(w) = &p.wake else { continue };
+            let Some(b) = self.bodies.get(w.body) else { continue };
+            // Points no fluid reached are left out of the profile.
+            let (s, mean): (Vec<f64>, Vec<f64>) =
+                p.s.iter()
+                    .zip(w.sum.iter().zip(&w.count))
+                    .filter(|(_, (_, n))| **n > 0)
+                    .map(|(&s, (&v, &n))| (s, v / f64::from(n)))
+                    .unzip();
+            let length = (!mean.is_empty()).then(|| recirculation_length(&s, &mean)).flatten();
+            summary.probes.push(ProbeSummary {
+                name: p.name.clone(),
+                body: b.name.clone(),
+                recirculation_length: length,
+                lw_over_d: length.map(|l| l / b.d_ref),
+                reversed_min: (!mean.is_empty()).then(|| mean.iter().copied().fold(f64::INFINITY, f64::min) / b.u_ref),
+                samples: w.samples,
+                average_from: b.average_from,
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::recirculation_length;
+
+    #[test]
+    fn the_recirculation_ends_where_the_reversed_flow_does() {
+        let s = [0.0, 0.1, 0.2, 0.3, 0.4];
+        // Reversed from the wall on, turning downstream between 0.2 and 0.3 (a quarter of the way).
+        assert!((recirculation_length(&s, &[0.0, -0.3, -0.1, 0.3, 0.6]).unwrap() - 0.225).abs() < 1e-12);
+        assert_eq!(recirculation_length(&s, &[0.0, 0.1, 0.2, 0.3, 0.4]), Some(0.0), "no bubble");
+        assert_eq!(recirculation_length(&s, &[0.0, -0.1, -0.2, -0.1, -0.05]), None, "longer than the probe");
     }
 }

@@ -35,18 +35,22 @@ impl BodyCfg {
     }
 
     /// The motion's characteristic velocity (m/s): the final velocity of `ramp` and `spheric6`,
-    /// the fastest row of a table, zero when fixed.
+    /// a table's last row (the velocity it holds; its fastest row when the last is at rest), zero
+    /// when fixed. A transverse pulse in a table (a wake's trigger) then does not tilt the stream.
     pub fn final_velocity(&self) -> DVec2 {
         let m = &self.motion;
         match m.law {
             MotionLaw::Fixed => DVec2::ZERO,
             MotionLaw::Ramp | MotionLaw::Spheric6 => DVec2::from(m.velocity.unwrap_or([1.0, 0.0])),
-            MotionLaw::Table => m
-                .table
-                .iter()
-                .flatten()
-                .map(|r| DVec2::new(r[1], r[2]))
-                .fold(DVec2::ZERO, |a, b| if b.length() > a.length() { b } else { a }),
+            MotionLaw::Table => {
+                let rows: Vec<DVec2> = m.table.iter().flatten().map(|r| DVec2::new(r[1], r[2])).collect();
+                // The velocity the table holds after its last row; a table that ends at rest
+                // (a body brought back to a stop) is characterised by its fastest row instead.
+                match rows.last() {
+                    Some(&last) if last.length() > 0.0 => last,
+                    _ => rows.into_iter().fold(DVec2::ZERO, |a, b| if b.length() > a.length() { b } else { a }),
+                }
+            }
         }
     }
 

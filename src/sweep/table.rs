@@ -118,6 +118,11 @@ impl Row {
                 r.set(&format!("body.{}.{k}", b.name), v.map_or(String::new(), |v| format!("{v:.6e}")));
             }
         }
+        for p in &s.probes {
+            let fmt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.6e}"));
+            r.set(&format!("probe.{}.lw_over_d", p.name), fmt(p.lw_over_d));
+            r.set(&format!("probe.{}.reversed_min", p.name), fmt(p.reversed_min));
+        }
         r
     }
 }
