@@ -28,15 +28,15 @@ fn run_writes_summary_and_metrics() {
         "2",
         "--quiet",
     ]);
-    // Every key the README documents is there, and nothing undocumented (the refinement and
-    // bodies blocks only in scenes that refine or have bodies, checked below; the frame counts
-    // only with --rerun or --vtk).
+    // Every key the README documents is there, and nothing undocumented (the refinement,
+    // bodies and probes blocks only in scenes that refine, have bodies or probes that follow
+    // them, checked below; the frame counts only with --rerun or --vtk).
     let doc = documented_summary();
     let top: Vec<&str> = doc.iter().flat_map(|(names, _)| names.iter().map(String::as_str)).collect();
     let obj = s.as_object().unwrap();
     for k in &top {
         assert!(
-            ["refinement", "bodies", "rerun_frames", "vtk_frames"].contains(k) || obj.contains_key(*k),
+            ["refinement", "bodies", "probes", "rerun_frames", "vtk_frames"].contains(k) || obj.contains_key(*k),
             "summary lacks the documented `{k}`: {s}"
         );
     }
@@ -114,6 +114,27 @@ fn refined_run_reports_the_documented_refinement_block() {
         assert!(rf.contains_key(k), "refinement lacks {k}");
     }
     assert!(rf["splits"].as_u64().unwrap() > 0);
+}
+
+/// A probe that follows a body gives the summary's `probes` block, documented key by key,
+/// without `--probes`; before the body's window it has no samples and no length.
+#[test]
+fn a_probe_that_follows_a_body_reports_the_documented_probes_block() {
+    let (s, _) = run_with_summary_and_metrics(&["cases/cylinder_re20.toml", "--steps", "5", "--quiet"]);
+    let doc = documented_summary();
+    let (_, names) = doc.iter().find(|(n, _)| n[0] == "probes").expect("probes row");
+    let p = s["probes"].as_array().expect("probes list");
+    assert_eq!(p.len(), 1);
+    let keys: Vec<&String> = p[0].as_object().unwrap().keys().collect();
+    for k in &keys {
+        assert!(names.contains(k), "probes[].{k} undocumented");
+    }
+    for k in ["name", "body", "recirculation_length", "lw_over_d", "reversed_min", "samples", "average_from"] {
+        assert!(keys.iter().any(|x| *x == k), "probes[] lacks {k}");
+    }
+    assert_eq!(p[0]["name"], "wake_axis");
+    assert_eq!(p[0]["samples"], 0);
+    assert!(p[0]["recirculation_length"].is_null(), "{}", p[0]);
 }
 
 #[test]
