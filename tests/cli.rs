@@ -116,44 +116,43 @@ fn refined_run_reports_the_documented_refinement_block() {
     assert!(rf["splits"].as_u64().unwrap() > 0);
 }
 
+/// The summary's list `block` has one entry, every key of which the README's row for `block`
+/// names, and which has each of `required`; returns the entry.
+fn documented_single_entry<'a>(s: &'a serde_json::Value, block: &str, required: &[&str]) -> &'a serde_json::Value {
+    let doc = documented_summary();
+    let (_, names) = doc.iter().find(|(n, _)| n[0] == block).unwrap_or_else(|| panic!("{block} row"));
+    let list = s[block].as_array().unwrap_or_else(|| panic!("{block} list"));
+    assert_eq!(list.len(), 1);
+    let keys: Vec<&String> = list[0].as_object().unwrap().keys().collect();
+    for k in &keys {
+        assert!(names.contains(k), "{block}[].{k} undocumented");
+    }
+    for k in required {
+        assert!(keys.iter().any(|x| x == k), "{block}[] lacks {k}");
+    }
+    &list[0]
+}
+
 /// A probe that follows a body gives the summary's `probes` block, documented key by key,
 /// without `--probes`; before the body's window it has no samples and no length.
 #[test]
 fn a_probe_that_follows_a_body_reports_the_documented_probes_block() {
     let (s, _) = run_with_summary_and_metrics(&["cases/cylinder_re20.toml", "--steps", "5", "--quiet"]);
-    let doc = documented_summary();
-    let (_, names) = doc.iter().find(|(n, _)| n[0] == "probes").expect("probes row");
-    let p = s["probes"].as_array().expect("probes list");
-    assert_eq!(p.len(), 1);
-    let keys: Vec<&String> = p[0].as_object().unwrap().keys().collect();
-    for k in &keys {
-        assert!(names.contains(k), "probes[].{k} undocumented");
-    }
-    for k in ["name", "body", "recirculation_length", "lw_over_d", "reversed_min", "samples", "average_from"] {
-        assert!(keys.iter().any(|x| *x == k), "probes[] lacks {k}");
-    }
-    assert_eq!(p[0]["name"], "wake_axis");
-    assert_eq!(p[0]["samples"], 0);
-    assert!(p[0]["recirculation_length"].is_null(), "{}", p[0]);
+    let keys = ["name", "body", "recirculation_length", "lw_over_d", "reversed_min", "samples", "average_from"];
+    let p = documented_single_entry(&s, "probes", &keys);
+    assert_eq!(p["name"], "wake_axis");
+    assert_eq!(p["samples"], 0);
+    assert!(p["recirculation_length"].is_null(), "{p}");
 }
 
 #[test]
 fn a_body_case_reports_the_documented_bodies_block_and_metrics_columns() {
     let (s, m) = run_with_summary_and_metrics(&["cases/moving_square.toml", "--steps", "20", "--quiet"]);
-    let doc = documented_summary();
-    let (_, names) = doc.iter().find(|(n, _)| n[0] == "bodies").expect("bodies row");
-    let b = s["bodies"].as_array().expect("bodies list");
-    assert_eq!(b.len(), 1);
-    let keys: Vec<&String> = b[0].as_object().unwrap().keys().collect();
-    for k in &keys {
-        assert!(names.contains(k), "bodies[].{k} undocumented");
-    }
-    for k in ["name", "cd_mean", "cd_rms", "cl_mean", "cl_amplitude", "strouhal", "average_from", "average_to"] {
-        assert!(keys.iter().any(|x| *x == k), "bodies[] lacks {k}");
-    }
-    assert_eq!(b[0]["name"], "square");
+    let keys = ["name", "cd_mean", "cd_rms", "cl_mean", "cl_amplitude", "strouhal", "average_from", "average_to"];
+    let b = documented_single_entry(&s, "bodies", &keys);
+    assert_eq!(b["name"], "square");
     // 20 steps end long before the window (t >= 5 s): no means yet, and null says so.
-    assert!(b[0]["cd_mean"].is_null() && b[0]["strouhal"].is_null(), "{}", b[0]);
+    assert!(b["cd_mean"].is_null() && b["strouhal"].is_null(), "{b}");
     let header = m.lines().next().unwrap();
     assert!(header.ends_with(",body.square.fx,body.square.fy,body.square.cd,body.square.cl"), "{header}");
 }
