@@ -244,12 +244,6 @@ fn the_coarse_moving_square_has_a_smooth_drag_history() {
     assert_eq!((b.name.as_str(), b.average_from), ("square", 1.0));
 }
 
-/// The cylinder at Re 20, coarse and uniform: D/5 everywhere (no zones) in a 20 x 10 D tank
-/// (blockage 10%), towed to t = 10 (10 diameters). The literature's steady, unbounded C_D is
-/// 2.00-2.19 (Fornberg 1980 2.00, Dennis & Chang 1970 2.05, Tritton 1959 2.09, Calhoun 2002
-/// 2.19); 10% blockage raises it and at t = 10 a towed start is still above its steady value,
-/// so the bound is one-sided loose: [2.0, 2.8]. Measured 2.495 with the case's Fickian shifting
-/// (D/10: 2.475; Xu: 2.38 and 2.40).
 /// `cylinder_re20.toml` in a 20 x 10 D tank to t = 10 (C_D over [8, 10]), the cylinder at
 /// (4, 5), at base spacing `dx`; with `zone_dx`, one zone at that spacing from 6 D behind to
 /// 3.5 D ahead and 5 D high (half the tank) following the body, else no refinement.
@@ -309,9 +303,15 @@ fn a_zone_edge_along_the_flow_adds_no_drag() {
     assert!(xu > 1.06 * uniform, "Xu's constriction: {xu} against uniform {uniform}");
 }
 
-/// The coarse towed cylinder's drag is in a bound around the literature's, and the summary's
-/// recirculation length is the one its wake probe's file gives: the first zero of the window's
-/// mean `vx - U` behind the cylinder, from `DIR/wake_axis.csv` independently of the solver.
+/// The cylinder at Re 20, coarse and uniform: D/5 everywhere (no zones) in a 20 x 10 D tank
+/// (blockage 10%), towed to t = 10 (10 diameters). The literature's steady, unbounded C_D is
+/// 2.00-2.19 (Fornberg 1980 2.00, Dennis & Chang 1970 2.05, Tritton 1959 2.09, Calhoun 2002
+/// 2.19); 10% blockage raises it and at t = 10 a towed start is still above its steady value,
+/// so the bound is one-sided loose: [2.0, 2.8]. Measured 2.495 with the case's Fickian shifting
+/// (D/10: 2.475; Xu: 2.38 and 2.40).
+/// The summary's recirculation length is the one its wake probe's file gives: the first zero of
+/// the window's mean `vx - U` behind the cylinder, from `DIR/wake_axis.csv` independently of
+/// the solver.
 #[test]
 fn the_coarse_cylinder_at_re_20_has_the_literature_drag() {
     let src = small_tank_cylinder(&[], 0.2, None);

@@ -47,8 +47,6 @@ pub fn recirculation_length(s: &[f64], u: &[f64]) -> Option<f64> {
 
 /// A body-following probe's running mean of the streamwise body-frame velocity.
 struct Wake {
-    /// Index of the body in `sim.params.bodies`.
-    body: usize,
     sum: Vec<f64>,
     /// Finite samples per point (none where no fluid reaches).
     count: Vec<u32>,
@@ -59,7 +57,8 @@ struct Probe {
     points: Vec<DVec2>,
     /// Distance of each point from the first (m).
     s: Vec<f64>,
-    group: Option<usize>,
+    /// Index in `Probes::bodies` of the body the line follows.
+    body: Option<usize>,
     every: f64,
     next: f64,
     name: String,
@@ -71,7 +70,7 @@ struct Probe {
 /// The scene's probes and their files.
 pub(super) struct Probes {
     probes: Vec<Probe>,
-    /// The scene's bodies (for the wake's reference values in the report).
+    /// The scene's bodies: the group a probe follows, its wake's frame and reference values.
     bodies: Vec<crate::sim::forces::BodyParams>,
 }
 
@@ -100,15 +99,10 @@ impl Probes {
             let points: Vec<DVec2> = p.points().into_iter().map(DVec2::from).collect();
             let s = points.iter().map(|x| x.distance(points[0])).collect();
             probes.push(Probe {
-                wake: body.map(|body| Wake {
-                    body,
-                    sum: vec![0.0; points.len()],
-                    count: vec![0; points.len()],
-                    samples: 0,
-                }),
+                wake: body.map(|_| Wake { sum: vec![0.0; points.len()], count: vec![0; points.len()], samples: 0 }),
                 points,
                 s,
-                group: p.body.as_deref().and_then(|n| scene.body_group(n)),
+                body,
                 every: p.every.unwrap_or(scene.output.metrics_every),
                 next: 0.0,
                 name: p.name.clone(),
@@ -127,7 +121,8 @@ impl Probes {
         }
         let mut pts: Vec<DVec2> = Vec::new();
         for p in self.probes.iter().filter(|p| due(p)) {
-            let shift = p.group.and_then(|g| sim.rigid.get(g)).map_or(DVec2::ZERO, |r| r.travel);
+            let group = p.body.map(|k| self.bodies[k].group as usize);
+            let shift = group.and_then(|g| sim.rigid.get(g)).map_or(DVec2::ZERO, |r| r.travel);
             pts.extend(p.points.iter().map(|x| sim.params.domain.wrap(*x + shift)));
         }
         let samples = sim.sample(&pts);
@@ -146,7 +141,7 @@ impl Probes {
                 }
             }
             if let Some(w) = &mut p.wake
-                && let Some(b) = sim.params.bodies.get(w.body)
+                && let Some(b) = p.body.map(|k| &self.bodies[k])
                 && sim.time >= b.average_from - 1e-12
             {
                 // The body's translation velocity: the frame the probe moves in.
@@ -190,8 +185,8 @@ impl Observer for Probes {
 
     fn report(&self, summary: &mut Summary) {
         for p in &self.probes {
-            let Some(w) = &p.wake else { continue };
-            let Some(b) = self.bodies.get(w.body) else { continue };
+            let (Some(w), Some(k)) = (&p.wake, p.body) else { continue };
+            let b = &self.bodies[k];
             // Points no fluid reached are left out of the profile.
             let (s, mean): (Vec<f64>, Vec<f64>) =
                 p.s.iter()

@@ -115,16 +115,20 @@ impl Row {
                 ("strouhal", b.strouhal),
             ];
             for (k, v) in coefficients {
-                r.set(&format!("body.{}.{k}", b.name), v.map_or(String::new(), |v| format!("{v:.6e}")));
+                r.set(&format!("body.{}.{k}", b.name), optional(v));
             }
         }
         for p in &s.probes {
-            let fmt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.6e}"));
-            r.set(&format!("probe.{}.lw_over_d", p.name), fmt(p.lw_over_d));
-            r.set(&format!("probe.{}.reversed_min", p.name), fmt(p.reversed_min));
+            r.set(&format!("probe.{}.lw_over_d", p.name), optional(p.lw_over_d));
+            r.set(&format!("probe.{}.reversed_min", p.name), optional(p.reversed_min));
         }
         r
     }
+}
+
+/// A cell of an optional number: empty when absent.
+fn optional(v: Option<f64>) -> String {
+    v.map_or(String::new(), |v| format!("{v:.6e}"))
 }
 
 /// The header of a set of rows: the leading columns, then the `set.` columns, the other
