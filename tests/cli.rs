@@ -36,7 +36,8 @@ fn run_writes_summary_and_metrics() {
     let obj = s.as_object().unwrap();
     for k in &top {
         assert!(
-            ["refinement", "bodies", "probes", "rerun_frames", "vtk_frames"].contains(k) || obj.contains_key(*k),
+            ["refinement", "bodies", "probes", "multi_step", "rerun_frames", "vtk_frames"].contains(k)
+                || obj.contains_key(*k),
             "summary lacks the documented `{k}`: {s}"
         );
     }
@@ -114,6 +115,38 @@ fn refined_run_reports_the_documented_refinement_block() {
         assert!(rf.contains_key(k), "refinement lacks {k}");
     }
     assert!(rf["splits"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn a_run_with_per_level_steps_reports_the_documented_multi_step_block() {
+    // The refined Taylor-Green with per-level steps for 8 steps (`--steps` counts the finest
+    // level's steps): the first step is a global one (one level until the first refinement
+    // pass, after it, splits the zone), then four cycles of two substeps (one level below the
+    // finest) reach 9. The `multi_step` block has the README's keys and both bins filled; the
+    // particle-steps count the substeps, and the rate evaluations are fewer than them.
+    let dir = tempfile::tempdir().unwrap();
+    let sum = dir.path().join("s.json");
+    let out = vrsph()
+        .args(["run", "cases/taylor_green_refined.toml", "--steps", "8", "--set", "time.multi_step=levels", "--quiet"])
+        .arg("--summary")
+        .arg(&sum)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
+    let doc = documented_summary();
+    let (_, names) = doc.iter().find(|(n, _)| n[0] == "multi_step").expect("multi_step row");
+    let ms = s["multi_step"].as_object().expect("multi_step block");
+    for k in ms.keys() {
+        assert!(names.contains(k), "multi_step.{k} undocumented");
+    }
+    let bins: Vec<u64> = ms["bins"].as_array().expect("bins").iter().map(|b| b.as_u64().unwrap()).collect();
+    assert!(bins.len() == 2 && bins.iter().all(|&n| n > 500), "bins {bins:?}");
+    assert_eq!(ms["cycles"].as_u64(), Some(5));
+    assert_eq!(s["steps"].as_u64(), Some(9));
+    let particle_steps = s["particles_mean"].as_f64().unwrap() * 9.0;
+    let evaluations = s["evaluations"].as_f64().unwrap();
+    assert!(evaluations < 0.95 * particle_steps, "{evaluations} evaluations, {particle_steps} particle-steps");
 }
 
 /// The summary's list `block` has one entry, every key of which the README's row for `block`

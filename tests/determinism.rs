@@ -1,7 +1,8 @@
 //! The same case gives bitwise-equal state with 1 and with 2 threads (the determinism contract:
 //! no reduction order or scheduling reaches the physics). Covered: walls, gravity, density
 //! diffusion and the periodic re-sort (dam break); Taylor-Green with Xu shifting; the refined
-//! Taylor-Green with Fickian shifting, splits and merges, and a wall moving through it.
+//! Taylor-Green with Fickian shifting, splits and merges, and a wall moving through it, with one
+//! global step and with per-level steps.
 
 mod common;
 use common::*;
@@ -53,6 +54,18 @@ fn bitwise_equal_with_refinement_shifting_and_a_moving_wall() {
     assert!(src.scene.physics.shifting.is_some());
     let [splits, merges] = same_with_one_and_two_threads("refined Taylor-Green", &src, 80);
     assert!(splits > 100 && merges > 0, "the run must split and merge: {splits} splits, {merges} merges");
+}
+
+#[test]
+fn bitwise_equal_with_per_level_steps() {
+    // The walled, refined Taylor-Green of the test above with per-level stepping: the bins, the
+    // substeps and the partial rate passes give the same bits with 1 and 2 threads.
+    let walled = case_with("taylor_green_refined.toml", &moving_box([0.1, 0.45], [0.2, 0.55]));
+    let src = edited(half_resolution_refined(jittered(walled, 0.05)), |s| {
+        s.time.multi_step = vrsph::scene::MultiStep::Levels;
+    });
+    let [splits, _] = same_with_one_and_two_threads("refined Taylor-Green, per-level steps", &src, 40);
+    assert!(splits > 100, "{splits} splits");
 }
 
 #[test]

@@ -127,6 +127,8 @@ pub struct Snapshot {
     pub diag: Diagnostics,
     /// Fluid particles per level.
     pub per_level: Vec<usize>,
+    /// Fluid particles per time-step bin (per-level stepping), `None` with one global step.
+    pub per_bin: Option<Vec<usize>>,
     /// Refinement totals.
     pub refinement: Option<RefinementSummary>,
     /// Per-stage milliseconds of the last step.
@@ -401,6 +403,7 @@ impl SolverCore {
             diag: self.sim.diagnostics(),
             refinement: self.sim.params.refine.as_ref().map(|_| RefinementSummary::new(&tr, per_level.clone())),
             per_level,
+            per_bin: self.sim.particles_per_bin(),
             stage_ms: self.sim.last_times.entries().iter().map(|(n, s)| (*n, s * 1e3)).collect(),
             errors: self.analytic.as_ref().filter(|_| self.error.is_none()).map(|a| a.errors(&self.sim)),
             error: self.error.clone(),

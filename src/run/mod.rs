@@ -72,8 +72,17 @@ pub struct Summary {
     pub sim_time: f64,
     /// Wall-clock time of the stepping loop (s).
     pub wall_secs: f64,
-    /// Fluid particle-steps per wall-clock second.
+    /// Fluid particle-steps per wall-clock second (steps of the finest level's `dt`, also with
+    /// per-level stepping, whose saving shows here and in `evaluations`).
     pub particle_steps_per_sec: f64,
+    /// Fluid particles' rate evaluations over the run: `particles_mean * steps` with one global
+    /// step; with `time.multi_step = "levels"` a particle of bin k is evaluated once every
+    /// 2^k steps.
+    pub evaluations: u64,
+    /// With per-level stepping: the solver's calls (`cycles`, each one coarsest step of several
+    /// substeps) and the fluid particles per bin at the end (`bins[k]` step with `dt 2^k`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub multi_step: Option<MultiStepSummary>,
     /// Directed fluid neighbour-list entries visited per wall-clock second by the rate pass
     /// (the lists include the Verlet skin).
     pub interactions_per_sec: f64,
@@ -120,6 +129,15 @@ pub struct Summary {
     /// Each probe that follows a body: the recirculation length behind it over the body's window.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub probes: Vec<ProbeSummary>,
+}
+
+/// The summary's `multi_step` block.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct MultiStepSummary {
+    /// Cycles (calls of the solver's step), each one coarsest step of `2^k` substeps.
+    pub cycles: u64,
+    /// Fluid particles per time-step bin at the end (empty when the last cycle had one bin).
+    pub bins: Vec<usize>,
 }
 
 /// The `refinement` object of the summary.
@@ -248,6 +266,11 @@ pub fn run_with(
         neighbour_builds: sim.neighbour_builds,
         wall_secs: wall,
         particle_steps_per_sec: 0.0,
+        evaluations: sim.evaluations,
+        multi_step: sim
+            .params
+            .multi_step
+            .then(|| MultiStepSummary { cycles: sim.cycles, bins: sim.particles_per_bin().unwrap_or_default() }),
         interactions_per_sec: if wall > 0.0 { sim.interactions as f64 / wall } else { 0.0 },
         threads: sim.threads(),
         mass_rel_drift: 0.0,

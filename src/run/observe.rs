@@ -145,6 +145,9 @@ impl Observer for Metrics {
 pub struct Tally {
     fluid_steps: u64,
     steps: u64,
+    /// The solver's step count at the last call (a call of `Simulation::step` may take several
+    /// substeps with per-level stepping).
+    sim_steps: u64,
     current: usize,
     max: usize,
     mass: [f64; 2],
@@ -159,6 +162,7 @@ impl Tally {
         Tally {
             fluid_steps: 0,
             steps: 0,
+            sim_steps: 0,
             current: 0,
             max: 0,
             mass: [0.0; 2],
@@ -179,6 +183,7 @@ impl Observer for Tally {
         let d = f.sim.diagnostics();
         self.current = f.sim.parts.fluid_count();
         self.max = self.current;
+        self.sim_steps = f.sim.steps;
         self.mass = [d.mass; 2];
         let o = &f.sim.open_state;
         self.flux = [(o.mass_in, o.mass_out); 2];
@@ -187,9 +192,12 @@ impl Observer for Tally {
     }
 
     fn step(&mut self, f: &Frame) -> anyhow::Result<()> {
-        // The count before this step is the one the step cost.
-        self.fluid_steps += self.current as u64;
-        self.steps += 1;
+        // The count before this step is the one the step cost, for each of its substeps (steps
+        // of the finest level: particle-steps are counted as with one global step).
+        let taken = f.sim.steps - self.sim_steps;
+        self.sim_steps = f.sim.steps;
+        self.fluid_steps += self.current as u64 * taken;
+        self.steps += taken;
         self.current = f.sim.parts.fluid_count();
         self.max = self.max.max(self.current);
         Ok(())

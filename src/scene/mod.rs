@@ -801,6 +801,7 @@ impl Scene {
         p.cfl = fresh.cfl;
         p.density_bound = fresh.density_bound;
         p.open = fresh.open;
+        p.multi_step = fresh.multi_step;
     }
 
     /// The solver parameters of this scene.
@@ -835,6 +836,7 @@ impl Scene {
             skin: SKIN,
             refine: self.refine_params(),
             open: self.open_boundaries(),
+            multi_step: !self.time.multi_step.is_off(),
         }
     }
 

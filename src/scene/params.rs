@@ -2,7 +2,9 @@
 //! while a run goes on. The declarations drive validation of scene files, `--set key=value`,
 //! `vrsph params`, and the explorer's parameter panel.
 
-use super::types::{BodyForceCfg, DiffusionCfg, RefinementCfg, Scene, ShiftModel, ShiftingCfg, ViscosityCfg};
+use super::types::{
+    BodyForceCfg, DiffusionCfg, MultiStep, RefinementCfg, Scene, ShiftModel, ShiftingCfg, ViscosityCfg,
+};
 use crate::sim::kernel::KernelKind;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -289,6 +291,22 @@ pub const PARAMS: &[ParamDecl] = &[
         on: None,
         get: |s| Some(ParamValue::Real(s.time.density_bound)),
         set: |s, v| s.time.density_bound = real(v),
+    },
+    ParamDecl {
+        key: "time.multi_step",
+        unit: "1",
+        kind: ParamKind::Choice(MultiStep::NAMES),
+        help: "time stepping: off (every particle takes the finest level's step, the paper's scheme) or levels (a particle k levels coarser steps with 2^k times the finest step, at most 8x; one next to a finer level takes the finer step; synchronised at the coarsest step)",
+        live: true,
+        on: None,
+        get: |s| Some(ParamValue::Choice(s.time.multi_step.name().into())),
+        set: |s, v| {
+            if let ParamValue::Choice(name) = v
+                && let Some(m) = MultiStep::from_name(name)
+            {
+                s.time.multi_step = m;
+            }
+        },
     },
     ParamDecl {
         key: "physics.viscosity.nu",

@@ -136,6 +136,48 @@ pub struct TimeCfg {
     /// Largest allowed `|rho/rho0 - 1|`.
     #[serde(default = "default_density_bound")]
     pub density_bound: f64,
+    /// Per-level time stepping: `"off"` (every particle takes the finest step) or `"levels"`.
+    #[serde(default, skip_serializing_if = "MultiStep::is_off")]
+    pub multi_step: MultiStep,
+}
+
+/// `time.multi_step`: one global time step, or per-level steps (`dt_0 2^k` for particles `k`
+/// levels coarser than the finest, synchronised at the coarsest step).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum MultiStep {
+    /// Every particle takes the finest level's step (the paper's scheme).
+    #[default]
+    Off,
+    /// Per-level steps in power-of-two bins.
+    Levels,
+}
+
+impl MultiStep {
+    /// The scene-file names, in declaration order.
+    pub const NAMES: &'static [&'static str] = &["off", "levels"];
+
+    /// The scene-file name.
+    pub fn name(self) -> &'static str {
+        match self {
+            MultiStep::Off => "off",
+            MultiStep::Levels => "levels",
+        }
+    }
+
+    /// Parses a scene-file name.
+    pub fn from_name(s: &str) -> Option<MultiStep> {
+        match s {
+            "off" => Some(MultiStep::Off),
+            "levels" => Some(MultiStep::Levels),
+            _ => None,
+        }
+    }
+
+    /// True for one global step.
+    pub fn is_off(&self) -> bool {
+        *self == MultiStep::Off
+    }
 }
 
 fn default_cfl() -> f64 {

@@ -34,6 +34,12 @@ pub const FIELDS: &[FieldDecl] = &[
     FieldDecl { name: "density_error", unit: "1", help: "rho/rho0 - 1", diverging: true },
     FieldDecl { name: "level", unit: "1", help: "refinement level (0 = base resolution)", diverging: false },
     FieldDecl { name: "mass", unit: "kg/m", help: "particle mass", diverging: false },
+    FieldDecl {
+        name: "step_bin",
+        unit: "1",
+        help: "time-step bin k: the particle steps with 2^k times the finest dt (per-level stepping; 0 with one global step)",
+        diverging: false,
+    },
 ];
 
 /// Looks a field up by name.
@@ -58,6 +64,7 @@ impl Simulation {
             "density_error" => p.rho.iter().map(|r| r / eos.rho0 - 1.0).collect(),
             "level" => p.level.iter().map(|&l| l as f64).collect(),
             "mass" => p.m.clone(),
+            "step_bin" => p.bin.iter().map(|&b| f64::from(b)).collect(),
             _ => return None,
         };
         Some(v)

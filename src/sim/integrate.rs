@@ -1,5 +1,5 @@
-//! Time integration: kick-drift-kick leapfrog with a predicted evaluation state, and the
-//! time-step limits (method section 6).
+//! Time integration: kick-drift-kick leapfrog with a predicted evaluation state, the time-step
+//! limits (method section 6), and per-level time steps.
 //!
 //! One step from `t_n` to `t_n + dt`, with rates `a_n`, `D_n = drho/dt` known:
 //!
@@ -19,8 +19,21 @@
 //! ```text
 //! dt = min( CFL h_min / (c0 + v_max),  0.125 h_min^2 / nu,  0.25 sqrt(h_min / |a|_max) )
 //! ```
+//!
+//! **Per-level stepping** (`time.multi_step = "levels"`, beyond the paper, which steps every
+//! particle at the finest `dt`): a cycle is `2^K` substeps of `dt0 = dt`; a fluid particle of
+//! bin `k <= K` ([`assign_bins`]) takes the same kick-drift-kick step with `dt0 2^k`, starting
+//! at every substep that is a multiple of `2^k`. Every particle drifts at every substep (with
+//! its half-step velocity, so a drift of `dt0 2^k` is split into `2^k` pieces); rates are
+//! evaluated only for the particles whose step ends with the substep, and every other
+//! particle enters them with its state predicted to the substep's end from its step's start,
+//! `v* = v_n + (t - t_n) a_n`, `rho* = rho_n + (t - t_n) D_n`. With all bins 0 this is the
+//! global step above, bit for bit. A pair of particles in different bins exchanges its
+//! impulses at different times, so momentum is conserved only to the scheme's truncation error
+//! over a cycle (measured in `tests/multi_step.rs`), not to round-off as with one step.
 
 use super::domain::Domain;
+use super::neighbors::NeighborList;
 use super::particles::{Kind, Particles};
 use rayon::prelude::*;
 
@@ -59,12 +72,59 @@ pub fn dt_limits(parts: &Particles, cfl: f64, c0: f64, nu: Option<f64>) -> DtLim
     }
 }
 
-/// First kick, drift and prediction: afterwards `v`, `rho` hold the half-step values, `x` the
-/// new positions, `v_eval`, `rho_eval` the predicted end-of-step state. Walls are moved by their
-/// motion law (`Simulation::step`), not here; open-boundary buffer particles drift with `v`.
-pub fn kick_drift_predict(parts: &mut Particles, dt: f64, domain: &Domain) {
-    let half = 0.5 * dt;
-    let Particles { x, v, rho, a, drho, v_eval, rho_eval, shift, kind, .. } = parts;
+/// Where a step stands in a per-level cycle: the cycle runs substeps of `dt0` (s), and a fluid
+/// particle of bin `k` takes a step of `dt0 2^k` from every substep whose index is a multiple of
+/// `2^k`. With one global step every bin is 0, the cycle has one substep and
+/// `Substep::global(dt)` is the step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Substep {
+    /// The finest step (s).
+    pub dt0: f64,
+    /// Index of this substep in its cycle.
+    pub s: u32,
+}
+
+impl Substep {
+    /// One step of `dt` for every particle.
+    pub fn global(dt: f64) -> Self {
+        Substep { dt0: dt, s: 0 }
+    }
+
+    /// The step of bin `bin` (s).
+    fn step_of(&self, bin: u8) -> f64 {
+        self.dt0 * f64::from(1u32 << bin)
+    }
+
+    /// Whether a particle of bin `bin` starts a step at this substep.
+    pub fn starts(&self, bin: u8) -> bool {
+        self.s.is_multiple_of(1u32 << bin)
+    }
+
+    /// Whether a particle of bin `bin` ends its step with this substep: its rates are evaluated
+    /// at the substep's end and it takes its closing kick.
+    pub fn ends(&self, bin: u8) -> bool {
+        (self.s + 1).is_multiple_of(1u32 << bin)
+    }
+
+    /// The prediction's time offset (s) for a particle of bin `bin` at the end of this
+    /// substep, from the middle of its step: its velocity `v` is the half-step one, and
+    /// `v + offset a` extrapolates from the start of its step with the start's rate. At the end
+    /// of its step this is half its step, as in the global scheme.
+    fn predict_offset(&self, bin: u8) -> f64 {
+        let n = 1u32 << bin;
+        let since_start = self.s + 1 - (self.s - self.s % n);
+        (f64::from(since_start) - 0.5 * f64::from(n)) * self.dt0
+    }
+}
+
+/// Opening kick of the particles that start a step, drift of every particle by `dt0`, and the
+/// prediction of every fluid particle's state at the substep's end: afterwards `v`, `rho` hold
+/// the half-step values, `x` the new positions, `v_eval`, `rho_eval` the predicted state.
+/// Walls are moved by their motion law (`Simulation::step`), not here; open-boundary buffer
+/// particles drift with `v`.
+pub fn kick_drift_predict(parts: &mut Particles, sub: Substep, domain: &Domain) {
+    let dt = sub.dt0;
+    let Particles { x, v, rho, a, drho, v_eval, rho_eval, shift, kind, bin, .. } = parts;
     x.par_iter_mut()
         .zip(v.par_iter_mut())
         .zip(rho.par_iter_mut())
@@ -74,11 +134,16 @@ pub fn kick_drift_predict(parts: &mut Particles, dt: f64, domain: &Domain) {
         .with_min_len(1024)
         .for_each(|(i, ((((xi, vi), rhoi), ve), re))| {
             if kind[i] == Kind::Fluid {
-                *vi += half * a[i];
-                *rhoi += half * drho[i];
+                let b = bin[i];
+                if sub.starts(b) {
+                    let half = 0.5 * sub.step_of(b);
+                    *vi += half * a[i];
+                    *rhoi += half * drho[i];
+                }
                 *xi = domain.wrap(*xi + dt * (*vi + shift[i]));
-                *ve = *vi + half * a[i];
-                *re = *rhoi + half * drho[i];
+                let ahead = sub.predict_offset(b);
+                *ve = *vi + ahead * a[i];
+                *re = *rhoi + ahead * drho[i];
             } else if kind[i] == Kind::Buffer {
                 // Open-boundary buffer: drifts with its prescribed or extrapolated velocity.
                 *xi = domain.wrap(*xi + dt * *vi);
@@ -88,14 +153,132 @@ pub fn kick_drift_predict(parts: &mut Particles, dt: f64, domain: &Domain) {
         });
 }
 
-/// Second kick with the new rates.
-pub fn final_kick(parts: &mut Particles, dt: f64) {
-    let half = 0.5 * dt;
-    let Particles { v, rho, a, drho, kind, .. } = parts;
+/// Closing kick, with the new rates, of the particles whose step ends with this substep.
+pub fn final_kick(parts: &mut Particles, sub: Substep) {
+    let Particles { v, rho, a, drho, kind, bin, .. } = parts;
     v.par_iter_mut().zip(rho.par_iter_mut()).enumerate().with_min_len(1024).for_each(|(i, (vi, rhoi))| {
-        if kind[i] == Kind::Fluid {
+        if kind[i] == Kind::Fluid && sub.ends(bin[i]) {
+            let half = 0.5 * sub.step_of(bin[i]);
             *vi += half * a[i];
             *rhoi += half * drho[i];
         }
     });
+}
+
+/// The largest power-of-two multiple of a particle's own limit allowed per bin: a particle takes
+/// bin `k` when `dt0 2^k` is within this factor of its own limit. The levels' smoothing lengths
+/// drift by up to about 1% from exact halves (merged and split particles), which would otherwise
+/// drop a whole level to the finer bin; 3% over the CFL limit is well inside the margin of
+/// `time.cfl` 0.25 (the leapfrog's acoustic limit is near 1).
+pub const BIN_SLACK: f64 = 1.03;
+
+/// The per-particle limits that give a particle its own bin.
+struct BinLimits {
+    dt0: f64,
+    cfl: f64,
+    c0: f64,
+    nu: Option<f64>,
+    v_max: f64,
+    max_bin: u8,
+}
+
+impl BinLimits {
+    /// The largest bin `k <= max_bin` with `dt0 2^k <= BIN_SLACK dt_i`, `dt_i` the three limits
+    /// of [`dt_limits`] with the particle's own `h` (m) and `|a|` (m/s^2).
+    fn own_bin(&self, h: f64, a: f64) -> u8 {
+        let mut dt = self.cfl * h / (self.c0 + self.v_max);
+        if let Some(nu) = self.nu.filter(|&n| n > 0.0) {
+            dt = dt.min(0.125 * h * h / nu);
+        }
+        if a > 0.0 {
+            dt = dt.min(0.25 * (h / a).sqrt());
+        }
+        let mut k = 0u8;
+        while k < self.max_bin && self.dt0 * f64::from(2u32 << k) <= BIN_SLACK * dt {
+            k += 1;
+        }
+        k
+    }
+}
+
+/// The fastest fluid particle's speed (m/s).
+fn fluid_speed_max(parts: &Particles) -> f64 {
+    (0..parts.len())
+        .into_par_iter()
+        .with_min_len(1024)
+        .filter(|&i| parts.kind[i] == Kind::Fluid)
+        .map(|i| parts.v[i].length_squared())
+        .reduce(|| 0.0, f64::max)
+        .sqrt()
+}
+
+/// Whether the bins in `parts.bin` still hold for a cycle of `dt0`: no fluid particle's own
+/// limit asks for a finer bin than it has (the neighbour rules of [`assign_bins`] hold while
+/// the neighbour lists they were built from do).
+pub fn bins_hold(parts: &Particles, dt0: f64, cfl: f64, c0: f64, nu: Option<f64>, max_bin: u8) -> bool {
+    let limits = BinLimits { dt0, cfl, c0, nu, v_max: fluid_speed_max(parts), max_bin };
+    (0..parts.len())
+        .into_par_iter()
+        .with_min_len(1024)
+        .all(|i| parts.kind[i] != Kind::Fluid || limits.own_bin(parts.h[i], parts.a[i].length()) >= parts.bin[i])
+}
+
+/// Assigns every fluid particle its time-step bin for the next cycle (per-level stepping,
+/// beyond the paper), and returns the largest bin present (the cycle has `2^max` substeps of `dt0`):
+///
+/// 1. its own bin: the largest `k <= max_bin` with `dt0 2^k <= BIN_SLACK dt_i`, where `dt_i` is
+///    the three limits of [`dt_limits`] with its own `h` and `|a|` (and the fastest speed);
+/// 2. a particle next to a finer bin takes the finer one: the smallest own bin among its
+///    neighbours in the lists (within the pair's support and the lists' skin);
+/// 3. then neighbours differ by at most one bin (repeatedly `k_i <= k_j + 1`), so that every
+///    pair of different steps has a ratio of 2.
+///
+/// Particles that are not fluid get bin 0. Deterministic with any number of threads (each
+/// pass reads the previous one's bins and writes its own slot).
+pub fn assign_bins(
+    parts: &mut Particles,
+    nbrs: &NeighborList,
+    dt0: f64,
+    cfl: f64,
+    c0: f64,
+    nu: Option<f64>,
+    max_bin: u8,
+) -> u8 {
+    let n = parts.len();
+    let v_max = fluid_speed_max(parts);
+    let (h, a, kind) = (&parts.h, &parts.a, &parts.kind);
+    let limits = BinLimits { dt0, cfl, c0, nu, v_max, max_bin };
+    let own: Vec<u8> = (0..n)
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|i| if kind[i] == Kind::Fluid { limits.own_bin(h[i], a[i].length()) } else { u8::MAX })
+        .collect();
+    // List neighbours (the support and the lists' skin): the bins stay valid for as long as the
+    // lists do.
+    let fluid_nbrs = |i: usize| nbrs.of(i).iter().map(|&j| j as usize).filter(|&j| kind[j] == Kind::Fluid);
+    let mut bins: Vec<u8> =
+        (0..n).into_par_iter().with_min_len(512).map(|i| fluid_nbrs(i).fold(own[i], |k, j| k.min(own[j]))).collect();
+    for _ in 0..max_bin {
+        let next: Vec<u8> = (0..n)
+            .into_par_iter()
+            .with_min_len(512)
+            .map(|i| {
+                if bins[i] == 0 {
+                    return 0;
+                }
+                fluid_nbrs(i).fold(bins[i], |k, j| k.min(bins[j].saturating_add(1)))
+            })
+            .collect();
+        let changed = next != bins;
+        bins = next;
+        if !changed {
+            break;
+        }
+    }
+    let mut top = 0u8;
+    for ((slot, k), b) in parts.bin.iter_mut().zip(&parts.kind).zip(&bins) {
+        *slot = if *k == Kind::Fluid { *b } else { 0 };
+        top = top.max(*slot);
+    }
+    top
 }

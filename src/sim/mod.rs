@@ -3,7 +3,9 @@
 //!
 //! [`Simulation::step`] runs a short list of timed stages: drift (integrate), neighbours,
 //! boundary, rates (density rate and forces, fused), kick (integrate), check, then moves the
-//! attached zones and runs the refinement pass (refine) when it is due.
+//! attached zones and runs the refinement pass (refine) when it is due. With per-level stepping
+//! (`SimParams::multi_step`) the first four repeat for each substep of a cycle, and the check,
+//! the zones and the refinement pass follow the cycle, when every particle is synchronised.
 
 pub mod boundary;
 pub mod continuity;
@@ -72,7 +74,15 @@ pub struct SimParams {
     pub refine: Option<refinement::RefineParams>,
     /// Inlets and outlets (empty: none, and no cost).
     pub open: Vec<open::OpenBoundary>,
+    /// Per-level time stepping (live, beyond the paper): particles of coarser levels step with
+    /// `dt_0 2^k` in power-of-two bins synchronised at the coarsest step
+    /// ([`integrate::assign_bins`]); `false`: every particle takes the finest step.
+    pub multi_step: bool,
 }
+
+/// The most bins of per-level stepping: steps up to `dt_0 2^MAX_BIN` (three levels below the
+/// finest).
+pub const MAX_BIN: u8 = 3;
 
 /// Wall-clock seconds spent in each stage.
 #[derive(Clone, Copy, Debug, Default, serde::Serialize, PartialEq)]
@@ -187,6 +197,9 @@ pub struct Simulation {
     /// Neighbour-list entries visited since the start (directed entries of fluid particles,
     /// summed over rate passes; with the Verlet skin about 1.3x the interacting pairs).
     pub interactions: u64,
+    /// Fluid particles' rate evaluations since the start (with one global step, the fluid
+    /// particles of every step; per-level stepping evaluates a coarse particle once per own step).
+    pub evaluations: u64,
     /// What the last refinement pass did.
     pub last_refine: refinement::RefineCounts,
     /// Splits and merges since the start.
@@ -207,6 +220,16 @@ pub struct Simulation {
     zones_edited: bool,
     /// Neighbour builds since the start.
     pub neighbour_builds: u64,
+    /// Cycles since the start: calls of [`Simulation::step`] that advanced (each one global
+    /// step, or one coarsest step of `2^k` substeps with per-level stepping; `steps` counts
+    /// the substeps).
+    pub cycles: u64,
+    /// Some particle's bin may be non-zero (per-level stepping ran a cycle).
+    bins_set: bool,
+    /// The bins in the store were assigned for these neighbour lists (their build count), this
+    /// particle count, fluid count and bin limit, and their largest bin: reused while all
+    /// four stay and every particle's own limit still allows its bin.
+    bins_for: Option<((u64, usize, usize, u8), u8)>,
     /// Per wall group: its reference point and rotation now.
     pub rigid: Vec<motion::RigidState>,
     /// Per body of `params.bodies`: the load of the last rate pass.
@@ -234,6 +257,7 @@ impl Simulation {
             last_times: StageTimes::default(),
             total_times: StageTimes::default(),
             interactions: 0,
+            evaluations: 0,
             last_refine: Default::default(),
             total_refine: Default::default(),
             grid: CellGrid::default(),
@@ -246,6 +270,9 @@ impl Simulation {
             last_refine_step: None,
             zones_edited: false,
             neighbour_builds: 0,
+            cycles: 0,
+            bins_set: false,
+            bins_for: None,
             rigid: Vec::new(),
             loads: Vec::new(),
             open_state: open::OpenState::default(),
@@ -274,8 +301,10 @@ impl Simulation {
         pool.install(|| {
             let mut t = StageTimes::default();
             sim.sort_and_find_neighbours(true, &mut t, 0.0);
-            sim.evaluate_rates(&mut t, 0.0);
+            sim.evaluate_rates(&mut t, 0.0, integrate::Substep::global(0.0));
         });
+        // The counters count the run's steps, not the set-up.
+        sim.evaluations = 0;
         sim
     }
 
@@ -356,7 +385,7 @@ impl Simulation {
 
     /// Equation of state, wall extrapolation (walls accelerated as at time `at`), rates and
     /// body loads.
-    fn evaluate_rates(&mut self, t: &mut StageTimes, at: f64) {
+    fn evaluate_rates(&mut self, t: &mut StageTimes, at: f64, sub: integrate::Substep) {
         let mut sw = Stopwatch::start();
         let eos = self.params.eos;
         {
@@ -403,7 +432,7 @@ impl Simulation {
         );
         sw.lap(&mut t.boundary);
         let rp = self.rate_params();
-        rates::evaluate(&mut self.parts, &self.nbrs, &self.params.domain, &rp);
+        rates::evaluate_ending(&mut self.parts, &self.nbrs, &self.params.domain, &rp, sub);
         if !self.params.bodies.is_empty() {
             let groups: Vec<(u16, DVec2)> = self
                 .params
@@ -414,9 +443,12 @@ impl Simulation {
             self.loads = forces::group_loads(&self.parts, &self.nbrs, &self.params.domain, &rp, &groups);
         }
         sw.lap(&mut t.rates);
-        let fluid_pairs: usize =
-            (0..self.parts.len()).filter(|&i| self.parts.kind[i] == Kind::Fluid).map(|i| self.nbrs.of(i).len()).sum();
-        self.interactions += fluid_pairs as u64;
+        let p = &self.parts;
+        let (evaluated, fluid_pairs) = (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid && sub.ends(p.bin[i]))
+            .fold((0u64, 0u64), |(n, e), i| (n + 1, e + self.nbrs.of(i).len() as u64));
+        self.interactions += fluid_pairs;
+        self.evaluations += evaluated;
     }
 
     /// Moves every group with a prescribed motion from `t` to `t + dt`: positions by the exact
@@ -527,6 +559,44 @@ impl Simulation {
         2.0 * next >= self.margin_built
     }
 
+    /// Assigns the bins of the next cycle and returns the largest ([`integrate::assign_bins`]):
+    /// with per-level stepping and more than one level of fluid present, up to the levels'
+    /// spread (at most [`MAX_BIN`]); otherwise every bin is 0 (one global step).
+    fn assign_bins(&mut self, dt: f64) -> u8 {
+        let spread = if self.params.multi_step {
+            let (lo, hi) = self
+                .parts
+                .level
+                .iter()
+                .zip(&self.parts.kind)
+                .filter(|(_, k)| **k == Kind::Fluid)
+                .fold((u8::MAX, 0u8), |(lo, hi), (l, _)| (lo.min(*l), hi.max(*l)));
+            hi.saturating_sub(lo).min(MAX_BIN)
+        } else {
+            0
+        };
+        if spread == 0 {
+            if self.bins_set {
+                self.parts.bin.fill(0);
+                self.bins_set = false;
+                self.bins_for = None;
+            }
+            return 0;
+        }
+        let p = &self.params;
+        let key = (self.neighbour_builds, self.parts.len(), self.parts.fluid_count(), spread);
+        if let Some((k, top)) = self.bins_for
+            && k == key
+            && integrate::bins_hold(&self.parts, dt, p.cfl, p.eos.c0, p.nu, spread)
+        {
+            return top;
+        }
+        self.bins_set = true;
+        let top = integrate::assign_bins(&mut self.parts, &self.nbrs, dt, p.cfl, p.eos.c0, p.nu, spread);
+        self.bins_for = Some((key, top));
+        top
+    }
+
     /// One refinement pass (tag, mutate), if refinement is on and due: the first step, the step
     /// after the zones were edited ([`Simulation::zones_mut`]), and otherwise at least `every`
     /// steps after the last pass at a step whose next neighbour rebuild is imminent. The pass is
@@ -572,7 +642,7 @@ impl Simulation {
         pool.install(|| {
             self.refine_pass(&mut t, true);
             if self.last_refine.splits + self.last_refine.merges > 0 {
-                self.evaluate_rates(&mut t, self.time);
+                self.evaluate_rates(&mut t, self.time, integrate::Substep::global(0.0));
             }
         });
         self.total_times.add(&t);
@@ -600,6 +670,22 @@ impl Simulation {
         self.params.refine.as_mut().map(|r| &mut r.zones)
     }
 
+    /// Fluid particles per time-step bin (index = bin: steps of `dt_0 2^bin`), of the last
+    /// cycle; `None` when it took one global step.
+    pub fn particles_per_bin(&self) -> Option<Vec<usize>> {
+        self.bins_for?;
+        let mut out = Vec::new();
+        for (k, b) in self.parts.kind.iter().zip(&self.parts.bin) {
+            if *k == Kind::Fluid {
+                if out.len() <= *b as usize {
+                    out.resize(*b as usize + 1, 0);
+                }
+                out[*b as usize] += 1;
+            }
+        }
+        Some(out)
+    }
+
     /// Fluid particles per refinement level (index = level).
     pub fn particles_per_level(&self) -> Vec<usize> {
         let mut out = Vec::new();
@@ -614,8 +700,12 @@ impl Simulation {
         out
     }
 
-    /// Advances one time step. On an unstable state returns the diagnostic and leaves the state
-    /// as the failing step produced it (the caller may inspect it, change parameters or reset).
+    /// Advances one time step, or with per-level stepping one cycle (the coarsest bin's step,
+    /// `2^k` substeps of the finest `dt`, after which every particle has completed its steps;
+    /// `steps` counts the substeps, `cycles` the calls). On an unstable state returns the
+    /// diagnostic and leaves the state as the failing step produced it (the caller may inspect
+    /// it, change parameters or reset); with per-level stepping the check runs at the cycle's
+    /// end.
     pub fn step(&mut self) -> Result<(), SimError> {
         let pool = self.pool.clone();
         pool.install(|| self.step_inner())
@@ -650,21 +740,39 @@ impl Simulation {
                 ),
             });
         }
-        integrate::kick_drift_predict(&mut self.parts, dt, &self.params.domain);
-        let moved = self.move_rigid(self.time, dt);
-        open::exchange(&mut self.parts, &self.params.open, &self.params.domain, self.time + dt, &mut self.open_state);
+        // Per-level stepping: the cycle has 2^top substeps of dt; one global step: one.
+        let top = self.assign_bins(dt);
         sw.lap(&mut t.integrate);
+        let mut moved: Vec<DVec2> = Vec::new();
+        for s in 0..(1u32 << top) {
+            let sub = integrate::Substep { dt0: dt, s };
+            let mut sw = Stopwatch::start();
+            integrate::kick_drift_predict(&mut self.parts, sub, &self.params.domain);
+            let d = self.move_rigid(self.time, dt);
+            moved.resize(d.len(), DVec2::ZERO);
+            moved.iter_mut().zip(&d).for_each(|(m, d)| *m += *d);
+            open::exchange(
+                &mut self.parts,
+                &self.params.open,
+                &self.params.domain,
+                self.time + dt,
+                &mut self.open_state,
+            );
+            sw.lap(&mut t.integrate);
 
-        let resort = self.take_resort();
-        self.sort_and_find_neighbours(resort, &mut t, self.time + dt);
-        self.evaluate_rates(&mut t, self.time + dt);
+            let resort = self.take_resort();
+            self.sort_and_find_neighbours(resort, &mut t, self.time + dt);
+            self.evaluate_rates(&mut t, self.time + dt, sub);
 
-        let mut sw = Stopwatch::start();
-        integrate::final_kick(&mut self.parts, dt);
-        sw.lap(&mut t.integrate);
-        self.time += dt;
-        self.steps += 1;
+            let mut sw = Stopwatch::start();
+            integrate::final_kick(&mut self.parts, sub);
+            sw.lap(&mut t.integrate);
+            self.time += dt;
+            self.steps += 1;
+        }
+        self.cycles += 1;
         self.last_dt = lim;
+        let mut sw = Stopwatch::start();
 
         let margin = 4.0 * kernel::SUPPORT * self.parts.h_max();
         let bad = diagnostics::check_stability(

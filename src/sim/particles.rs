@@ -116,6 +116,10 @@ store! {
     rho_eval: f64 = 0.0,
     /// Shifting velocity (m/s), added to the drift only.
     shift: DVec2 = DVec2::ZERO,
+    /// Time-step bin of a fluid particle under per-level stepping (`integrate::assign_bins`):
+    /// it steps with `dt_0 2^bin`. 0 (the finest step) with one global step and for every
+    /// particle that is not fluid.
+    bin: u8 = 0,
 }
 
 impl Particles {

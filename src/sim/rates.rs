@@ -11,6 +11,7 @@
 
 use super::continuity::{diffusion_term, divergence_term};
 use super::domain::Domain;
+use super::integrate::Substep;
 use super::kernel::{Kernel, pair_radius};
 use super::momentum::{pressure_coeff, viscous_coeff};
 use super::neighbors::NeighborList;
@@ -39,15 +40,22 @@ pub struct RateParams {
 /// Computes `a` and `drho` of every fluid particle from `x`, `v_eval`, `rho_eval`, `p` (walls:
 /// `v` in continuity, `v_eval` in viscosity). Wall slots get zero rates.
 pub fn evaluate(parts: &mut Particles, nbrs: &NeighborList, domain: &Domain, rp: &RateParams) {
+    evaluate_ending(parts, nbrs, domain, rp, Substep::global(0.0));
+}
+
+/// [`evaluate`] for the fluid particles whose step ends with the substep `sub` (per-level
+/// stepping; all of them with one global step); the others keep the rates of their step's
+/// start.
+pub fn evaluate_ending(parts: &mut Particles, nbrs: &NeighborList, domain: &Domain, rp: &RateParams, sub: Substep) {
     match (rp.nu.is_some(), rp.xi.is_some(), rp.shift.is_some()) {
-        (false, false, false) => evaluate_impl::<false, false, false>(parts, nbrs, domain, rp),
-        (true, false, false) => evaluate_impl::<true, false, false>(parts, nbrs, domain, rp),
-        (false, true, false) => evaluate_impl::<false, true, false>(parts, nbrs, domain, rp),
-        (true, true, false) => evaluate_impl::<true, true, false>(parts, nbrs, domain, rp),
-        (false, false, true) => evaluate_impl::<false, false, true>(parts, nbrs, domain, rp),
-        (true, false, true) => evaluate_impl::<true, false, true>(parts, nbrs, domain, rp),
-        (false, true, true) => evaluate_impl::<false, true, true>(parts, nbrs, domain, rp),
-        (true, true, true) => evaluate_impl::<true, true, true>(parts, nbrs, domain, rp),
+        (false, false, false) => evaluate_impl::<false, false, false>(parts, nbrs, domain, rp, sub),
+        (true, false, false) => evaluate_impl::<true, false, false>(parts, nbrs, domain, rp, sub),
+        (false, true, false) => evaluate_impl::<false, true, false>(parts, nbrs, domain, rp, sub),
+        (true, true, false) => evaluate_impl::<true, true, false>(parts, nbrs, domain, rp, sub),
+        (false, false, true) => evaluate_impl::<false, false, true>(parts, nbrs, domain, rp, sub),
+        (true, false, true) => evaluate_impl::<true, false, true>(parts, nbrs, domain, rp, sub),
+        (false, true, true) => evaluate_impl::<false, true, true>(parts, nbrs, domain, rp, sub),
+        (true, true, true) => evaluate_impl::<true, true, true>(parts, nbrs, domain, rp, sub),
     }
 }
 
@@ -56,9 +64,10 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
     nbrs: &NeighborList,
     domain: &Domain,
     rp: &RateParams,
+    sub: Substep,
 ) {
-    let Particles { x, v, v_eval, rho_eval, p, m, h, kind, a, drho, shift, .. } = parts;
-    let (x, v, v_eval, rho_eval, p, m, h, kind) = (&*x, &*v, &*v_eval, &*rho_eval, &*p, &*m, &*h, &*kind);
+    let Particles { x, v, v_eval, rho_eval, p, m, h, kind, a, drho, shift, bin, .. } = parts;
+    let (x, v, v_eval, rho_eval, p, m, h, kind, bin) = (&*x, &*v, &*v_eval, &*rho_eval, &*p, &*m, &*h, &*kind, &*bin);
     let kernel = rp.kernel;
     let nu = rp.nu.unwrap_or(0.0);
     let xi = rp.xi.unwrap_or(0.0);
@@ -71,6 +80,9 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
             *ai = DVec2::ZERO;
             *di = 0.0;
             *si = DVec2::ZERO;
+            return;
+        }
+        if !sub.ends(bin[i]) {
             return;
         }
         let (xi_, vi, rhoi, pi, hi) = (x[i], v_eval[i], rho_eval[i], p[i], h[i]);

@@ -27,6 +27,7 @@ const LEADING: &[&str] = &[
     "sim_time",
     "wall_secs",
     "particle_steps_per_sec",
+    "evaluations",
     "splits",
     "merges",
     "mass_rel_drift",
@@ -96,6 +97,7 @@ impl Row {
         r.set("sim_time", format!("{:.9e}", s.sim_time));
         r.set("wall_secs", format!("{:.4}", s.wall_secs));
         r.set("particle_steps_per_sec", format!("{:.6e}", s.particle_steps_per_sec));
+        r.set("evaluations", s.evaluations);
         r.set("mass_rel_drift", format!("{:.3e}", s.mass_rel_drift));
         if let Some(f) = &s.refinement {
             r.set("splits", f.splits);

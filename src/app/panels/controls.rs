@@ -86,6 +86,18 @@ impl ExplorerApp {
             ui.label("by level");
             ui.label(s.per_level.iter().enumerate().map(|(l, n)| format!("L{l}: {n}")).collect::<Vec<_>>().join("  "));
             ui.end_row();
+            if let Some(bins) = &s.per_bin {
+                ui.label("by step")
+                    .on_hover_text("per-level stepping: fluid particles stepping with 1, 2, 4 ... times dt");
+                ui.label(
+                    bins.iter()
+                        .enumerate()
+                        .map(|(k, n)| format!("{}dt: {n}", 1u32 << k))
+                        .collect::<Vec<_>>()
+                        .join("  "),
+                );
+                ui.end_row();
+            }
             // Wall-clock figures are not shown for the inline driver (tests): its snapshots
             // must not depend on the machine's speed.
             let timed = matches!(self.driver, Driver::Thread(_));

@@ -1,0 +1,140 @@
+//! Per-level time stepping (`time.multi_step = "levels"`): the substep schedule, the bins, the
+//! global step it reduces to on one level, and the refined Taylor-Green against the global step.
+
+mod common;
+use common::*;
+use glam::DVec2;
+use vrsph::run::{RunOptions, run};
+use vrsph::sim::domain::Domain;
+use vrsph::sim::integrate::{Substep, final_kick, kick_drift_predict};
+use vrsph::sim::particles::{Kind, NewParticle, Particles};
+
+#[test]
+fn every_bin_integrates_a_constant_acceleration_exactly() {
+    // Three particles under the same constant acceleration, in bins 0, 1 and 2, through one
+    // cycle of four substeps: each takes its kicks at its own step's ends and drifts every
+    // substep. Leapfrog is exact for a constant acceleration, so after the cycle every one must
+    // sit at x0 + v0 T + a T^2 / 2 with v0 + a T, and the prediction at the end of every
+    // substep must be the velocity at that time, v0 + a t (exact to round-off: bound 1e-12).
+    let domain = Domain { min: DVec2::splat(-100.0), max: DVec2::splat(100.0), periodic: [false, false] };
+    let (x0, v0, a) = (DVec2::new(0.1, -0.2), DVec2::new(1.0, 0.5), DVec2::new(-3.0, 2.0));
+    let mut p = Particles::new();
+    for bin in 0..3u8 {
+        let i = p.push(NewParticle { x: x0, v: v0, rho: 1.0, m: 1.0, h: 0.1, kind: Kind::Fluid, level: 0, group: 0 });
+        p.bin[i] = bin;
+        p.a[i] = a;
+    }
+    let dt0 = 0.01;
+    for s in 0..4 {
+        let sub = Substep { dt0, s };
+        kick_drift_predict(&mut p, sub, &domain);
+        let t = dt0 * f64::from(s + 1);
+        for i in 0..3 {
+            assert!((p.v_eval[i] - (v0 + a * t)).length() < 1e-12, "bin {i}, substep {s}: {}", p.v_eval[i]);
+        }
+        final_kick(&mut p, sub);
+    }
+    let t = 4.0 * dt0;
+    for i in 0..3 {
+        assert!((p.x[i] - (x0 + v0 * t + 0.5 * a * t * t)).length() < 1e-12, "bin {i}: x {}", p.x[i]);
+        assert!((p.v[i] - (v0 + a * t)).length() < 1e-12, "bin {i}: v {}", p.v[i]);
+    }
+}
+
+#[test]
+fn on_one_level_per_level_stepping_is_the_global_step() {
+    // A uniform case has one level, so every particle is in bin 0 and each cycle is one global
+    // step: the states are bitwise equal after 40 steps.
+    let base = case("taylor_green.toml", &["resolution.dx=0.04", "physics.shifting.model=xu"]);
+    let multi =
+        case("taylor_green.toml", &["resolution.dx=0.04", "physics.shifting.model=xu", "time.multi_step=levels"]);
+    let (mut a, mut b) = (base.scene.build(1), multi.scene.build(1));
+    for _ in 0..40 {
+        a.step().unwrap();
+        b.step().unwrap();
+    }
+    assert_eq!(a.steps, b.steps);
+    let bits = |s: &vrsph::sim::Simulation| -> Vec<u64> {
+        let p = &s.parts;
+        (0..p.len()).flat_map(|i| [p.x[i].x, p.x[i].y, p.v[i].x, p.v[i].y, p.rho[i]]).map(f64::to_bits).collect()
+    };
+    assert!(bits(&a) == bits(&b), "per-level stepping on one level differs from the global step");
+}
+
+/// The refined Taylor-Green at half its resolution (base 25 x 25, zone at dx/2 over the central
+/// quarter) from a 5%-jittered start, with `sets`.
+fn refined_tg(sets: &[&str]) -> vrsph::scene::SceneSource {
+    half_resolution_refined(jittered(case("taylor_green_refined.toml", sets), 0.05))
+}
+
+#[test]
+fn the_bins_follow_the_levels_and_neighbours_differ_by_at_most_one() {
+    // After a few cycles: the zone's particles (the finest level) take the finest step, so does
+    // every coarse particle with a fine one in its neighbour list, the coarse particles away
+    // from the zone take twice the step, and no listed pair differs by more than one bin.
+    let mut sim = refined_tg(&["time.multi_step=levels"]).scene.build(2);
+    for _ in 0..5 {
+        sim.step().unwrap();
+    }
+    let p = &sim.parts;
+    let fine = p.level.iter().copied().max().unwrap();
+    assert_eq!(fine, 1);
+    let (mut coarse_far, mut coarse_far_bin1) = (0, 0);
+    for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid) {
+        let nb: Vec<usize> =
+            sim.neighbours().of(i).iter().map(|&j| j as usize).filter(|&j| p.kind[j] == Kind::Fluid).collect();
+        if p.level[i] == fine {
+            assert_eq!(p.bin[i], 0, "a fine particle at {} has bin {}", p.x[i], p.bin[i]);
+        }
+        if nb.iter().any(|&j| p.level[j] == fine) {
+            assert_eq!(p.bin[i], 0, "a particle next to the fine level at {} has bin {}", p.x[i], p.bin[i]);
+        } else if p.level[i] < fine {
+            coarse_far += 1;
+            coarse_far_bin1 += usize::from(p.bin[i] == 1);
+        }
+        for &j in &nb {
+            assert!(p.bin[i].abs_diff(p.bin[j]) <= 1, "bins {} and {} side by side", p.bin[i], p.bin[j]);
+        }
+    }
+    // At this resolution the band of the first rule (a list's reach round the zone, about two
+    // coarse spacings) leaves about 200 of the 470 coarse particles away from the zone.
+    assert!(coarse_far > 120, "{coarse_far} coarse particles away from the zone");
+    assert!(coarse_far_bin1 * 10 >= coarse_far * 9, "{coarse_far_bin1} of {coarse_far} take the double step");
+}
+
+#[test]
+fn the_refined_taylor_green_with_per_level_steps_follows_the_global_step() {
+    // The refined Taylor-Green at half resolution to t = 0.5, with the global step and with
+    // per-level steps (the coarse particles away from the zone at twice the step). Measured
+    // (2026-12-15): velocity L2 3.988% global, 3.949% per-level; decay 1.083% and 1.138%;
+    // max-speed decay 2.03% and 3.95% (the fastest particles sit on the zone's edge, where
+    // the two steps meet; at full resolution 1.60% and 1.81%); rate evaluations 0.94 of the
+    // global step's (the band round the zone takes the fine step: half the coarse particles
+    // here); fluid momentum drift 3.4e-14 and 9.0e-4 kg m/s per m, of sum m |v| = 677:
+    // per-level stepping does not conserve momentum exactly (a pair of different steps
+    // exchanges its impulses at different times), 1.3e-6 of the scale.
+    // Bounds: L2 and decay within 5% and 10% of the global step's, the max-speed decay within
+    // 2.5x, the momentum drift below 1e-5 of the scale, and fewer evaluations (below 0.97).
+    let opts = RunOptions { until: Some(0.5), threads: 2, ..Default::default() };
+    let global = run(&refined_tg(&[]), &opts).expect("run").summary;
+    let multi = run(&refined_tg(&["time.multi_step=levels"]), &opts).expect("run").summary;
+    let e = |s: &vrsph::run::Summary, k: &str| s.errors.as_ref().unwrap()[k];
+    let scale: f64 = {
+        let sim = refined_tg(&[]).scene.build(1);
+        let p = &sim.parts;
+        (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).map(|i| p.m[i] * p.v[i].length()).sum()
+    };
+    let [(l2g, l2m), (dg, dm), (xg, xm)] =
+        ["velocity_l2_rel", "decay_rel", "decay_max_rel"].map(|k| (e(&global, k), e(&multi, k)));
+    eprintln!(
+        "refined Taylor-Green t = 0.5: L2 {l2g:.5} / {l2m:.5}; decay {dg:.5} / {dm:.5}; max-speed decay {xg:.5} / {xm:.5}; evaluations {} / {}; momentum drift {:.3e} / {:.3e} of {scale:.3e}",
+        global.evaluations, multi.evaluations, global.momentum_abs_drift, multi.momentum_abs_drift,
+    );
+    assert!(multi.stable && global.stable);
+    assert!((l2m - l2g).abs() < 0.05 * l2g, "L2 {l2m} against {l2g}");
+    assert!((dm - dg).abs() < 0.1 * dg, "decay {dm} against {dg}");
+    assert!(xm < 2.5 * xg, "max-speed decay {xm} against {xg}");
+    assert!(multi.momentum_abs_drift < 1e-5 * scale, "momentum drift {}", multi.momentum_abs_drift);
+    assert!((multi.evaluations as f64) < 0.97 * global.evaluations as f64);
+    assert!(global.steps.abs_diff(multi.steps) <= 4, "steps {} and {}", global.steps, multi.steps);
+}
