@@ -234,6 +234,35 @@ fn compare_mode_runs_the_uniform_twin_beside_the_refined_run() {
 }
 
 #[test]
+fn per_level_steps_show_in_the_status_and_the_step_bin_field() {
+    // The refined Taylor-Green at half resolution with per-level steps, after a few cycles: the
+    // panel has the multi_step choice, the status row lists the particles per step
+    // (the numbers the solver reports), and colouring by step_bin draws two colours (the zone
+    // and its band at the finest step, the rest at twice it).
+    let src = common::half_resolution_refined(common::case("taylor_green_refined.toml", &["time.multi_step=levels"]));
+    let mut app = ExplorerApp::inline(src);
+    app.step_inline(6);
+    let bins = app.snapshot().unwrap().per_bin.clone().expect("bins with per-level steps");
+    assert!(bins.len() == 2 && bins.iter().all(|&n| n > 100), "{bins:?}");
+    app.send(Command::SetField("step_bin".into()));
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("by step");
+    h.get_by_label(&format!("1dt: {}  2dt: {}", bins[0], bins[1]));
+    h.get_by_label("multi_step");
+    let img = h.render().expect("render");
+    let (n, samples) = coloured_pixels(&img);
+    assert!(n > 3000, "particles drawn: {n}");
+    let distinct: std::collections::BTreeSet<[u8; 3]> = samples
+        .iter()
+        .filter(|p| p.iter().max().unwrap() - p.iter().min().unwrap() > 60)
+        .map(|p| p.map(|c| c / 32))
+        .collect();
+    assert!(distinct.len() >= 2, "one colour only: {distinct:?}");
+    img.save(std::env::temp_dir().join("vrsph_step_bins.png")).unwrap();
+}
+
+#[test]
 fn split_lab_solves_the_published_masses_and_e_follows_eps() {
     // The lab opens from the top bar and shows the paper's reference split (cubic spline,
     // hexagon + centre, eps 0.4, alpha 0.9) with the masses of Vacondio et al. 2013 (vertices
