@@ -96,24 +96,8 @@ fn documented_summary() -> Vec<(Vec<String>, Vec<String>)> {
 
 #[test]
 fn refined_run_reports_the_documented_refinement_block() {
-    let dir = tempfile::tempdir().unwrap();
-    let sum = dir.path().join("s.json");
-    let out = vrsph()
-        .args(["run", "cases/poiseuille_refined.toml", "--steps", "2", "--quiet", "--summary"])
-        .arg(&sum)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
-    let doc = documented_summary();
-    let (_, names) = doc.iter().find(|(n, _)| n[0] == "refinement").expect("refinement row");
-    let rf = s["refinement"].as_object().expect("refinement block");
-    for k in rf.keys() {
-        assert!(names.contains(k), "refinement.{k} undocumented");
-    }
-    for k in ["splits", "merges", "particles_per_level"] {
-        assert!(rf.contains_key(k), "refinement lacks {k}");
-    }
+    let (s, _) = run_with_summary_and_metrics(&["cases/poiseuille_refined.toml", "--steps", "2", "--quiet"]);
+    let rf = documented_block(&s, "refinement", &["splits", "merges", "particles_per_level"]);
     assert!(rf["splits"].as_u64().unwrap() > 0);
 }
 
@@ -124,22 +108,15 @@ fn a_run_with_per_level_steps_reports_the_documented_multi_step_block() {
     // pass, after it, splits the zone), then four cycles of two substeps (one level below the
     // finest) reach 9. The `multi_step` block has the README's keys and both bins filled; the
     // particle-steps count the substeps, and the rate evaluations are fewer than them.
-    let dir = tempfile::tempdir().unwrap();
-    let sum = dir.path().join("s.json");
-    let out = vrsph()
-        .args(["run", "cases/taylor_green_refined.toml", "--steps", "8", "--set", "time.multi_step=levels", "--quiet"])
-        .arg("--summary")
-        .arg(&sum)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
-    let doc = documented_summary();
-    let (_, names) = doc.iter().find(|(n, _)| n[0] == "multi_step").expect("multi_step row");
-    let ms = s["multi_step"].as_object().expect("multi_step block");
-    for k in ms.keys() {
-        assert!(names.contains(k), "multi_step.{k} undocumented");
-    }
+    let (s, _) = run_with_summary_and_metrics(&[
+        "cases/taylor_green_refined.toml",
+        "--steps",
+        "8",
+        "--set",
+        "time.multi_step=levels",
+        "--quiet",
+    ]);
+    let ms = documented_block(&s, "multi_step", &["cycles", "bins"]);
     let bins: Vec<u64> = ms["bins"].as_array().expect("bins").iter().map(|b| b.as_u64().unwrap()).collect();
     assert!(bins.len() == 2 && bins.iter().all(|&n| n > 500), "bins {bins:?}");
     assert_eq!(ms["cycles"].as_u64(), Some(5));
@@ -149,20 +126,35 @@ fn a_run_with_per_level_steps_reports_the_documented_multi_step_block() {
     assert!(evaluations < 0.95 * particle_steps, "{evaluations} evaluations, {particle_steps} particle-steps");
 }
 
-/// The summary's list `block` has one entry, every key of which the README's row for `block`
-/// names, and which has each of `required`; returns the entry.
-fn documented_single_entry<'a>(s: &'a serde_json::Value, block: &str, required: &[&str]) -> &'a serde_json::Value {
+/// Every key of `obj` is named by the README's summary row for `block`, and `obj` has each of
+/// `required` (`what`: how the failure names it).
+fn assert_documented(obj: &serde_json::Map<String, serde_json::Value>, block: &str, what: &str, required: &[&str]) {
     let doc = documented_summary();
     let (_, names) = doc.iter().find(|(n, _)| n[0] == block).unwrap_or_else(|| panic!("{block} row"));
-    let list = s[block].as_array().unwrap_or_else(|| panic!("{block} list"));
-    assert_eq!(list.len(), 1);
-    let keys: Vec<&String> = list[0].as_object().unwrap().keys().collect();
-    for k in &keys {
-        assert!(names.contains(k), "{block}[].{k} undocumented");
+    for k in obj.keys() {
+        assert!(names.contains(k), "{what}.{k} undocumented");
     }
     for k in required {
-        assert!(keys.iter().any(|x| x == k), "{block}[] lacks {k}");
+        assert!(obj.contains_key(*k), "{what} lacks {k}");
     }
+}
+
+/// The summary's object `block`, checked by [`assert_documented`].
+fn documented_block<'a>(
+    s: &'a serde_json::Value,
+    block: &str,
+    required: &[&str],
+) -> &'a serde_json::Map<String, serde_json::Value> {
+    let obj = s[block].as_object().unwrap_or_else(|| panic!("{block} block"));
+    assert_documented(obj, block, block, required);
+    obj
+}
+
+/// The summary's list `block` has one entry, checked by [`assert_documented`]; returns it.
+fn documented_single_entry<'a>(s: &'a serde_json::Value, block: &str, required: &[&str]) -> &'a serde_json::Value {
+    let list = s[block].as_array().unwrap_or_else(|| panic!("{block} list"));
+    assert_eq!(list.len(), 1);
+    assert_documented(list[0].as_object().unwrap(), block, &format!("{block}[]"), required);
     &list[0]
 }
 
