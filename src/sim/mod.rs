@@ -674,27 +674,23 @@ impl Simulation {
     /// cycle; `None` when it took one global step.
     pub fn particles_per_bin(&self) -> Option<Vec<usize>> {
         self.bins_for?;
-        let mut out = Vec::new();
-        for (k, b) in self.parts.kind.iter().zip(&self.parts.bin) {
-            if *k == Kind::Fluid {
-                if out.len() <= *b as usize {
-                    out.resize(*b as usize + 1, 0);
-                }
-                out[*b as usize] += 1;
-            }
-        }
-        Some(out)
+        Some(self.fluid_per_class(&self.parts.bin))
     }
 
     /// Fluid particles per refinement level (index = level).
     pub fn particles_per_level(&self) -> Vec<usize> {
+        self.fluid_per_class(&self.parts.level)
+    }
+
+    /// Fluid particles per value of a per-particle class (a level, a bin), index = value.
+    fn fluid_per_class(&self, class: &[u8]) -> Vec<usize> {
         let mut out = Vec::new();
-        for (k, l) in self.parts.kind.iter().zip(&self.parts.level) {
+        for (k, c) in self.parts.kind.iter().zip(class) {
             if *k == Kind::Fluid {
-                if out.len() <= *l as usize {
-                    out.resize(*l as usize + 1, 0);
+                if out.len() <= *c as usize {
+                    out.resize(*c as usize + 1, 0);
                 }
-                out[*l as usize] += 1;
+                out[*c as usize] += 1;
             }
         }
         out
