@@ -49,6 +49,16 @@ pub struct DtLimits {
 }
 
 impl DtLimits {
+    /// The three limits for a smoothing length `h` (m), a speed `v` (m/s) and an acceleration
+    /// `a` (m/s^2): `CFL h / (c0 + v)`, `0.125 h^2 / nu`, `0.25 sqrt(h / a)`.
+    pub fn at(h: f64, v: f64, a: f64, cfl: f64, c0: f64, nu: Option<f64>) -> Self {
+        DtLimits {
+            cfl: cfl * h / (c0 + v),
+            viscous: nu.filter(|&n| n > 0.0).map_or(f64::INFINITY, |n| 0.125 * h * h / n),
+            force: if a > 0.0 { 0.25 * (h / a).sqrt() } else { f64::INFINITY },
+        }
+    }
+
     /// The step: the smallest limit.
     pub fn dt(&self) -> f64 {
         self.cfl.min(self.viscous).min(self.force)
@@ -63,13 +73,7 @@ pub fn dt_limits(parts: &Particles, cfl: f64, c0: f64, nu: Option<f64>) -> DtLim
         .filter(|&i| parts.kind[i] == Kind::Fluid)
         .map(|i| (parts.v[i].length_squared(), parts.a[i].length_squared()))
         .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
-    let h_min = parts.h_min_fluid();
-    let a_max = a_max2.sqrt();
-    DtLimits {
-        cfl: cfl * h_min / (c0 + v_max2.sqrt()),
-        viscous: nu.filter(|&n| n > 0.0).map_or(f64::INFINITY, |n| 0.125 * h_min * h_min / n),
-        force: if a_max > 0.0 { 0.25 * (h_min / a_max).sqrt() } else { f64::INFINITY },
-    }
+    DtLimits::at(parts.h_min_fluid(), v_max2.sqrt(), a_max2.sqrt(), cfl, c0, nu)
 }
 
 /// Where a step stands in a per-level cycle: the cycle runs substeps of `dt0` (s), and a fluid
@@ -186,13 +190,7 @@ impl BinLimits {
     /// The largest bin `k <= max_bin` with `dt0 2^k <= BIN_SLACK dt_i`, `dt_i` the three limits
     /// of [`dt_limits`] with the particle's own `h` (m) and `|a|` (m/s^2).
     fn own_bin(&self, h: f64, a: f64) -> u8 {
-        let mut dt = self.cfl * h / (self.c0 + self.v_max);
-        if let Some(nu) = self.nu.filter(|&n| n > 0.0) {
-            dt = dt.min(0.125 * h * h / nu);
-        }
-        if a > 0.0 {
-            dt = dt.min(0.25 * (h / a).sqrt());
-        }
+        let dt = DtLimits::at(h, self.v_max, a, self.cfl, self.c0, self.nu).dt();
         let mut k = 0u8;
         while k < self.max_bin && self.dt0 * f64::from(2u32 << k) <= BIN_SLACK * dt {
             k += 1;

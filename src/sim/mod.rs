@@ -224,11 +224,9 @@ pub struct Simulation {
     /// step, or one coarsest step of `2^k` substeps with per-level stepping; `steps` counts
     /// the substeps).
     pub cycles: u64,
-    /// Some particle's bin may be non-zero (per-level stepping ran a cycle).
-    bins_set: bool,
     /// The bins in the store were assigned for these neighbour lists (their build count), this
     /// particle count, fluid count and bin limit, and their largest bin: reused while all
-    /// four stay and every particle's own limit still allows its bin.
+    /// four stay and every particle's own limit still allows its bin. `None`: every bin is 0.
     bins_for: Option<((u64, usize, usize, u8), u8)>,
     /// Per wall group: its reference point and rotation now.
     pub rigid: Vec<motion::RigidState>,
@@ -271,7 +269,6 @@ impl Simulation {
             zones_edited: false,
             neighbour_builds: 0,
             cycles: 0,
-            bins_set: false,
             bins_for: None,
             rigid: Vec::new(),
             loads: Vec::new(),
@@ -576,10 +573,8 @@ impl Simulation {
             0
         };
         if spread == 0 {
-            if self.bins_set {
+            if self.bins_for.take().is_some() {
                 self.parts.bin.fill(0);
-                self.bins_set = false;
-                self.bins_for = None;
             }
             return 0;
         }
@@ -591,7 +586,6 @@ impl Simulation {
         {
             return top;
         }
-        self.bins_set = true;
         let top = integrate::assign_bins(&mut self.parts, &self.nbrs, dt, p.cfl, p.eos.c0, p.nu, spread);
         self.bins_for = Some((key, top));
         top
