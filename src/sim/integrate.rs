@@ -28,9 +28,20 @@
 //! evaluated only for the particles whose step ends with the substep, and every other
 //! particle enters them with its state predicted to the substep's end from its step's start,
 //! `v* = v_n + (t - t_n) a_n`, `rho* = rho_n + (t - t_n) D_n`. With all bins 0 this is the
-//! global step above, bit for bit. A pair of particles in different bins exchanges its
-//! impulses at different times, so momentum is conserved only to the scheme's truncation error
-//! over a cycle (measured in `tests/multi_step.rs`), not to round-off as with one step.
+//! global step above, bit for bit.
+//!
+//! A pair in different bins (they differ by one at most) exchanges its impulses with the finer
+//! particle's step on both sides: the coarse particle keeps the pressure and viscous pair terms
+//! of its finer fluid neighbours apart (`a_x`), evaluates them at every end of the finer step
+//! (from the same predicted states the finer particle uses, so the two halves of each pair are
+//! equal and opposite) and kicks them with the finer step, `v += dt0 2^(k-1)/2 a_x` at each of
+//! its starts and ends; the rest of its acceleration, `a`, is kicked with its own step. Over a
+//! coarse step it so receives, from each finer neighbour, the time integral of the force that
+//! neighbour felt: linear momentum is conserved to round-off, as with one step. When the bins
+//! change at a cycle's start the last accelerations are split again by the new bins
+//! ([`super::rates::resplit`]); after a refinement pass changed the particle set, the particles
+//! it made or whose neighbours it changed are evaluated again (inherited rates do not split by
+//! pairs).
 
 use super::domain::Domain;
 use super::neighbors::NeighborList;
@@ -128,7 +139,7 @@ impl Substep {
 /// particles drift with `v`.
 pub fn kick_drift_predict(parts: &mut Particles, sub: Substep, domain: &Domain) {
     let dt = sub.dt0;
-    let Particles { x, v, rho, a, drho, v_eval, rho_eval, shift, kind, bin, .. } = parts;
+    let Particles { x, v, rho, a, a_x, drho, v_eval, rho_eval, shift, kind, bin, .. } = parts;
     x.par_iter_mut()
         .zip(v.par_iter_mut())
         .zip(rho.par_iter_mut())
@@ -144,9 +155,16 @@ pub fn kick_drift_predict(parts: &mut Particles, sub: Substep, domain: &Domain) 
                     *vi += half * a[i];
                     *rhoi += half * drho[i];
                 }
+                // The finer neighbours' share, kicked with their step.
+                if b > 0 && sub.starts(b - 1) {
+                    *vi += 0.5 * sub.step_of(b - 1) * a_x[i];
+                }
                 *xi = domain.wrap(*xi + dt * (*vi + shift[i]));
                 let ahead = sub.predict_offset(b);
                 *ve = *vi + ahead * a[i];
+                if b > 0 {
+                    *ve += sub.predict_offset(b - 1) * a_x[i];
+                }
                 *re = *rhoi + ahead * drho[i];
             } else if kind[i] == Kind::Buffer {
                 // Open-boundary buffer: drifts with its prescribed or extrapolated velocity.
@@ -159,12 +177,19 @@ pub fn kick_drift_predict(parts: &mut Particles, sub: Substep, domain: &Domain) 
 
 /// Closing kick, with the new rates, of the particles whose step ends with this substep.
 pub fn final_kick(parts: &mut Particles, sub: Substep) {
-    let Particles { v, rho, a, drho, kind, bin, .. } = parts;
+    let Particles { v, rho, a, a_x, drho, kind, bin, .. } = parts;
     v.par_iter_mut().zip(rho.par_iter_mut()).enumerate().with_min_len(1024).for_each(|(i, (vi, rhoi))| {
-        if kind[i] == Kind::Fluid && sub.ends(bin[i]) {
-            let half = 0.5 * sub.step_of(bin[i]);
+        if kind[i] != Kind::Fluid {
+            return;
+        }
+        let b = bin[i];
+        if sub.ends(b) {
+            let half = 0.5 * sub.step_of(b);
             *vi += half * a[i];
             *rhoi += half * drho[i];
+        }
+        if b > 0 && sub.ends(b - 1) {
+            *vi += 0.5 * sub.step_of(b - 1) * a_x[i];
         }
     });
 }

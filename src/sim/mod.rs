@@ -228,6 +228,11 @@ pub struct Simulation {
     /// particle count, fluid count and bin limit, and their largest bin: reused while all
     /// four stay and every particle's own limit still allows its bin. `None`: every bin is 0.
     bins_for: Option<((u64, usize, usize, u8), u8)>,
+    /// A refinement pass changed the particle set since the last rate pass: under per-level
+    /// stepping the next cycle evaluates the flagged particles (`Particles::stale`) again before
+    /// its opening kicks (the inherited rates of daughters and merged particles do not split by
+    /// bins).
+    rates_stale: bool,
     /// Per wall group: its reference point and rotation now.
     pub rigid: Vec<motion::RigidState>,
     /// Per body of `params.bodies`: the load of the last rate pass.
@@ -270,6 +275,7 @@ impl Simulation {
             neighbour_builds: 0,
             cycles: 0,
             bins_for: None,
+            rates_stale: false,
             rigid: Vec::new(),
             loads: Vec::new(),
             open_state: open::OpenState::default(),
@@ -559,7 +565,7 @@ impl Simulation {
     /// Assigns the bins of the next cycle and returns the largest ([`integrate::assign_bins`]):
     /// with per-level stepping and more than one level of fluid present, up to the levels'
     /// spread (at most [`MAX_BIN`]); otherwise every bin is 0 (one global step).
-    fn assign_bins(&mut self, dt: f64) -> u8 {
+    fn assign_bins(&mut self, dt: f64, t: &mut StageTimes) -> u8 {
         let spread = if self.params.multi_step {
             let (lo, hi) = self
                 .parts
@@ -572,23 +578,87 @@ impl Simulation {
         } else {
             0
         };
+        let stale = std::mem::take(&mut self.rates_stale);
         if spread == 0 {
+            if stale {
+                // One step: inherited rates keep momentum (each pair's kicks have one weight).
+                self.parts.stale.fill(false);
+            }
             if self.bins_for.take().is_some() {
+                // Back to one step: the finer-bin shares rejoin the accelerations.
                 self.parts.bin.fill(0);
+                self.resplit(t);
             }
             return 0;
         }
         let p = &self.params;
         let key = (self.neighbour_builds, self.parts.len(), self.parts.fluid_count(), spread);
-        if let Some((k, top)) = self.bins_for
-            && k == key
-            && integrate::bins_hold(&self.parts, dt, p.cfl, p.eos.c0, p.nu, spread)
-        {
-            return top;
+        let kept = match self.bins_for {
+            Some((k, top)) if k == key && integrate::bins_hold(&self.parts, dt, p.cfl, p.eos.c0, p.nu, spread) => {
+                Some(top)
+            }
+            _ => None,
+        };
+        let (top, changed) = match kept {
+            Some(top) => (top, false),
+            None => {
+                let before = self.parts.bin.clone();
+                let top = integrate::assign_bins(&mut self.parts, &self.nbrs, dt, p.cfl, p.eos.c0, p.nu, spread);
+                self.bins_for = Some((key, top));
+                (top, before != self.parts.bin)
+            }
+        };
+        if stale {
+            self.evaluate_stale(t);
         }
-        let top = integrate::assign_bins(&mut self.parts, &self.nbrs, dt, p.cfl, p.eos.c0, p.nu, spread);
-        self.bins_for = Some((key, top));
+        if changed {
+            self.resplit(t);
+        }
         top
+    }
+
+    /// Per-level stepping after a refinement pass changed the particle set: evaluates again,
+    /// from the evaluation state in the store (inherited by daughters and merged particles),
+    /// the rates of the particles the pass flagged and of their neighbours in the new lists, so
+    /// that every pair's two halves are again equal and opposite; then clears the flags.
+    fn evaluate_stale(&mut self, t: &mut StageTimes) {
+        use rayon::prelude::*;
+        let mut sw = Stopwatch::start();
+        let p = &self.parts;
+        let only: Vec<bool> = (0..p.len())
+            .into_par_iter()
+            .with_min_len(1024)
+            .map(|i| p.kind[i] == Kind::Fluid && (p.stale[i] || self.nbrs.of(i).iter().any(|&j| p.stale[j as usize])))
+            .collect();
+        let eos = self.params.eos;
+        let Particles { p, rho_eval, kind, .. } = &mut self.parts;
+        p.par_iter_mut().zip(rho_eval.par_iter()).zip(kind.par_iter()).with_min_len(2048).for_each(|((p, r), k)| {
+            if *k == Kind::Fluid {
+                *p = eos.pressure(*r);
+            }
+        });
+        let rp = self.rate_params();
+        rates::evaluate_only(&mut self.parts, &self.nbrs, &self.params.domain, &rp, &only);
+        let p = &self.parts;
+        let (n, e) =
+            (0..p.len()).filter(|&i| only[i]).fold((0u64, 0u64), |(n, e), i| (n + 1, e + self.nbrs.of(i).len() as u64));
+        self.evaluations += n;
+        self.interactions += e;
+        self.parts.stale.fill(false);
+        sw.lap(&mut t.rates);
+    }
+
+    /// Splits the last accelerations again by the bins in the store ([`rates::resplit`]).
+    fn resplit(&mut self, t: &mut StageTimes) {
+        let mut sw = Stopwatch::start();
+        let rp = self.rate_params();
+        rates::resplit(&mut self.parts, &self.nbrs, &self.params.domain, &rp);
+        let p = &self.parts;
+        self.interactions += (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid && p.bin[i] > 0)
+            .map(|i| self.nbrs.of(i).len() as u64)
+            .sum::<u64>();
+        sw.lap(&mut t.rates);
     }
 
     /// One refinement pass (tag, mutate), if refinement is on and due: the first step, the step
@@ -616,6 +686,7 @@ impl Simulation {
         self.zones_edited = false;
         sw.lap(&mut t.refine);
         if c.splits + c.merges > 0 {
+            self.rates_stale = true;
             // This rebuild stands for the next step's: a re-sort due then is made now.
             let resort = self.take_resort();
             self.invalidate_neighbours();
@@ -731,7 +802,7 @@ impl Simulation {
             });
         }
         // Per-level stepping: the cycle has 2^top substeps of dt; one global step: one.
-        let top = self.assign_bins(dt);
+        let top = self.assign_bins(dt, &mut t);
         sw.lap(&mut t.integrate);
         let mut moved: Vec<DVec2> = Vec::new();
         for s in 0..(1u32 << top) {

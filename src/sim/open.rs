@@ -414,6 +414,7 @@ pub fn exchange(parts: &mut Particles, open: &[OpenBoundary], domain: &Domain, t
                     parts.kind[i] = Kind::Fluid;
                     parts.group[i] = 0;
                     parts.a[i] = DVec2::ZERO;
+                    parts.a_x[i] = DVec2::ZERO;
                     parts.drho[i] = 0.0;
                     state.mass_in += parts.m[i];
                     state.entered += 1;

@@ -105,8 +105,14 @@ store! {
     group: u16 = 0,
     /// Stable identifier (never reused), for diagnostics that name a particle.
     id: u64 = 0,
-    /// Acceleration at the last rate evaluation (m/s^2).
+    /// Acceleration at the last rate evaluation (m/s^2). Under per-level stepping, without the
+    /// pressure and viscous pair terms of finer-bin fluid neighbours (those are in `a_x`).
     a: DVec2 = DVec2::ZERO,
+    /// Per-level stepping: the pressure and viscous pair accelerations (m/s^2) from the fluid
+    /// neighbours of the next finer bin, evaluated at that bin's step ends and kicked with its
+    /// step (`integrate`), so each pair's two impulses fall at the same times. Zero with one
+    /// global step.
+    a_x: DVec2 = DVec2::ZERO,
     /// Density rate at the last rate evaluation (kg/m^3/s).
     drho: f64 = 0.0,
     /// Predicted velocity used by the rate evaluation (m/s). For walls: the extrapolated
@@ -120,6 +126,10 @@ store! {
     /// it steps with `dt_0 2^bin`. 0 (the finest step) with one global step and for every
     /// particle that is not fluid.
     bin: u8 = 0,
+    /// Set by a refinement pass on the particles whose last rates it left inconsistent with
+    /// their neighbours' (daughters, merged particles and their list neighbours): under
+    /// per-level stepping they are evaluated again before the next cycle (`Simulation`).
+    stale: bool = false,
 }
 
 impl Particles {

@@ -5,6 +5,11 @@
 //!
 //! The same gather computes the shifting velocity (`shifting.rs`) when shifting is on.
 //!
+//! Under per-level stepping (`integrate`) a particle's pressure and viscous terms from fluid
+//! neighbours in a finer bin go to `a_x`, not `a`, and a particle next to a finer bin takes
+//! those terms alone at each end of the finer step (as its finer neighbours evaluate the same
+//! pairs), so that each pair's impulses fall at the same times on both sides.
+//!
 //! The terms a scene does not use are compiled out: the loop is monomorphised over
 //! `VISC`, `DIFF` and `SHIFT`, so a scene without viscosity, density diffusion or shifting pays
 //! nothing for them.
@@ -43,10 +48,31 @@ pub fn evaluate(parts: &mut Particles, nbrs: &NeighborList, domain: &Domain, rp:
     evaluate_ending(parts, nbrs, domain, rp, Substep::global(0.0));
 }
 
+/// The evaluation of [`evaluate_ending`] (every term, the finer-bin share in `a_x`) for the
+/// fluid particles flagged in `only` alone, whatever their bins (per-level stepping, after a
+/// refinement pass).
+pub fn evaluate_only(parts: &mut Particles, nbrs: &NeighborList, domain: &Domain, rp: &RateParams, only: &[bool]) {
+    select(parts, nbrs, domain, rp, Select::Only(only));
+}
+
 /// [`evaluate`] for the fluid particles whose step ends with the substep `sub` (per-level
 /// stepping; all of them with one global step); the others keep the rates of their step's
 /// start.
 pub fn evaluate_ending(parts: &mut Particles, nbrs: &NeighborList, domain: &Domain, rp: &RateParams, sub: Substep) {
+    select(parts, nbrs, domain, rp, Select::Ending(sub));
+}
+
+/// Which fluid particles a rate pass evaluates.
+#[derive(Clone, Copy)]
+enum Select<'a> {
+    /// Those whose step ends with the substep (in full) and those next to a finer bin whose
+    /// step ends (their `a_x`).
+    Ending(Substep),
+    /// The flagged ones, in full.
+    Only(&'a [bool]),
+}
+
+fn select(parts: &mut Particles, nbrs: &NeighborList, domain: &Domain, rp: &RateParams, sub: Select) {
     match (rp.nu.is_some(), rp.xi.is_some(), rp.shift.is_some()) {
         (false, false, false) => evaluate_impl::<false, false, false>(parts, nbrs, domain, rp, sub),
         (true, false, false) => evaluate_impl::<true, false, false>(parts, nbrs, domain, rp, sub),
@@ -64,9 +90,9 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
     nbrs: &NeighborList,
     domain: &Domain,
     rp: &RateParams,
-    sub: Substep,
+    sel: Select,
 ) {
-    let Particles { x, v, v_eval, rho_eval, p, m, h, kind, a, drho, shift, bin, .. } = parts;
+    let Particles { x, v, v_eval, rho_eval, p, m, h, kind, a, a_x, drho, shift, bin, .. } = parts;
     let (x, v, v_eval, rho_eval, p, m, h, kind, bin) = (&*x, &*v, &*v_eval, &*rho_eval, &*p, &*m, &*h, &*kind, &*bin);
     let kernel = rp.kernel;
     let nu = rp.nu.unwrap_or(0.0);
@@ -74,20 +100,32 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
     let (c0, g) = (rp.c0, rp.g);
     let sp =
         rp.shift.unwrap_or(ShiftParams { model: ShiftModel::Fickian, a: 0.0, beta: 0.0, u_ref: 0.0, surface_c: 0.0 });
-    let out = a.par_iter_mut().zip(drho.par_iter_mut()).zip(shift.par_iter_mut());
-    out.enumerate().with_min_len(128).for_each(|(i, ((ai, di), si))| {
+    let out = a.par_iter_mut().zip(a_x.par_iter_mut()).zip(drho.par_iter_mut()).zip(shift.par_iter_mut());
+    out.enumerate().with_min_len(128).for_each(|(i, (((ai, axi), di), si))| {
         if kind[i] != Kind::Fluid {
             *ai = DVec2::ZERO;
+            *axi = DVec2::ZERO;
             *di = 0.0;
             *si = DVec2::ZERO;
             return;
         }
-        if !sub.ends(bin[i]) {
-            return;
+        let bi = bin[i];
+        match sel {
+            Select::Only(only) if !only[i] => return,
+            Select::Ending(sub) if !sub.ends(bi) => {
+                // Between its own step's ends a particle next to the finer bin takes, at that
+                // bin's step ends, the reactions of its finer neighbours.
+                if bi > 0 && sub.ends(bi - 1) {
+                    *axi = finer_accel::<VISC>(i, x, v_eval, rho_eval, p, m, h, kind, bin, nbrs, domain, &kernel, nu);
+                }
+                return;
+            }
+            _ => {}
         }
         let (xi_, vi, rhoi, pi, hi) = (x[i], v_eval[i], rho_eval[i], p[i], h[i]);
         let mut acc_p = DVec2::ZERO;
         let mut acc_v = DVec2::ZERO;
+        let mut acc_x = DVec2::ZERO;
         let mut d_div = 0.0;
         let mut d_dif = 0.0;
         let mut grad_c = DVec2::ZERO;
@@ -118,14 +156,103 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
                 c_sum += c;
                 grad_c += g;
             }
-            acc_p += pressure_coeff(m[j], rhoi, rhoj, pi, p[j], f_hi, f_hj) * d;
-            if VISC {
-                let c = viscous_coeff(m[j], nu, r2, f_hi, f_hj, rhoi, rhoj, hi, hj);
-                acc_v += c * (vi - v_eval[j]);
+            let ap = pressure_coeff(m[j], rhoi, rhoj, pi, p[j], f_hi, f_hj) * d;
+            let av = if VISC {
+                viscous_coeff(m[j], nu, r2, f_hi, f_hj, rhoi, rhoj, hi, hj) * (vi - v_eval[j])
+            } else {
+                DVec2::ZERO
+            };
+            // A finer-bin fluid neighbour's pair share is kicked with its step (`a_x`).
+            if bi > 0 && bin[j] < bi && kind[j] == Kind::Fluid {
+                acc_x += ap + av;
+            } else {
+                acc_p += ap;
+                if VISC {
+                    acc_v += av;
+                }
             }
         }
         *di = d_div + if DIFF { xi * hi * c0 * d_dif } else { 0.0 };
         *ai = acc_p + acc_v + g;
+        *axi = acc_x;
         *si = if SHIFT { shifting::shift_velocity(&sp, c_sum, grad_c, hi) } else { DVec2::ZERO };
+    });
+}
+
+/// Particle `i`'s pressure and viscous accelerations (m/s^2) from its fluid neighbours in finer
+/// bins (per-level stepping), with the same pair terms as the full evaluation.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn finer_accel<const VISC: bool>(
+    i: usize,
+    x: &[DVec2],
+    v_eval: &[DVec2],
+    rho_eval: &[f64],
+    p: &[f64],
+    m: &[f64],
+    h: &[f64],
+    kind: &[Kind],
+    bin: &[u8],
+    nbrs: &NeighborList,
+    domain: &Domain,
+    kernel: &Kernel,
+    nu: f64,
+) -> DVec2 {
+    let (xi_, vi, rhoi, pi, hi, bi) = (x[i], v_eval[i], rho_eval[i], p[i], h[i], bin[i]);
+    let mut acc = DVec2::ZERO;
+    for &j in nbrs.of(i) {
+        let j = j as usize;
+        if bin[j] >= bi || kind[j] != Kind::Fluid {
+            continue;
+        }
+        let d = domain.delta(xi_, x[j]);
+        let r2 = d.length_squared();
+        let hj = h[j];
+        let rad = pair_radius(hi, hj);
+        if r2 >= rad * rad {
+            continue;
+        }
+        let r = r2.sqrt();
+        let f_hi = kernel.f(r, hi);
+        let f_hj = if hj == hi { f_hi } else { kernel.f(r, hj) };
+        let rhoj = rho_eval[j];
+        let ap = pressure_coeff(m[j], rhoi, rhoj, pi, p[j], f_hi, f_hj) * d;
+        let av = if VISC {
+            viscous_coeff(m[j], nu, r2, f_hi, f_hj, rhoi, rhoj, hi, hj) * (vi - v_eval[j])
+        } else {
+            DVec2::ZERO
+        };
+        acc += ap + av;
+    }
+    acc
+}
+
+/// Per-level stepping, at a cycle's start when the bins changed: splits every fluid particle's
+/// last acceleration `a + a_x` again into the share of its fluid neighbours in finer bins
+/// (`a_x`, recomputed from the evaluation state the last rate pass used, which a cycle's end
+/// leaves in place) and the rest (`a`), so that each pair's opening kicks fall with the
+/// finer particle's step on both sides.
+pub fn resplit(parts: &mut Particles, nbrs: &NeighborList, domain: &Domain, rp: &RateParams) {
+    match rp.nu.is_some() {
+        true => resplit_impl::<true>(parts, nbrs, domain, rp),
+        false => resplit_impl::<false>(parts, nbrs, domain, rp),
+    }
+}
+
+fn resplit_impl<const VISC: bool>(parts: &mut Particles, nbrs: &NeighborList, domain: &Domain, rp: &RateParams) {
+    let Particles { x, v_eval, rho_eval, p, m, h, kind, a, a_x, bin, .. } = parts;
+    let (x, v_eval, rho_eval, p, m, h, kind, bin) = (&*x, &*v_eval, &*rho_eval, &*p, &*m, &*h, &*kind, &*bin);
+    let (kernel, nu) = (rp.kernel, rp.nu.unwrap_or(0.0));
+    a.par_iter_mut().zip(a_x.par_iter_mut()).enumerate().with_min_len(256).for_each(|(i, (ai, axi))| {
+        if kind[i] != Kind::Fluid {
+            return;
+        }
+        let new = if bin[i] > 0 {
+            finer_accel::<VISC>(i, x, v_eval, rho_eval, p, m, h, kind, bin, nbrs, domain, &kernel, nu)
+        } else {
+            DVec2::ZERO
+        };
+        *ai += *axi - new;
+        *axi = new;
     });
 }

@@ -121,6 +121,15 @@ pub fn refine(
     }
     let pairs = merge_partners(parts, nbrs, domain, rp, &targets, &tags);
     let merged = merged_states(parts, nbrs, domain, kernel, rp, &pairs);
+    // The particles whose rates lose a neighbour or a neighbour's state: each mother and merged
+    // pair and their list neighbours (the daughters are marked as they are made).
+    let changed = (0..parts.len()).filter(|&i| tags[i] == Tag::Split).chain(pairs.iter().flat_map(|&(a, b)| [a, b]));
+    for i in changed.collect::<Vec<_>>() {
+        parts.stale[i] = true;
+        for &j in nbrs.of(i) {
+            parts.stale[j as usize] = true;
+        }
+    }
     apply(parts, domain, rp, &tags, &pairs, &merged)
 }
 
@@ -253,7 +262,10 @@ fn apply(
     let mut counts = RefineCounts::default();
     for (&(a, b), mg) in pairs.iter().zip(merged) {
         let (wa, wb) = (parts.m[a] / mg.m, parts.m[b] / mg.m);
-        parts.a[a] = wa * parts.a[a] + wb * parts.a[b];
+        // Per-level stepping's finer-bin share is folded in: the pass's caller evaluates the
+        // new set's rates again before their bins are used.
+        parts.a[a] = wa * (parts.a[a] + parts.a_x[a]) + wb * (parts.a[b] + parts.a_x[b]);
+        parts.a_x[a] = DVec2::ZERO;
         parts.drho[a] = wa * parts.drho[a] + wb * parts.drho[b];
         parts.shift[a] = wa * parts.shift[a] + wb * parts.shift[b];
         parts.overwrite(
@@ -294,7 +306,7 @@ fn apply(
             continue;
         }
         live += ds.len() - 1;
-        let (a, drho, shift, rho) = (parts.a[i], parts.drho[i], parts.shift[i], parts.rho[i]);
+        let (a, drho, shift, rho) = (parts.a[i] + parts.a_x[i], parts.drho[i], parts.shift[i], parts.rho[i]);
         for d in ds {
             let k = parts.push(NewParticle {
                 x: domain.wrap(d.x),
@@ -307,6 +319,7 @@ fn apply(
                 group: 0,
             });
             parts.a[k] = a;
+            parts.stale[k] = true;
             parts.drho[k] = drho;
             parts.shift[k] = shift;
             remove.push(false);
