@@ -42,6 +42,60 @@ fn every_bin_integrates_a_constant_acceleration_exactly() {
 }
 
 #[test]
+fn a_pair_in_two_bins_exchanges_equal_and_opposite_impulses() {
+    // 300 particles at random in a periodic box, masses and smoothing lengths over a factor 2,
+    // random velocities and densities (pressures up to 2 kPa), viscosity on; the left half
+    // steps with dt0 (bin 0), the right half with 2 dt0 (bin 1), both boundaries between them
+    // crossed by pairs. Ten cycles of the solver's substep sequence (drift, lists, equation of
+    // state, rates of the particles whose step ends and the finer-bin shares of their coarse
+    // neighbours, closing kicks): the fluid momentum must stay put to round-off (bound 1e-12 of
+    // sum m |v|), which it does only if each cross-bin pair's two impulses fall at the same
+    // times with the same size.
+    use vrsph::sim::kernel::{Kernel, KernelKind};
+    use vrsph::sim::rates::{RateParams, evaluate_ending};
+    let d = periodic_box(1.0);
+    let mut rng = Rng(7);
+    let mut p = random_particles(300, 1.0, 0.075, 2.0, &mut rng);
+    for i in 0..p.len() {
+        p.bin[i] = u8::from(p.x[i].x >= 0.5);
+    }
+    let rp = RateParams {
+        kernel: Kernel::new(KernelKind::WendlandC2),
+        nu: Some(1e-3),
+        xi: Some(0.1),
+        c0: 10.0,
+        g: DVec2::ZERO,
+        shift: None,
+    };
+    let rates = |p: &mut Particles, sub: Substep| {
+        let nl = neighbour_lists(p, &d);
+        for i in 0..p.len() {
+            p.p[i] = 100.0 * (p.rho_eval[i] - 1000.0);
+        }
+        evaluate_ending(p, &nl, &d, &rp, sub);
+    };
+    let momentum = |p: &Particles| (0..p.len()).map(|i| p.m[i] * p.v[i]).sum::<DVec2>();
+    let scale: f64 = (0..p.len()).map(|i| p.m[i] * p.v[i].length()).sum();
+    let dt0 = 1e-3;
+    // Start as a cycle's end leaves it: every rate and every finer-bin share evaluated.
+    rates(&mut p, Substep { dt0, s: 1 });
+    let start = momentum(&p);
+    let crossing = (0..p.len()).filter(|&i| p.a_x[i] != DVec2::ZERO).count();
+    for _ in 0..10 {
+        for s in 0..2 {
+            let sub = Substep { dt0, s };
+            kick_drift_predict(&mut p, sub, &d);
+            rates(&mut p, sub);
+            final_kick(&mut p, sub);
+        }
+    }
+    let drift = (momentum(&p) - start).length();
+    eprintln!("{crossing} particles with finer-bin neighbours; momentum drift {drift:.3e} of {scale:.3e}");
+    assert!(crossing > 20, "{crossing} particles hold finer-bin shares");
+    assert!(drift < 1e-12 * scale, "momentum drift {drift} of {scale}");
+}
+
+#[test]
 fn on_one_level_per_level_stepping_is_the_global_step() {
     // A uniform case has one level, so every particle is in bin 0 and each cycle is one global
     // step: the states are bitwise equal after 40 steps.
