@@ -391,17 +391,7 @@ impl Simulation {
     fn evaluate_rates(&mut self, t: &mut StageTimes, at: f64, sub: integrate::Substep) {
         let mut sw = Stopwatch::start();
         let eos = self.params.eos;
-        {
-            use rayon::prelude::*;
-            let Particles { p, rho_eval, kind, .. } = &mut self.parts;
-            p.par_iter_mut().zip(rho_eval.par_iter()).zip(kind.par_iter()).with_min_len(2048).for_each(
-                |((p, r), k)| {
-                    if *k == Kind::Fluid {
-                        *p = eos.pressure(*r);
-                    }
-                },
-            );
-        }
+        self.fluid_pressures();
         if !self.params.open.is_empty() {
             open::extrapolate(
                 &mut self.parts,
@@ -546,7 +536,11 @@ impl Simulation {
 
     /// Whether the next step will rebuild the neighbour lists anyway: a re-sort is due, or a
     /// particle moving at the fastest speed for one more step would leave half the skin. A
-    /// refinement pass runs only then, so that it adds no rebuild of its own.
+    /// refinement pass runs only then, so that it adds no rebuild of its own. Under per-level
+    /// stepping this still looks one finest step ahead, although the next pass can come only a
+    /// cycle later, so passes are rarer there; looking a cycle ahead was measured (quick
+    /// cylinder tank: C_D -4.1% of uniform D/20 instead of -3.2%, 11% more rebuilds) and not
+    /// kept.
     fn rebuild_imminent(&self) -> bool {
         if self.resort_due() {
             return true;
@@ -617,6 +611,18 @@ impl Simulation {
         top
     }
 
+    /// Every fluid particle's pressure from its evaluation density (the equation of state).
+    fn fluid_pressures(&mut self) {
+        use rayon::prelude::*;
+        let eos = self.params.eos;
+        let Particles { p, rho_eval, kind, .. } = &mut self.parts;
+        p.par_iter_mut().zip(rho_eval.par_iter()).zip(kind.par_iter()).with_min_len(2048).for_each(|((p, r), k)| {
+            if *k == Kind::Fluid {
+                *p = eos.pressure(*r);
+            }
+        });
+    }
+
     /// Per-level stepping after a refinement pass changed the particle set: evaluates again,
     /// from the evaluation state in the store (inherited by daughters and merged particles),
     /// the rates of the particles the pass flagged and of their neighbours in the new lists, so
@@ -630,13 +636,7 @@ impl Simulation {
             .with_min_len(1024)
             .map(|i| p.kind[i] == Kind::Fluid && (p.stale[i] || self.nbrs.of(i).iter().any(|&j| p.stale[j as usize])))
             .collect();
-        let eos = self.params.eos;
-        let Particles { p, rho_eval, kind, .. } = &mut self.parts;
-        p.par_iter_mut().zip(rho_eval.par_iter()).zip(kind.par_iter()).with_min_len(2048).for_each(|((p, r), k)| {
-            if *k == Kind::Fluid {
-                *p = eos.pressure(*r);
-            }
-        });
+        self.fluid_pressures();
         let rp = self.rate_params();
         rates::evaluate_only(&mut self.parts, &self.nbrs, &self.params.domain, &rp, &only);
         let p = &self.parts;
