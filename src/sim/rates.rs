@@ -132,17 +132,8 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         let mut c_sum = if SHIFT { m[i] / rhoi * kernel.w0(hi) } else { 0.0 };
         for &j in nbrs.of(i) {
             let j = j as usize;
-            let d = domain.delta(xi_, x[j]);
-            let r2 = d.length_squared();
             let hj = h[j];
-            // Pairs in the lists' skin, beyond both supports, contribute nothing.
-            let rad = pair_radius(hi, hj);
-            if r2 >= rad * rad {
-                continue;
-            }
-            let r = r2.sqrt();
-            let f_hi = kernel.f(r, hi);
-            let f_hj = if hj == hi { f_hi } else { kernel.f(r, hj) };
+            let Some(Pair { d, r2, r, f_hi, f_hj }) = pair(&kernel, domain, xi_, x[j], hi, hj) else { continue };
             let rhoj = rho_eval[j];
             let vol_j = m[j] / rhoj;
             let wall_j = kind[j] == Kind::Wall;
@@ -156,12 +147,8 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
                 c_sum += c;
                 grad_c += g;
             }
-            let ap = pressure_coeff(m[j], rhoi, rhoj, pi, p[j], f_hi, f_hj) * d;
-            let av = if VISC {
-                viscous_coeff(m[j], nu, r2, f_hi, f_hj, rhoi, rhoj, hi, hj) * (vi - v_eval[j])
-            } else {
-                DVec2::ZERO
-            };
+            let (ap, av) =
+                momentum_pair::<VISC>(m[j], rhoi, rhoj, pi, p[j], hi, hj, vi - v_eval[j], nu, d, r2, f_hi, f_hj);
             // A finer-bin fluid neighbour's pair share is kicked with its step (`a_x`).
             if bi > 0 && bin[j] < bi && kind[j] == Kind::Fluid {
                 acc_x += ap + av;
@@ -177,6 +164,55 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         *axi = acc_x;
         *si = if SHIFT { shifting::shift_velocity(&sp, c_sum, grad_c, hi) } else { DVec2::ZERO };
     });
+}
+
+/// A pair within either particle's support: `d = x_i - x_j` (m), `r^2`, `r` and the kernel's
+/// `F(r, h)` for both smoothing lengths (gradW = d F).
+struct Pair {
+    d: DVec2,
+    r2: f64,
+    r: f64,
+    f_hi: f64,
+    f_hj: f64,
+}
+
+/// The pair `(i, j)`, or `None` in the lists' skin beyond both supports (no contribution).
+#[inline(always)]
+fn pair(kernel: &Kernel, domain: &Domain, xi: DVec2, xj: DVec2, hi: f64, hj: f64) -> Option<Pair> {
+    let d = domain.delta(xi, xj);
+    let r2 = d.length_squared();
+    let rad = pair_radius(hi, hj);
+    if r2 >= rad * rad {
+        return None;
+    }
+    let r = r2.sqrt();
+    let f_hi = kernel.f(r, hi);
+    let f_hj = if hj == hi { f_hi } else { kernel.f(r, hj) };
+    Some(Pair { d, r2, r, f_hi, f_hj })
+}
+
+/// The pressure (eq. 6) and viscous (eq. 7) pair accelerations (m/s^2) of particle i from j;
+/// `v_ij = v_i - v_j` (m/s). The viscous one is zero when `VISC` is off.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn momentum_pair<const VISC: bool>(
+    m_j: f64,
+    rho_i: f64,
+    rho_j: f64,
+    p_i: f64,
+    p_j: f64,
+    h_i: f64,
+    h_j: f64,
+    v_ij: DVec2,
+    nu: f64,
+    d: DVec2,
+    r2: f64,
+    f_hi: f64,
+    f_hj: f64,
+) -> (DVec2, DVec2) {
+    let ap = pressure_coeff(m_j, rho_i, rho_j, p_i, p_j, f_hi, f_hj) * d;
+    let av = if VISC { viscous_coeff(m_j, nu, r2, f_hi, f_hj, rho_i, rho_j, h_i, h_j) * v_ij } else { DVec2::ZERO };
+    (ap, av)
 }
 
 /// Particle `i`'s pressure and viscous accelerations (m/s^2) from its fluid neighbours in finer
@@ -205,23 +241,10 @@ fn finer_accel<const VISC: bool>(
         if bin[j] >= bi || kind[j] != Kind::Fluid {
             continue;
         }
-        let d = domain.delta(xi_, x[j]);
-        let r2 = d.length_squared();
         let hj = h[j];
-        let rad = pair_radius(hi, hj);
-        if r2 >= rad * rad {
-            continue;
-        }
-        let r = r2.sqrt();
-        let f_hi = kernel.f(r, hi);
-        let f_hj = if hj == hi { f_hi } else { kernel.f(r, hj) };
-        let rhoj = rho_eval[j];
-        let ap = pressure_coeff(m[j], rhoi, rhoj, pi, p[j], f_hi, f_hj) * d;
-        let av = if VISC {
-            viscous_coeff(m[j], nu, r2, f_hi, f_hj, rhoi, rhoj, hi, hj) * (vi - v_eval[j])
-        } else {
-            DVec2::ZERO
-        };
+        let Some(Pair { d, r2, f_hi, f_hj, .. }) = pair(kernel, domain, xi_, x[j], hi, hj) else { continue };
+        let (ap, av) =
+            momentum_pair::<VISC>(m[j], rhoi, rho_eval[j], pi, p[j], hi, hj, vi - v_eval[j], nu, d, r2, f_hi, f_hj);
         acc += ap + av;
     }
     acc
