@@ -225,7 +225,7 @@ impl BinLimits {
 }
 
 /// The fastest fluid particle's speed (m/s).
-fn fluid_speed_max(parts: &Particles) -> f64 {
+pub fn fluid_speed_max(parts: &Particles) -> f64 {
     (0..parts.len())
         .into_par_iter()
         .with_min_len(1024)

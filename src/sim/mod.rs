@@ -437,11 +437,15 @@ impl Simulation {
         }
         sw.lap(&mut t.rates);
         let p = &self.parts;
-        let (evaluated, fluid_pairs) = (0..p.len())
-            .filter(|&i| p.kind[i] == Kind::Fluid && sub.ends(p.bin[i]))
-            .fold((0u64, 0u64), |(n, e), i| (n + 1, e + self.nbrs.of(i).len() as u64));
+        let (evaluated, fluid_pairs) = self.list_work(|i| p.kind[i] == Kind::Fluid && sub.ends(p.bin[i]));
         self.interactions += fluid_pairs;
         self.evaluations += evaluated;
+    }
+
+    /// The particles a pass visits (those with `visits(slot)`) and their neighbour-list
+    /// entries, for the `evaluations` and `interactions` counters.
+    fn list_work(&self, visits: impl Fn(usize) -> bool) -> (u64, u64) {
+        (0..self.parts.len()).filter(|&i| visits(i)).fold((0, 0), |(n, e), i| (n + 1, e + self.nbrs.of(i).len() as u64))
     }
 
     /// Moves every group with a prescribed motion from `t` to `t + dt`: positions by the exact
@@ -545,13 +549,7 @@ impl Simulation {
         if self.resort_due() {
             return true;
         }
-        let v_max = self
-            .parts
-            .v
-            .iter()
-            .zip(&self.parts.kind)
-            .filter(|(_, k)| **k == Kind::Fluid)
-            .fold(0.0f64, |m, (v, _)| m.max(v.length()));
+        let v_max = integrate::fluid_speed_max(&self.parts);
         let next = self.moved2_since_build().sqrt() + self.last_dt.dt() * v_max;
         2.0 * next >= self.margin_built
     }
@@ -639,9 +637,7 @@ impl Simulation {
         self.fluid_pressures();
         let rp = self.rate_params();
         rates::evaluate_only(&mut self.parts, &self.nbrs, &self.params.domain, &rp, &only);
-        let p = &self.parts;
-        let (n, e) =
-            (0..p.len()).filter(|&i| only[i]).fold((0u64, 0u64), |(n, e), i| (n + 1, e + self.nbrs.of(i).len() as u64));
+        let (n, e) = self.list_work(|i| only[i]);
         self.evaluations += n;
         self.interactions += e;
         self.parts.stale.fill(false);
@@ -654,10 +650,7 @@ impl Simulation {
         let rp = self.rate_params();
         rates::resplit(&mut self.parts, &self.nbrs, &self.params.domain, &rp);
         let p = &self.parts;
-        self.interactions += (0..p.len())
-            .filter(|&i| p.kind[i] == Kind::Fluid && p.bin[i] > 0)
-            .map(|i| self.nbrs.of(i).len() as u64)
-            .sum::<u64>();
+        self.interactions += self.list_work(|i| p.kind[i] == Kind::Fluid && p.bin[i] > 0).1;
         sw.lap(&mut t.rates);
     }
 
