@@ -99,6 +99,20 @@ fn refined_run_reports_the_documented_refinement_block() {
     let (s, _) = run_with_summary_and_metrics(&["cases/poiseuille_refined.toml", "--steps", "2", "--quiet"]);
     let rf = documented_block(&s, "refinement", &["splits", "merges", "particles_per_level"]);
     assert!(rf["splits"].as_u64().unwrap() > 0);
+    // `refinement.every = 0` (the parameter's documented "no passes") keeps the zones but splits
+    // nothing: the refined case's uniform base, particle for particle.
+    let (u, _) = run_with_summary_and_metrics(&[
+        "cases/poiseuille_refined.toml",
+        "--steps",
+        "2",
+        "--quiet",
+        "--set",
+        "refinement.every=0",
+    ]);
+    let ru = documented_block(&u, "refinement", &["splits", "merges"]);
+    assert_eq!((ru["splits"].as_u64(), ru["merges"].as_u64()), (Some(0), Some(0)), "{ru:?}");
+    let (b, _) = run_with_summary_and_metrics(&["cases/poiseuille.toml", "--steps", "2", "--quiet"]);
+    assert_eq!(u["particles"], b["particles"], "no passes: the base case's particles");
 }
 
 #[test]

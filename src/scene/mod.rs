@@ -619,9 +619,6 @@ impl SceneSource {
                     return Err(self.error_at("refinement.r_split", format!("`refinement.r_split` = {rs} lets the lightest daughter (mass fraction {:.4}) fall below `r_merge` = {}: daughters would merge straight back; use r_split >= {:.3}", rule.lambda_min(), r.r_merge, r.r_merge / rule.lambda_min())));
                 }
             }
-            if r.every == 0 {
-                return Err(self.error_at("refinement.every", "`refinement.every` must be at least 1".into()));
-            }
         }
         Ok(())
     }

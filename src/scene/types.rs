@@ -547,7 +547,8 @@ pub struct RefinementCfg {
     /// Transition band (m) over which the target spacing doubles outside a zone (default 4 h).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub band: Option<f64>,
-    /// Steps between refinement passes.
+    /// Fewest steps between refinement passes; 0: no passes (the zones are kept, drawn and
+    /// editable, but nothing is split or merged: the scene's uniform base).
     #[serde(default = "default_every")]
     pub every: u64,
 }
