@@ -147,9 +147,10 @@ fn a_coarse_schafer_turek_2d1_gives_the_drag_within_ten_percent() {
 /// enter the zone and merge as they leave it, and the budget closes with split and merged
 /// particles crossing the outlet.
 ///
-/// **A known defect, held, not the goal:** past the zone the time-averaged profile is 5.5% low
-/// (L2 at x = 0.36 m over t in [4, 5] s; uniform: 0.63%) and the channel keeps filling at
-/// about 5% of the inflow (mass in 26.7, out 25.8 kg/m to t = 5): from the zone's entry on, the
+/// **A known defect, held, not the goal:** past the zone the time-averaged profile is 6.2% low
+/// (L2 at x = 0.36 m over t in [4, 5] s; uniform: 0.63%; 5.5% before the symmetrised pair
+/// kernel) and the channel keeps filling at about 5% of the inflow (mass in 26.7, out 25.6 kg/m
+/// to t = 5; 25.8 before): from the zone's entry on, the
 /// particles pack 2-6% more mass per area than their continuity density says (the resolution
 /// jump's continuity error, docs/open_boundaries.md).
 /// The bound, 8%, catches a change for the worse; the goal is the uniform case's 2%. The mass

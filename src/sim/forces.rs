@@ -19,11 +19,10 @@
 //! F_group` (tests/bodies.rs). Forces and moments are per metre of depth (N/m, N).
 
 use super::domain::Domain;
-use super::kernel::pair_radius;
 use super::momentum::{pressure_coeff, viscous_coeff};
 use super::neighbors::NeighborList;
 use super::particles::{Kind, Particles};
-use super::rates::RateParams;
+use super::rates::{Pair, RateParams, pair};
 use glam::DVec2;
 use rayon::prelude::*;
 
@@ -71,18 +70,10 @@ pub fn group_loads(
                 if kind[i] != Kind::Fluid {
                     continue;
                 }
-                let d = domain.delta(x[i], x[j]);
-                let r2 = d.length_squared();
-                let rad = pair_radius(h[i], h[j]);
-                if r2 >= rad * rad {
-                    continue;
-                }
-                let r = r2.sqrt();
-                let f_hi = kernel.f(r, h[i]);
-                let f_hj = if h[j] == h[i] { f_hi } else { kernel.f(r, h[j]) };
-                let mut a = pressure_coeff(m[j], rho[i], rho[j], p[i], p[j], f_hi, f_hj) * d;
+                let Some(Pair { d, r2, f: fk, .. }) = pair(&kernel, domain, x[i], x[j], h[i], h[j]) else { continue };
+                let mut a = pressure_coeff(m[j], rho[i], rho[j], p[i], p[j], fk) * d;
                 if rp.nu.is_some() {
-                    a += viscous_coeff(m[j], nu, r2, f_hi, f_hj, rho[i], rho[j], h[i], h[j]) * (v_eval[i] - v_eval[j]);
+                    a += viscous_coeff(m[j], nu, r2, fk, rho[i], rho[j], h[i], h[j]) * (v_eval[i] - v_eval[j]);
                 }
                 f -= m[i] * a;
             }

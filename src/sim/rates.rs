@@ -133,22 +133,21 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         for &j in nbrs.of(i) {
             let j = j as usize;
             let hj = h[j];
-            let Some(Pair { d, r2, r, f_hi, f_hj }) = pair(&kernel, domain, xi_, x[j], hi, hj) else { continue };
+            let Some(Pair { d, r2, r, f }) = pair(&kernel, domain, xi_, x[j], hi, hj) else { continue };
             let rhoj = rho_eval[j];
             let vol_j = m[j] / rhoj;
             let wall_j = kind[j] == Kind::Wall;
             let vj_cont = if wall_j { v[j] } else { v_eval[j] };
-            d_div += divergence_term(rhoi, vol_j, (vi - vj_cont).dot(d), f_hj);
+            d_div += divergence_term(rhoi, vol_j, (vi - vj_cont).dot(d), f);
             if DIFF {
-                d_dif += diffusion_term(vol_j, rhoi, rhoj, r2, f_hj, hi);
+                d_dif += diffusion_term(vol_j, rhoi, rhoj, r2, f, hi);
             }
             if SHIFT {
-                let (c, g) = shifting::pair_terms(&kernel, sp.model, vol_j, d, r2, r, hi, hj, f_hi);
+                let (c, g) = shifting::pair_terms(&kernel, sp.model, vol_j, d, r2, r, hi, hj, f);
                 c_sum += c;
                 grad_c += g;
             }
-            let (ap, av) =
-                momentum_pair::<VISC>(m[j], rhoi, rhoj, pi, p[j], hi, hj, vi - v_eval[j], nu, d, r2, f_hi, f_hj);
+            let (ap, av) = momentum_pair::<VISC>(m[j], rhoi, rhoj, pi, p[j], hi, hj, vi - v_eval[j], nu, d, r2, f);
             // A finer-bin fluid neighbour's pair share is kicked with its step (`a_x`).
             if bi > 0 && bin[j] < bi && kind[j] == Kind::Fluid {
                 acc_x += ap + av;
@@ -167,18 +166,18 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
 }
 
 /// A pair within either particle's support: `d = x_i - x_j` (m), `r^2`, `r` and the kernel's
-/// `F(r, h)` for both smoothing lengths (gradW = d F).
-struct Pair {
-    d: DVec2,
-    r2: f64,
-    r: f64,
-    f_hi: f64,
-    f_hj: f64,
+/// `F(r, hbar_ij)` (1/m^4) at the pair's mean smoothing length `hbar_ij = (h_i + h_j)/2`, the
+/// symmetrised kernel every pair term uses (`gradW_ij = d F`; zero beyond `2 hbar_ij`).
+pub(crate) struct Pair {
+    pub(crate) d: DVec2,
+    pub(crate) r2: f64,
+    pub(crate) r: f64,
+    pub(crate) f: f64,
 }
 
 /// The pair `(i, j)`, or `None` in the lists' skin beyond both supports (no contribution).
 #[inline(always)]
-fn pair(kernel: &Kernel, domain: &Domain, xi: DVec2, xj: DVec2, hi: f64, hj: f64) -> Option<Pair> {
+pub(crate) fn pair(kernel: &Kernel, domain: &Domain, xi: DVec2, xj: DVec2, hi: f64, hj: f64) -> Option<Pair> {
     let d = domain.delta(xi, xj);
     let r2 = d.length_squared();
     let rad = pair_radius(hi, hj);
@@ -186,9 +185,8 @@ fn pair(kernel: &Kernel, domain: &Domain, xi: DVec2, xj: DVec2, hi: f64, hj: f64
         return None;
     }
     let r = r2.sqrt();
-    let f_hi = kernel.f(r, hi);
-    let f_hj = if hj == hi { f_hi } else { kernel.f(r, hj) };
-    Some(Pair { d, r2, r, f_hi, f_hj })
+    let f = kernel.f(r, if hj == hi { hi } else { 0.5 * (hi + hj) });
+    Some(Pair { d, r2, r, f })
 }
 
 /// The pressure (eq. 6) and viscous (eq. 7) pair accelerations (m/s^2) of particle i from j;
@@ -207,11 +205,10 @@ fn momentum_pair<const VISC: bool>(
     nu: f64,
     d: DVec2,
     r2: f64,
-    f_hi: f64,
-    f_hj: f64,
+    f: f64,
 ) -> (DVec2, DVec2) {
-    let ap = pressure_coeff(m_j, rho_i, rho_j, p_i, p_j, f_hi, f_hj) * d;
-    let av = if VISC { viscous_coeff(m_j, nu, r2, f_hi, f_hj, rho_i, rho_j, h_i, h_j) * v_ij } else { DVec2::ZERO };
+    let ap = pressure_coeff(m_j, rho_i, rho_j, p_i, p_j, f) * d;
+    let av = if VISC { viscous_coeff(m_j, nu, r2, f, rho_i, rho_j, h_i, h_j) * v_ij } else { DVec2::ZERO };
     (ap, av)
 }
 
@@ -242,9 +239,8 @@ fn finer_accel<const VISC: bool>(
             continue;
         }
         let hj = h[j];
-        let Some(Pair { d, r2, f_hi, f_hj, .. }) = pair(kernel, domain, xi_, x[j], hi, hj) else { continue };
-        let (ap, av) =
-            momentum_pair::<VISC>(m[j], rhoi, rho_eval[j], pi, p[j], hi, hj, vi - v_eval[j], nu, d, r2, f_hi, f_hj);
+        let Some(Pair { d, r2, f, .. }) = pair(kernel, domain, xi_, x[j], hi, hj) else { continue };
+        let (ap, av) = momentum_pair::<VISC>(m[j], rhoi, rho_eval[j], pi, p[j], hi, hj, vi - v_eval[j], nu, d, r2, f);
         acc += ap + av;
     }
     acc

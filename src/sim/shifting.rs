@@ -107,8 +107,8 @@ pub const SURFACE_C: f64 = 0.9;
 /// One neighbour's terms of particle i's shifting sums (called inside the rate pass's pair loop,
 /// so the sums cost no pass of their own): its share of the kernel sum `C_i`,
 /// `V_j W(r, hbar_ij)`, and of the model's gradient sum, `V_j gradW(x_ij, hbar_ij)` (Fickian) or
-/// `V_j x_ij / r^3` (Xu). `d = x_i - x_j`, `r2 = |d|^2`, `r = |d|`; `f_hi` is `F(r, h_i)`,
-/// reused when the two smoothing lengths are equal.
+/// `V_j x_ij / r^3` (Xu). `d = x_i - x_j`, `r2 = |d|^2`, `r = |d|`; `f` is the pair's
+/// `F(r, hbar_ij)`, which the rate pass has computed for its other terms.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn pair_terms(
@@ -120,17 +120,14 @@ pub fn pair_terms(
     r: f64,
     hi: f64,
     hj: f64,
-    f_hi: f64,
+    f: f64,
 ) -> (f64, DVec2) {
     // Mean-h pair kernel; the same as h_i for equal sizes.
     let hb = 0.5 * (hi + hj);
     let c = vol_j * kernel.w(r, hb);
     let g = match model {
         ShiftModel::Xu => vol_j / (r2 * r) * d,
-        ShiftModel::Fickian => {
-            let f_hb = if hj == hi { f_hi } else { kernel.f(r, hb) };
-            vol_j * f_hb * d
-        }
+        ShiftModel::Fickian => vol_j * f * d,
     };
     (c, g)
 }
