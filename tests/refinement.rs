@@ -414,3 +414,34 @@ fn refinement_under_stress() {
     assert!(n >= n0 && (n as f64) < 1.2 * n0 as f64, "{n} particles against the base {n0}");
     assert!(lo >= 0.2 && hi <= 1.2, "masses {lo} to {hi} of the target after the zones");
 }
+
+#[test]
+fn a_still_box_with_a_zone_under_a_uniform_pressure_stays_nearly_still() {
+    // lessons/05_split_lab.toml: a periodic box at rest, a zone at dx/2 over its middle, with a
+    // uniform background pressure of 4 000 Pa. A uniform pressure exerts no force, but the
+    // pressure term is not exact across a jump in h. Measured kinetic energy at t = 0.3 s:
+    // 0.080 J/m with the symmetrised pair kernel gradW(x_ij, (h_i + h_j)/2) of every pair term,
+    // 0.233 J/m with the paper's own-h kernels (p_i gradW(h_j) + p_j gradW(h_i)); at t = 0.28 s
+    // 0.32 with the geometric mean h, 0.93 with the larger h (docs/accuracy.md). Bound 0.15 J/m: between the
+    // scheme's figure and the paper's form's, so a change back to the own-h kernels (or to a
+    // worse pair width) fails; the run is deterministic, so the margin only has to cover
+    // changes elsewhere. Zero pressure: exactly still (kinetic energy 0).
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("lessons/05_split_lab.toml");
+    let kinetic_energy_at = |sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let src = vrsph::scene::SceneSource::open(&path, &sets).unwrap_or_else(|e| panic!("{e}"));
+        let mut sim = src.scene.build(2);
+        while sim.time < 0.3 {
+            sim.step().unwrap_or_else(|e| panic!("{e}"));
+        }
+        assert!(sim.total_refine.splits > 100, "the zone was split: {:?}", sim.total_refine);
+        sim.diagnostics().kinetic_energy
+    };
+    let still = kinetic_energy_at(&[]);
+    let pressed = kinetic_energy_at(&["fluid.background_pressure=4000"]);
+    eprintln!(
+        "still box with a zone, t = 0.3 s: kinetic energy {still:.3e} J/m at p = 0, {pressed:.4} J/m at 4 000 Pa"
+    );
+    assert!(still < 1e-20, "at zero pressure the split box stays still: {still}");
+    assert!(pressed < 0.15, "kinetic energy under a uniform 4 000 Pa: {pressed} J/m (paper's own-h pair: 0.23)");
+}

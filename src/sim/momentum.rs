@@ -6,7 +6,7 @@
 //! particles' own kernels, `p_i gradW(x_ij, h_j) + p_j gradW(x_ij, h_i)`; at a resolution jump
 //! that form pushes the fine particles next to coarse ones under a uniform pressure (a fine
 //! kernel resolves the coarse lattice's grain), and the symmetrised kernel removes most of it:
-//! the still box of lesson 5 under 4 000 Pa gains 0.086 J/m of kinetic energy by t = 0.3 s
+//! the still box of lesson 5 under 4 000 Pa gains 0.080 J/m of kinetic energy by t = 0.3 s
 //! instead of 0.23, and the quick towed-cylinder study's three levels come within 1.1% of the
 //! uniform D/20 drag instead of 5.1% (docs/accuracy.md, "The symmetrised pair kernel").
 //!
