@@ -124,8 +124,9 @@ fn taylor_green_with_a_refinement_zone() {
     // spacings doubled), Fickian shifting A = 10, to t = 0.5, where the error is set by
     // particle disorder and falls with dx. All three runs start from a 5%-jittered lattice.
     // Measured (volume-weighted velocity L2), with the case's split (the defaults: square,
-    // h from the spacing): refined 3.98%, uniform 25^2 5.25%, uniform 50^2 2.64%, ratios 0.76
-    // and 1.51 (the paper's hexagon with h = 0.9 h: 3.29%). A quarter of the domain is refined,
+    // h from the spacing): refined 3.46% (3.98% before every pair term took the symmetrised
+    // kernel of the mean h), uniform 25^2 5.25%, uniform 50^2 2.64%, ratios 0.66 and 1.31 (the
+    // paper's hexagon with h = 0.9 h, before: 3.29%). A quarter of the domain is refined,
     // so an interface that added nothing would give about sqrt(0.75 x 5.25^2 + 0.25 x 2.64^2)
     // = 4.7%. Tolerances: refined below 0.85 x the coarse error and below 1.75 x the fine one.
     // (The cost side is in docs/refinement-study.md: the refined run is not cheaper than the
