@@ -296,7 +296,7 @@ pub const PARAMS: &[ParamDecl] = &[
         key: "time.multi_step",
         unit: "1",
         kind: ParamKind::Choice(MultiStep::NAMES),
-        help: "time stepping: off (every particle takes the finest level's step, the paper's scheme) or levels (a particle k levels coarser steps with 2^k times the finest step, at most 8x; one next to a finer level takes the finer step; synchronised at the coarsest step; momentum exact to round-off (a coarse particle kicks its finer neighbours' pair forces with their step), but it keeps the Schafer-Turek 2D-2 street from forming)",
+        help: "time stepping: off (every particle takes the finest level's step, the paper's scheme) or levels (a particle k levels coarser steps with 2^k times the finest step, at most 8x; one next to a finer level takes the finer step; synchronised at the coarsest step; momentum exact to round-off (a coarse particle kicks its finer neighbours' pair forces with their step); off by default until every refined case is measured with it)",
         live: true,
         on: None,
         get: |s| Some(ParamValue::Choice(s.time.multi_step.name().into())),
