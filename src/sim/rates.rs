@@ -185,7 +185,8 @@ pub(crate) fn pair(kernel: &Kernel, domain: &Domain, xi: DVec2, xj: DVec2, hi: f
         return None;
     }
     let r = r2.sqrt();
-    let f = kernel.f(r, if hj == hi { hi } else { 0.5 * (hi + hj) });
+    // For equal h, (h + h)/2 is h exactly: one resolution keeps its bits.
+    let f = kernel.f(r, 0.5 * (hi + hj));
     Some(Pair { d, r2, r, f })
 }
 
