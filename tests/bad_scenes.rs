@@ -56,7 +56,7 @@ fn a_dozen_bad_scenes() {
     expect(("[[block]]\n", "[[block]]\njitter = 0.7\n"), &["bad.toml:17:10", "block[0].jitter", "[0, 0.49]"]);
     expect(
         ("nu = 0.01", "nu = 0.01\n[physics.shifting]\nmodel = \"lind\""),
-        &["bad.toml:17:9", "unknown variant `lind`", "fickian` or `xu"],
+        &["bad.toml:17:9", "unknown variant `lind`", "expected one of `fickian`, `xu`, `xu_fickian`"],
     );
     expect(("rho0 = 1000.0", "rho0 = 1000.0\ndensity = 3.0"), &["bad.toml:9:1", "unknown field `density`"]);
     expect(("dx = 0.05", "dx = \"fine\""), &["bad.toml:11:6", "invalid type"]);

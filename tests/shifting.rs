@@ -122,8 +122,8 @@ fn disorder_scale(model: ShiftModel) -> f64 {
 /// Shifts the two-resolution lattice with the given h ratio under each model; checks that the
 /// bulk does not move and that the interface push stays below `bound` times the model's
 /// 10%-disorder push.
-fn check_two_resolution(h_ratio: f64, bounds: [(ShiftModel, f64); 2]) {
-    for (model, bound) in bounds {
+fn check_two_resolution(h_ratio: f64, bounds: &[(ShiftModel, f64)]) {
+    for &(model, bound) in bounds {
         let (mut p, d) = two_resolution_lattice(h_ratio);
         shift_velocities(&mut p, &d, model);
         let (bulk, interface) = bulk_and_interface(&p);
@@ -146,7 +146,7 @@ fn two_resolution_lattice_bulk_still_interface_push_bounded() {
     // all of it (measured: 0.82; its 1/r^2 pair term is dominated by the nearest, unequal
     // neighbours): the interface is pushed nearly as hard as a disordered lattice, so this only
     // checks that it is not pushed harder.
-    check_two_resolution(0.9, [(ShiftModel::Fickian, 0.2), (ShiftModel::Xu, 1.0)]);
+    check_two_resolution(0.9, &[(ShiftModel::Fickian, 0.2), (ShiftModel::Xu, 1.0), (ShiftModel::XuFickian, 0.2)]);
 }
 
 #[test]
@@ -155,7 +155,7 @@ fn two_resolution_lattice_with_an_h_jump_is_reported() {
     // width across the jump and neither model keeps the interface put. Recorded, not hidden:
     // this test holds the measured figures (interface over 10%-disorder push: Fickian 1.32,
     // Xu 3.8) to what we document, so that a change that makes them worse fails.
-    check_two_resolution(0.5, [(ShiftModel::Fickian, 1.6), (ShiftModel::Xu, 4.5)]);
+    check_two_resolution(0.5, &[(ShiftModel::Fickian, 1.6), (ShiftModel::Xu, 4.5), (ShiftModel::XuFickian, 2.2)]);
 }
 
 /// Shifting alone, `iterations` times with `u_ref dt = 0.02` of the fine spacing, on the
@@ -201,13 +201,18 @@ fn two_resolution_lattice_settles_next_to_its_start() {
     let (first, last, moved) = settle_two_resolution(0.5, ShiftModel::Xu, 100);
     eprintln!("Xu, h ratio 0.5: interface push {first:.3} -> {last:.3} of the disorder push, moved {moved:.3} dx_fine");
     assert!(last < 0.5 * first, "Xu interface after settling: {first} -> {last}");
+    let (first, last, moved) = settle_two_resolution(0.5, ShiftModel::XuFickian, 100);
+    eprintln!(
+        "XuFickian, h ratio 0.5: interface push {first:.3} -> {last:.3} of the (Xu) disorder push, moved {moved:.3} dx_fine"
+    );
+    assert!(last < 0.5 * first, "Xu-Fickian interface after settling: {first} -> {last}");
 }
 
 #[test]
 fn perturbed_lattice_becomes_more_regular() {
     // Property of the models: shifting alone makes a 20%-perturbed lattice more regular (the spread
     // of nearest-neighbour spacings falls) for both models.
-    for model in [ShiftModel::Fickian, ShiftModel::Xu] {
+    for model in [ShiftModel::Fickian, ShiftModel::Xu, ShiftModel::XuFickian] {
         let (mut p, d) = perturbed_lattice(0.2, 42);
         let dx = 1.0 / 30.0;
         let s0 = spacing_spread(&p, &d);
@@ -223,4 +228,34 @@ fn perturbed_lattice_becomes_more_regular() {
         eprintln!("{model:?}: nearest-neighbour spacing spread {s0:.4} -> {s1:.4}");
         assert!(s1 < 0.5 * s0, "{model:?}: spread {s0} -> {s1}");
     }
+}
+
+#[test]
+fn xu_fickian_is_xu_at_one_resolution_and_fickian_at_the_jump() {
+    // The hybrid model picks per particle: on a perturbed lattice of one resolution every
+    // particle takes Xu's velocity, bit for bit; on the two-resolution lattice the particles
+    // with a neighbour of the other h take Fickian's, the others Xu's.
+    let (mut p, d) = perturbed_lattice(0.1, 3);
+    let mut q = p.clone();
+    shift_velocities(&mut p, &d, ShiftModel::Xu);
+    shift_velocities(&mut q, &d, ShiftModel::XuFickian);
+    assert!((0..p.len()).all(|i| p.shift[i] == q.shift[i]), "one resolution: the hybrid must be Xu");
+    let (mut xu, d) = two_resolution_lattice(0.5);
+    let (mut fi, mut hy) = (xu.clone(), xu.clone());
+    shift_velocities(&mut xu, &d, ShiftModel::Xu);
+    shift_velocities(&mut fi, &d, ShiftModel::Fickian);
+    shift_velocities(&mut hy, &d, ShiftModel::XuFickian);
+    let (mut n_f, mut n_x) = (0, 0);
+    for i in 0..hy.len() {
+        if hy.shift[i] == fi.shift[i] && hy.shift[i] != xu.shift[i] {
+            n_f += 1;
+        } else {
+            assert_eq!(hy.shift[i], xu.shift[i], "particle {i} takes neither model's velocity");
+            n_x += 1;
+        }
+    }
+    // Two interfaces 0.5 long: coarse particles within 2 h_c (2.6 coarse spacings) of them and
+    // fine ones within 2 h_c (5.2 fine spacings) see the other resolution.
+    eprintln!("hybrid on the two-resolution lattice: {n_f} particles Fickian, {n_x} Xu");
+    assert!(n_f > 200 && n_x > 800, "{n_f} Fickian, {n_x} Xu");
 }

@@ -332,7 +332,7 @@ pub const PARAMS: &[ParamDecl] = &[
         key: "physics.shifting.model",
         unit: "1",
         kind: ParamKind::Choice(ShiftModel::NAMES),
-        help: "shifting model: fickian (delta = -A h u_max grad C) or xu (delta = beta u_max sum V_j x_ij/r^3)",
+        help: "shifting model: fickian (delta = -A h u_max grad C), xu (delta = beta u_max sum V_j x_ij/r^3), or xu_fickian (xu in the bulk, fickian where a fluid neighbour has another h)",
         live: true,
         on: None,
         get: |s| s.physics.shifting.as_ref().map(|d| ParamValue::Choice(d.model.name().into())),

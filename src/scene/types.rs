@@ -223,11 +223,13 @@ pub struct ShiftingCfg {
 }
 
 impl ShiftingCfg {
-    /// The active model's coefficient: `a` for Fickian, `beta` for Xu (0: shifting off).
+    /// The active model's coefficient: `a` for Fickian, `beta` for Xu, the larger of the two for
+    /// Xu-Fickian (0: shifting off).
     pub fn coefficient(&self) -> f64 {
         match self.model {
             ShiftModel::Fickian => self.a,
             ShiftModel::Xu => self.beta,
+            ShiftModel::XuFickian => self.a.max(self.beta),
         }
     }
 }

@@ -21,7 +21,7 @@ use super::kernel::{Kernel, pair_radius};
 use super::momentum::{pressure_coeff, viscous_coeff};
 use super::neighbors::NeighborList;
 use super::particles::{Kind, Particles};
-use super::shifting::{self, ShiftModel, ShiftParams};
+use super::shifting::{self, ShiftModel, ShiftParams, ShiftSums};
 use glam::DVec2;
 use rayon::prelude::*;
 
@@ -128,8 +128,7 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         let mut acc_x = DVec2::ZERO;
         let mut d_div = 0.0;
         let mut d_dif = 0.0;
-        let mut grad_c = DVec2::ZERO;
-        let mut c_sum = if SHIFT { m[i] / rhoi * kernel.w0(hi) } else { 0.0 };
+        let mut sums = ShiftSums::new(if SHIFT { m[i] / rhoi * kernel.w0(hi) } else { 0.0 });
         for &j in nbrs.of(i) {
             let j = j as usize;
             let hj = h[j];
@@ -143,9 +142,7 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
                 d_dif += diffusion_term(vol_j, rhoi, rhoj, r2, f, hi);
             }
             if SHIFT {
-                let (c, g) = shifting::pair_terms(&kernel, sp.model, vol_j, d, r2, r, hi, hj, f);
-                c_sum += c;
-                grad_c += g;
+                sums.add(&kernel, sp.model, vol_j, d, r2, r, hi, hj, f, !wall_j);
             }
             let (ap, av) = momentum_pair::<VISC>(m[j], rhoi, rhoj, pi, p[j], hi, hj, vi - v_eval[j], nu, d, r2, f);
             // A finer-bin fluid neighbour's pair share is kicked with its step (`a_x`).
@@ -161,7 +158,7 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         *di = d_div + if DIFF { xi * hi * c0 * d_dif } else { 0.0 };
         *ai = acc_p + acc_v + g;
         *axi = acc_x;
-        *si = if SHIFT { shifting::shift_velocity(&sp, c_sum, grad_c, hi) } else { DVec2::ZERO };
+        *si = if SHIFT { shifting::shift_velocity(&sp, &sums, hi) } else { DVec2::ZERO };
     });
 }
 

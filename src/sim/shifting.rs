@@ -8,6 +8,8 @@
 //! fickian (Lind et al. 2012):  delta_i = -A h_i u_ref grad C_i,
 //!                              grad C_i = sum_j V_j gradW(x_ij, hbar_ij),  hbar_ij = (h_i + h_j)/2
 //! xu (Xu et al. 2009):         delta_i = beta u_ref sum_j V_j x_ij / r_ij^3
+//! xu_fickian:                  xu where every fluid neighbour has h_j = h_i (to 1%),
+//!                              fickian (with A) where one has not
 //! ```
 //!
 //! Both weight each neighbour by its volume `V_j = m_j/rho_j`, so that a fine neighbour pushes
@@ -24,6 +26,12 @@
 //! The Fickian model is the better one at a resolution jump: on the two-resolution lattice with
 //! h ratio 0.9 its interface push is 0.09 of what a 10% lattice disorder produces, the Xu
 //! model's 0.82 (its 1/r^2 pair term is dominated by the nearest, unequal neighbours).
+//!
+//! The Xu-Fickian model keeps Xu's in the bulk (where it orders a lattice better, and a uniform
+//! run is the Xu run bit for bit) and hands the particles next to a resolution jump to Fickian's,
+//! which settles there: a zone edge along a flow under Xu keeps a band of disturbed volumes that
+//! acts as a partial wall (the Schafer-Turek 2D-1 cylinder with three levels: C_D +11% with Xu,
+//! within the benchmark with Xu-Fickian; docs/open_boundaries.md).
 //!
 //! `A` (Lind: 1-6) and `beta` (0.1-1; 0.3 moves a 10%-disordered lattice about as fast as
 //! `A = 2`) are dimensionless; `u_ref` is the scene's reference
@@ -56,17 +64,22 @@ pub enum ShiftModel {
     Fickian,
     /// Xu et al. (2009): `delta = beta u_ref sum_j V_j x_ij / r^3`.
     Xu,
+    /// Xu's model in the bulk, Fickian's at a resolution jump: a particle with a fluid neighbour
+    /// of another smoothing length (by more than [`JUMP_H_TOL`]) is shifted with `-A h u_ref grad
+    /// C`, every other one with `beta u_ref sum_j V_j x_ij / r^3`. A uniform run is the Xu run.
+    XuFickian,
 }
 
 impl ShiftModel {
     /// The scene-file names, in declaration order.
-    pub const NAMES: &'static [&'static str] = &["fickian", "xu"];
+    pub const NAMES: &'static [&'static str] = &["fickian", "xu", "xu_fickian"];
 
     /// The scene-file name.
     pub fn name(self) -> &'static str {
         match self {
             ShiftModel::Fickian => "fickian",
             ShiftModel::Xu => "xu",
+            ShiftModel::XuFickian => "xu_fickian",
         }
     }
 
@@ -75,6 +88,7 @@ impl ShiftModel {
         match s {
             "fickian" => Some(ShiftModel::Fickian),
             "xu" => Some(ShiftModel::Xu),
+            "xu_fickian" => Some(ShiftModel::XuFickian),
             _ => None,
         }
     }
@@ -104,44 +118,78 @@ pub const BETA_DEFAULT: f64 = 0.3;
 /// bulk of a lattice has `C` within 1% of 1 for both kernels at h/dx >= 1.3).
 pub const SURFACE_C: f64 = 0.9;
 
-/// One neighbour's terms of particle i's shifting sums (called inside the rate pass's pair loop,
-/// so the sums cost no pass of their own): its share of the kernel sum `C_i`,
-/// `V_j W(r, hbar_ij)`, and of the model's gradient sum, `V_j gradW(x_ij, hbar_ij)` (Fickian) or
-/// `V_j x_ij / r^3` (Xu). `d = x_i - x_j`, `r2 = |d|^2`, `r = |d|`; `f` is the pair's
-/// `F(r, hbar_ij)`, which the rate pass has computed for its other terms.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-pub fn pair_terms(
-    kernel: &Kernel,
-    model: ShiftModel,
-    vol_j: f64,
-    d: DVec2,
-    r2: f64,
-    r: f64,
-    hi: f64,
-    hj: f64,
-    f: f64,
-) -> (f64, DVec2) {
-    // Mean-h pair kernel; the same as h_i for equal sizes.
-    let hb = 0.5 * (hi + hj);
-    let c = vol_j * kernel.w(r, hb);
-    let g = match model {
-        ShiftModel::Xu => vol_j / (r2 * r) * d,
-        ShiftModel::Fickian => vol_j * f * d,
-    };
-    (c, g)
+/// Relative difference of smoothing lengths above which a fluid neighbour counts as being of
+/// another resolution ([`ShiftModel::XuFickian`]): 1%, far below any split's ratio (0.5 by
+/// default, 0.9 for the paper's) and far above round-off.
+pub const JUMP_H_TOL: f64 = 0.01;
+
+/// Particle i's shifting sums over its neighbours, built by [`ShiftSums::add`] inside the rate
+/// pass's pair loop (so the sums cost no pass of their own).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ShiftSums {
+    /// The kernel sum `C_i = sum_j V_j W(r_ij, hbar_ij)` (plus the self term).
+    pub c: f64,
+    /// The model's gradient sum: `sum_j V_j gradW(x_ij, hbar_ij)` (Fickian, 1/m) or `sum_j V_j
+    /// x_ij / r^3` (Xu and Xu-Fickian, dimensionless).
+    pub grad: DVec2,
+    /// Xu-Fickian only: the Fickian gradient sum (1/m), used where [`ShiftSums::jump`] is set.
+    pub grad_f: DVec2,
+    /// Xu-Fickian only: a fluid neighbour has another smoothing length.
+    pub jump: bool,
 }
 
-/// Particle i's shifting velocity (m/s) from its sums: zero near a free surface (`c_sum`
-/// below `surface_c`), else `beta u_ref grad` (Xu) or `-A h_i u_ref grad` (Fickian), capped at
-/// [`SHIFT_CAP`] `u_ref`.
-pub fn shift_velocity(sp: &ShiftParams, c_sum: f64, grad: DVec2, hi: f64) -> DVec2 {
-    if c_sum < sp.surface_c {
+impl ShiftSums {
+    /// The sums with particle i's self term `V_i W(0, h_i)` in `C`.
+    pub fn new(self_c: f64) -> Self {
+        ShiftSums { c: self_c, ..Default::default() }
+    }
+
+    /// Adds one neighbour's terms: its share of the kernel sum, `V_j W(r, hbar_ij)`, and of the
+    /// model's gradient sum. `d = x_i - x_j`, `r2 = |d|^2`, `r = |d|`; `f` is the pair's `F(r,
+    /// hbar_ij)`, which the rate pass has computed for its other terms; `fluid_j` says whether j
+    /// is fluid (a wall of another spacing is not a resolution jump).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn add(
+        &mut self,
+        kernel: &Kernel,
+        model: ShiftModel,
+        vol_j: f64,
+        d: DVec2,
+        r2: f64,
+        r: f64,
+        hi: f64,
+        hj: f64,
+        f: f64,
+        fluid_j: bool,
+    ) {
+        // Mean-h pair kernel; the same as h_i for equal sizes.
+        let hb = 0.5 * (hi + hj);
+        self.c += vol_j * kernel.w(r, hb);
+        match model {
+            ShiftModel::Xu => self.grad += vol_j / (r2 * r) * d,
+            ShiftModel::Fickian => self.grad += vol_j * f * d,
+            ShiftModel::XuFickian => {
+                self.grad += vol_j / (r2 * r) * d;
+                self.grad_f += vol_j * f * d;
+                self.jump |= fluid_j && (hj - hi).abs() > JUMP_H_TOL * hi.max(hj);
+            }
+        }
+    }
+}
+
+/// Particle i's shifting velocity (m/s) from its sums: zero near a free surface (`C` below
+/// `surface_c`), else `beta u_ref grad` (Xu; Xu-Fickian away from a jump) or `-A h_i u_ref grad`
+/// (Fickian; Xu-Fickian at a jump, from `grad_f`), capped at [`SHIFT_CAP`] `u_ref`.
+pub fn shift_velocity(sp: &ShiftParams, sums: &ShiftSums, hi: f64) -> DVec2 {
+    if sums.c < sp.surface_c {
         return DVec2::ZERO;
     }
     let s = match sp.model {
-        ShiftModel::Xu => sp.beta * sp.u_ref * grad,
-        ShiftModel::Fickian => -sp.a * hi * sp.u_ref * grad,
+        ShiftModel::Xu => sp.beta * sp.u_ref * sums.grad,
+        ShiftModel::Fickian => -sp.a * hi * sp.u_ref * sums.grad,
+        ShiftModel::XuFickian if sums.jump => -sp.a * hi * sp.u_ref * sums.grad_f,
+        ShiftModel::XuFickian => sp.beta * sp.u_ref * sums.grad,
     };
     let cap = SHIFT_CAP * sp.u_ref;
     if s.length_squared() > cap * cap { s * (cap / s.length()) } else { s }
