@@ -160,16 +160,17 @@ fn the_bins_follow_the_levels_and_neighbours_differ_by_at_most_one() {
 fn the_refined_taylor_green_with_per_level_steps_follows_the_global_step() {
     // The refined Taylor-Green at half resolution to t = 0.5, with the global step and with
     // per-level steps (the coarse particles away from the zone at twice the step). Measured
-    // (2026-12-15, the symmetrised pair kernel): velocity L2 3.460% global, 3.357% per-level;
-    // decay 1.313% and 1.263%; max-speed decay 0.130% and 1.043%; rate evaluations 0.97 of the
-    // global step's (the band round the zone takes the fine step: half the coarse particles
-    // here, and the pass runs every step); fluid momentum drift 4.8e-14 and 5.2e-14 kg m/s per
-    // m, of sum m |v| = 677: round-off for both (before the pair shares, 9.0e-4 with per-level
-    // steps). (Before the symmetrised kernel: L2 3.99 / 4.30%, decay 1.08 / 1.36%, max-speed
-    // decay 2.03 / 2.34%.)
+    // (2026-12-20, the case's Xu-Fickian shifting with the cubic spline): velocity L2 3.680%
+    // global, 3.814% per-level; decay 1.335% and 1.209%; max-speed decay 0.515% and 0.008%;
+    // rate evaluations 0.96 of the global step's (the band round the zone takes the fine step:
+    // half the coarse particles here, and the pass runs every step); fluid momentum drift
+    // 3.1e-14 and 8.0e-14 kg m/s per m, of sum m |v| = 677: round-off for both (before the pair
+    // shares, 9.0e-4 with per-level steps). (With Fickian A 10 and Wendland C2, the case's
+    // settings before: L2 3.46 / 3.36%, decay 1.31 / 1.26%, max-speed decay 0.13 / 1.04%;
+    // before the symmetrised kernel: L2 3.99 / 4.30%.)
     // Bounds: the integral errors (L2, decay) within 0.5 percentage points of the global
     // step's; the max-speed decay, one particle's speed, within 1 point (the issue's "adds
-    // under 1% to the error"; at the 50^2 base the two steps give 0.92% and 1.69%); the
+    // under 1% to the error"; at the 50^2 base the two steps give 0.08% and 0.09%); the
     // momentum drift below 1e-12 of the scale (round-off over 600 steps, where a pair's unequal
     // impulses gave 1e-6), and fewer evaluations.
     let opts = RunOptions { until: Some(0.5), threads: 2, ..Default::default() };

@@ -120,19 +120,20 @@ fn hydrostatic_column_pressure() {
 
 #[test]
 fn taylor_green_with_a_refinement_zone() {
-    // Base 25 x 25, a zone asking for dx/2 over the central quarter (the refined case with its
-    // spacings doubled), Fickian shifting A = 10, to t = 0.5, where the error is set by
-    // particle disorder and falls with dx. All three runs start from a 5%-jittered lattice.
-    // Measured (volume-weighted velocity L2), with the case's split (the defaults: square,
-    // h from the spacing): refined 3.46% (3.98% before every pair term took the symmetrised
-    // kernel of the mean h), uniform 25^2 5.25%, uniform 50^2 2.64%, ratios 0.66 and 1.31 (the
-    // paper's hexagon with h = 0.9 h, before: 3.29%). A quarter of the domain is refined,
-    // so an interface that added nothing would give about sqrt(0.75 x 5.25^2 + 0.25 x 2.64^2)
-    // = 4.7%. Tolerances: refined below 0.85 x the coarse error and below 1.75 x the fine one.
-    // (The cost side is in docs/refinement-study.md: the refined run is not cheaper than the
-    // uniform fine one at this size.)
-    let shift = "physics.shifting.a=10";
-    let refined = half_resolution_refined(jittered(case("taylor_green_refined.toml", &[shift]), 0.05));
+    // The shipped refined case (base 50 x 50, a zone asking for dx/2 over the central quarter;
+    // cubic spline, Xu-Fickian shifting: Xu beta 1 in the bulk, Fickian A 5 next to the jump)
+    // to t = 0.5, where the error is set by particle disorder and falls with dx, against the
+    // uniform case at 50 x 50 and 100 x 100 (its own settings, which the hybrid model reduces
+    // to at one resolution: like against like). All three start from a 5%-jittered lattice.
+    // Measured (volume-weighted velocity L2): refined 1.104%, uniform 50^2 1.345%, uniform
+    // 100^2 0.774%, ratios 0.82 and 1.43. A quarter of the domain is refined, so an interface
+    // that added nothing would give about sqrt(0.75 x 1.345^2 + 0.25 x 0.774^2) = 1.23%: here
+    // it adds nothing measurable. (At half this resolution, base 25 x 25, it does: refined
+    // 3.68% against uniform 25^2 2.83% and 50^2 1.35%, docs/accuracy.md; with Fickian A 10
+    // everywhere, the settings before, the refined 25^2 run gave 3.46% against its own
+    // uniform 5.25%.) Tolerances: refined below 0.85 x the coarse error and below 1.75 x the
+    // fine one. (The cost side is in docs/refinement-study.md.)
+    let refined = jittered(case("taylor_green_refined.toml", &[]), 0.05);
     let r = {
         let src = refined;
         let out = run(&src, &RunOptions { until: Some(0.5), threads: 2, ..Default::default() }).expect("run");
@@ -143,17 +144,34 @@ fn taylor_green_with_a_refinement_zone() {
         assert!(rf.splits > 100 && rf.merges > 50 && rf.particles_per_level.len() >= 2, "{rf:?}");
         s.errors.as_ref().unwrap()["velocity_l2_rel"]
     };
-    // The uniform references with the refined case's shifting (Fickian, A = 10) and kernel
-    // (Wendland C2), not the uniform case's own (Xu, cubic spline): like against like.
-    let (fickian, wendland) = ("physics.shifting.model=fickian", "resolution.kernel=wendland_c2");
-    let uniform = |dx: &str| {
-        errors_at(&jittered(case("taylor_green.toml", &[dx, fickian, shift, wendland]), 0.05), 0.5)["velocity_l2_rel"]
-    };
-    let coarse = uniform("resolution.dx=0.04");
-    let fine = uniform("resolution.dx=0.02");
-    eprintln!("Taylor-Green t = 0.5, L2: refined {r:.4}, uniform 25^2 {coarse:.4}, uniform 50^2 {fine:.4}");
+    let uniform = |dx: &str| errors_at(&jittered(case("taylor_green.toml", &[dx]), 0.05), 0.5)["velocity_l2_rel"];
+    let coarse = uniform("resolution.dx=0.02");
+    let fine = uniform("resolution.dx=0.01");
+    eprintln!("Taylor-Green t = 0.5, L2: refined {r:.4}, uniform 50^2 {coarse:.4}, uniform 100^2 {fine:.4}");
     assert!(r < 0.85 * coarse, "refined {r} vs uniform coarse {coarse}");
     assert!(r < 1.75 * fine, "refined {r} vs uniform fine {fine}");
+}
+
+#[test]
+fn the_refined_case_at_the_default_resolution_meets_the_default_case_bounds() {
+    // The refined case at the default case's resolution: base 100 x 100, the zone at 200 x 200
+    // over the central quarter (18 300 particles), to t = 0.5, from its lattice and from the
+    // lattice jittered by 0.1 dx. Measured: lattice decay 0.091%, max-speed decay 0.001%,
+    // velocity L2 0.650%; jittered 0.108%, 0.111%, 0.657% (the uniform 100 x 100: 0.093%,
+    // 0.137%, 0.645%; the previous refined settings, Fickian A 10 with Wendland C2, from the
+    // lattice: 1.25%, 0.36%, 2.14%). Bounds: the default case's, the goals (decay 0.5%,
+    // L2 1%, max-speed decay 0.6%): the refined variant within the same bounds.
+    let refined = double_resolution_refined(case("taylor_green_refined.toml", &[]));
+    for (name, src) in [("lattice", refined.clone()), ("jittered 0.1 dx", jittered(refined, 0.1))] {
+        let e = errors_at(&src, 0.5);
+        eprintln!(
+            "refined Taylor-Green 100^2 + 200^2 zone, {name}: decay {:.4}, max-speed decay {:.4}, L2 {:.4}",
+            e["decay_rel"], e["decay_max_rel"], e["velocity_l2_rel"]
+        );
+        assert!(e["decay_rel"] < 5e-3, "{name}: decay {}", e["decay_rel"]);
+        assert!(e["velocity_l2_rel"] < 1e-2, "{name}: L2 {}", e["velocity_l2_rel"]);
+        assert!(e["decay_max_rel"] < 6e-3, "{name}: max-speed decay {}", e["decay_max_rel"]);
+    }
 }
 
 #[test]

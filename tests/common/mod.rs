@@ -146,9 +146,20 @@ pub fn moving_box(min: [f64; 2], max: [f64; 2]) -> String {
 /// `taylor_green_refined.toml` (or a variant of it) at half its resolution: base 25 x 25 and the
 /// zone at dx/2 = 0.02.
 pub fn half_resolution_refined(src: SceneSource) -> SceneSource {
+    scaled_refined(src, 2.0)
+}
+
+/// The refined Taylor-Green at twice its resolution: base 100 x 100, zone at 200 x 200 (the
+/// default uniform case's base spacing).
+pub fn double_resolution_refined(src: SceneSource) -> SceneSource {
+    scaled_refined(src, 0.5)
+}
+
+/// The refined Taylor-Green with both spacings times `k`.
+fn scaled_refined(src: SceneSource, k: f64) -> SceneSource {
     edited(src, |s| {
         assert_eq!((s.resolution.dx, s.zones.len(), s.zones[0].dx), (0.02, 1, 0.01));
-        s.resolution.dx = 0.04;
-        s.zones[0].dx = 0.02;
+        s.resolution.dx = 0.02 * k;
+        s.zones[0].dx = 0.01 * k;
     })
 }
