@@ -162,16 +162,7 @@ fn the_refined_case_at_the_default_resolution_meets_the_default_case_bounds() {
     // lattice: 1.25%, 0.36%, 2.14%). Bounds: the default case's, the issue's goals (decay 0.5%,
     // L2 1%, max-speed decay 0.6%): the refined variant within the same bounds.
     let refined = double_resolution_refined(case("taylor_green_refined.toml", &[]));
-    for (name, src) in [("lattice", refined.clone()), ("jittered 0.1 dx", jittered(refined, 0.1))] {
-        let e = errors_at(&src, 0.5);
-        eprintln!(
-            "refined Taylor-Green 100^2 + 200^2 zone, {name}: decay {:.4}, max-speed decay {:.4}, L2 {:.4}",
-            e["decay_rel"], e["decay_max_rel"], e["velocity_l2_rel"]
-        );
-        assert!(e["decay_rel"] < 5e-3, "{name}: decay {}", e["decay_rel"]);
-        assert!(e["velocity_l2_rel"] < 1e-2, "{name}: L2 {}", e["velocity_l2_rel"]);
-        assert!(e["decay_max_rel"] < 6e-3, "{name}: max-speed decay {}", e["decay_max_rel"]);
-    }
+    meets_the_default_bounds("refined Taylor-Green 100^2 + 200^2 zone", refined);
 }
 
 #[test]
@@ -188,14 +179,21 @@ fn the_default_case_is_accurate_from_a_lattice_and_from_a_jittered_start() {
     // hold the amplitude and the field on their own.
     let shipped = case("taylor_green.toml", &[]);
     assert!(shipped.scene.physics.shifting.is_some(), "the default case ships with shifting");
-    for (name, src) in [("lattice", shipped.clone()), ("jittered 0.1 dx", jittered(shipped, 0.1))] {
+    meets_the_default_bounds("default Taylor-Green", shipped);
+}
+
+/// Runs `src` to t = 0.5 from its lattice and from the lattice jittered by 0.1 dx and holds
+/// both to issue 10's goals for the default case: decay 0.5%, velocity L2 1%, max-speed decay
+/// 0.6%.
+fn meets_the_default_bounds(label: &str, src: SceneSource) {
+    for (name, src) in [("lattice", src.clone()), ("jittered 0.1 dx", jittered(src, 0.1))] {
         let e = errors_at(&src, 0.5);
         eprintln!(
-            "default Taylor-Green, {name}: decay {:.4}, max-speed decay {:.4}, L2 {:.4}",
+            "{label}, {name}: decay {:.4}, max-speed decay {:.4}, L2 {:.4}",
             e["decay_rel"], e["decay_max_rel"], e["velocity_l2_rel"]
         );
-        assert!(e["decay_rel"] < 5e-3, "{name}: decay {}", e["decay_rel"]);
-        assert!(e["velocity_l2_rel"] < 1e-2, "{name}: L2 {}", e["velocity_l2_rel"]);
-        assert!(e["decay_max_rel"] < 6e-3, "{name}: max-speed decay {}", e["decay_max_rel"]);
+        assert!(e["decay_rel"] < 5e-3, "{label}, {name}: decay {}", e["decay_rel"]);
+        assert!(e["velocity_l2_rel"] < 1e-2, "{label}, {name}: L2 {}", e["velocity_l2_rel"]);
+        assert!(e["decay_max_rel"] < 6e-3, "{label}, {name}: max-speed decay {}", e["decay_max_rel"]);
     }
 }
