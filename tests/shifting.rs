@@ -145,7 +145,8 @@ fn two_resolution_lattice_bulk_still_interface_push_bounded() {
     // model: a fifth of it for the Fickian model (measured: 0.086). For the Xu model the bound is
     // all of it (measured: 0.82; its 1/r^2 pair term is dominated by the nearest, unequal
     // neighbours): the interface is pushed nearly as hard as a disordered lattice, so this only
-    // checks that it is not pushed harder.
+    // checks that it is not pushed harder. Xu-Fickian takes Fickian's push at the interface
+    // (measured: 0.127 of Xu's disorder push), held to Fickian's bound.
     check_two_resolution(0.9, &[(ShiftModel::Fickian, 0.2), (ShiftModel::Xu, 1.0), (ShiftModel::XuFickian, 0.2)]);
 }
 
@@ -154,7 +155,8 @@ fn two_resolution_lattice_with_an_h_jump_is_reported() {
     // With h from the spacing (h ratio 0.5 here, the default split) the pair kernels change
     // width across the jump and neither model keeps the interface put. Recorded, not hidden:
     // this test holds the measured figures (interface over 10%-disorder push: Fickian 1.32,
-    // Xu 3.8) to what we document, so that a change that makes them worse fails.
+    // Xu 3.8; Xu-Fickian 1.95, Fickian's push at A = 2 over Xu's disorder push at beta = 0.3)
+    // to what we document, so that a change that makes them worse fails.
     check_two_resolution(0.5, &[(ShiftModel::Fickian, 1.6), (ShiftModel::Xu, 4.5), (ShiftModel::XuFickian, 2.2)]);
 }
 
@@ -211,7 +213,7 @@ fn two_resolution_lattice_settles_next_to_its_start() {
 #[test]
 fn perturbed_lattice_becomes_more_regular() {
     // Property of the models: shifting alone makes a 20%-perturbed lattice more regular (the spread
-    // of nearest-neighbour spacings falls) for both models.
+    // of nearest-neighbour spacings falls) for every model.
     for model in [ShiftModel::Fickian, ShiftModel::Xu, ShiftModel::XuFickian] {
         let (mut p, d) = perturbed_lattice(0.2, 42);
         let dx = 1.0 / 30.0;

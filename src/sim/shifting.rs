@@ -2,7 +2,7 @@
 //! move, velocities are not corrected, so momentum stays exact).
 //!
 //! The paper's variable-mass shifting formula (its eq. 11) is lost. Two variable-mass-aware
-//! models are offered, selectable per scene and changeable during a run:
+//! models and their hybrid are offered, selectable per scene and changeable during a run:
 //!
 //! ```text
 //! fickian (Lind et al. 2012):  delta_i = -A h_i u_ref grad C_i,
