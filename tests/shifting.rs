@@ -11,7 +11,7 @@ use vrsph::sim::domain::Domain;
 use vrsph::sim::kernel::{Kernel, KernelKind, SUPPORT};
 use vrsph::sim::particles::{Kind, NewParticle, Particles};
 use vrsph::sim::rates::{RateParams, evaluate};
-use vrsph::sim::shifting::{SURFACE_C, ShiftModel, ShiftParams};
+use vrsph::sim::shifting::{SURFACE_C, ShiftModel, ShiftParams, ShiftSurface};
 
 fn shift_velocities(p: &mut Particles, d: &Domain, model: ShiftModel) {
     let nl = neighbour_lists(p, d);
@@ -26,7 +26,14 @@ fn shift_velocities(p: &mut Particles, d: &Domain, model: ShiftModel) {
         xi: None,
         c0: 10.0,
         g: DVec2::ZERO,
-        shift: Some(ShiftParams { model, a: 2.0, beta: 0.3, u_ref: 1.0, surface_c: SURFACE_C }),
+        shift: Some(ShiftParams {
+            model,
+            a: 2.0,
+            beta: 0.3,
+            u_ref: 1.0,
+            surface_c: SURFACE_C,
+            surface: ShiftSurface::Fill,
+        }),
     };
     evaluate(p, &nl, d, &rp);
 }

@@ -119,6 +119,38 @@ fn hydrostatic_column_pressure() {
 }
 
 #[test]
+fn shifting_does_not_lift_a_free_surface() {
+    // The shipped tank with Fickian shifting (A = 10) to t = 0.5. The layers under a free
+    // surface miss the air above in their kernel sums, so the Fickian gradient pushes them up
+    // into the surface; the tank has a body force, so `physics.shifting.surface` defaults to
+    // `tangential` and they are shifted along the surface only. Measured: tangential 0.43%
+    // (A = 2: 0.35%; no shifting 0.40%), fill 8.7% (A = 2: 4.7%), the surface 6 mm up by
+    // t = 0.3 s. Tolerances: tangential within the unshifted case's own bound (1%), and fill
+    // above 3%, so that the check fails if the treatment stops making the difference.
+    let tangential = errors_at(&case("hydrostatic_tank.toml", &["physics.shifting.a=10"]), 0.5);
+    assert!(tangential["pressure_l2_rel"] < 0.01, "tangential {}", tangential["pressure_l2_rel"]);
+    let fill =
+        errors_at(&case("hydrostatic_tank.toml", &["physics.shifting.a=10", "physics.shifting.surface=fill"]), 0.5);
+    assert!(fill["pressure_l2_rel"] > 0.03, "fill {}", fill["pressure_l2_rel"]);
+}
+
+#[test]
+fn a_resolution_jump_in_the_tank_with_fickian_shifting() {
+    // Lesson 1: the shipped tank with a zone at dx/2 over [0.1, 0.3]^2, here with Fickian
+    // shifting (A = 10, tangential at the surface), to t = 1 (the tank's end). Measured:
+    // pressure L2 1.08% at t = 1 (mean of the metrics rows over [0.5, 1] s 1.34%, largest
+    // 2.19%: the jump keeps an acoustic oscillation going); without shifting 11-16%, with
+    // `surface = fill` 9.9% (the surface lifted). The uniform tank's bound (1%) is not met at
+    // every instant; the tolerance, 2%, holds the tenfold gain and fails for either defect.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("lessons").join("01_resolution_jump.toml");
+    let src = SceneSource::open(&path, &["physics.shifting.model=fickian".into(), "physics.shifting.a=10".into()])
+        .unwrap_or_else(|e| panic!("{e}"));
+    let e = errors_at(&src, 1.0);
+    assert!(e["pressure_l2_rel"] < 0.02, "refined tank {}", e["pressure_l2_rel"]);
+    assert!(e["velocity_max"] < 0.1, "refined tank spurious speed {}", e["velocity_max"]);
+}
+
+#[test]
 fn taylor_green_with_a_refinement_zone() {
     // The shipped refined case (base 50 x 50, a zone asking for dx/2 over the central quarter;
     // cubic spline, Xu-Fickian shifting: Xu beta 1 in the bulk, Fickian A 5 next to the jump)

@@ -817,6 +817,7 @@ impl Scene {
                     beta: c.beta,
                     u_ref: self.fluid.u_max,
                     surface_c: crate::sim::shifting::SURFACE_C,
+                    surface: c.surface_for(self.physics.body_force.is_some()),
                 }
             }),
             cfl: self.time.cfl,

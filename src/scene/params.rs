@@ -3,7 +3,7 @@
 //! `vrsph params`, and the explorer's parameter panel.
 
 use super::types::{
-    BodyForceCfg, DiffusionCfg, MultiStep, RefinementCfg, Scene, ShiftModel, ShiftingCfg, ViscosityCfg,
+    BodyForceCfg, DiffusionCfg, MultiStep, RefinementCfg, Scene, ShiftModel, ShiftSurface, ShiftingCfg, ViscosityCfg,
 };
 use crate::sim::kernel::KernelKind;
 use serde::Serialize;
@@ -363,6 +363,27 @@ pub const PARAMS: &[ParamDecl] = &[
         on: Some(1.0),
         get: |s| s.physics.shifting.as_ref().map(|d| ParamValue::Real(d.beta)),
         set: |s, v| s.physics.shifting.get_or_insert_with(ShiftingCfg::default).beta = real(v),
+    },
+    ParamDecl {
+        key: "physics.shifting.surface",
+        unit: "1",
+        kind: ParamKind::Choice(ShiftSurface::NAMES),
+        help: "next to a particle with a low kernel sum (C < 0.9, not shifted itself): fill (neighbours shifted in full, towards it: fills a void) or tangential (shifted along the surface only: a free surface is not lifted); default tangential with a body force, fill without",
+        live: true,
+        on: None,
+        get: |s| {
+            s.physics
+                .shifting
+                .as_ref()
+                .map(|d| ParamValue::Choice(d.surface_for(s.physics.body_force.is_some()).name().into()))
+        },
+        set: |s, v| {
+            if let ParamValue::Choice(name) = v
+                && let Some(m) = ShiftSurface::from_name(name)
+            {
+                s.physics.shifting.get_or_insert_with(ShiftingCfg::default).surface = Some(m);
+            }
+        },
     },
     ParamDecl {
         key: "physics.body_force.x",

@@ -205,7 +205,7 @@ pub struct PhysicsCfg {
     pub shifting: Option<ShiftingCfg>,
 }
 
-pub use crate::sim::shifting::ShiftModel;
+pub use crate::sim::shifting::{ShiftModel, ShiftSurface};
 
 /// `[physics.shifting]`.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -220,6 +220,10 @@ pub struct ShiftingCfg {
     /// Xu coefficient beta (dimensionless).
     #[serde(default = "default_shift_beta")]
     pub beta: f64,
+    /// Next to a free surface or void; `None`: `tangential` when the scene has a body force,
+    /// else `fill` ([`ShiftingCfg::surface_for`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface: Option<ShiftSurface>,
 }
 
 impl ShiftingCfg {
@@ -231,6 +235,13 @@ impl ShiftingCfg {
             ShiftModel::Xu => self.beta,
             ShiftModel::XuFickian => self.a.max(self.beta),
         }
+    }
+
+    /// The surface treatment in force: the one set, else `tangential` with a body force (a
+    /// liquid under gravity has a free surface) and `fill` without one (a low kernel sum is a
+    /// void inside the flow).
+    pub fn surface_for(&self, body_force: bool) -> ShiftSurface {
+        self.surface.unwrap_or(if body_force { ShiftSurface::Tangential } else { ShiftSurface::Fill })
     }
 }
 
@@ -244,7 +255,7 @@ fn default_shift_beta() -> f64 {
 
 impl Default for ShiftingCfg {
     fn default() -> Self {
-        ShiftingCfg { model: ShiftModel::Fickian, a: default_shift_a(), beta: default_shift_beta() }
+        ShiftingCfg { model: ShiftModel::Fickian, a: default_shift_a(), beta: default_shift_beta(), surface: None }
     }
 }
 

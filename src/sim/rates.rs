@@ -21,7 +21,7 @@ use super::kernel::{Kernel, pair_radius};
 use super::momentum::{pressure_coeff, viscous_coeff};
 use super::neighbors::NeighborList;
 use super::particles::{Kind, Particles};
-use super::shifting::{self, ShiftModel, ShiftParams, ShiftSums};
+use super::shifting::{self, ShiftModel, ShiftParams, ShiftSums, ShiftSurface};
 use glam::DVec2;
 use rayon::prelude::*;
 
@@ -92,16 +92,23 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
     rp: &RateParams,
     sel: Select,
 ) {
-    let Particles { x, v, v_eval, rho_eval, p, m, h, kind, a, a_x, drho, shift, bin, .. } = parts;
+    let Particles { x, v, v_eval, rho_eval, p, m, h, kind, a, a_x, drho, shift, shift_n, surface, bin, .. } = parts;
     let (x, v, v_eval, rho_eval, p, m, h, kind, bin) = (&*x, &*v, &*v_eval, &*rho_eval, &*p, &*m, &*h, &*kind, &*bin);
     let kernel = rp.kernel;
     let nu = rp.nu.unwrap_or(0.0);
     let xi = rp.xi.unwrap_or(0.0);
     let (c0, g) = (rp.c0, rp.g);
-    let sp =
-        rp.shift.unwrap_or(ShiftParams { model: ShiftModel::Fickian, a: 0.0, beta: 0.0, u_ref: 0.0, surface_c: 0.0 });
+    let sp = rp.shift.unwrap_or(ShiftParams {
+        model: ShiftModel::Fickian,
+        a: 0.0,
+        beta: 0.0,
+        u_ref: 0.0,
+        surface_c: 0.0,
+        surface: ShiftSurface::Fill,
+    });
     let out = a.par_iter_mut().zip(a_x.par_iter_mut()).zip(drho.par_iter_mut()).zip(shift.par_iter_mut());
-    out.enumerate().with_min_len(128).for_each(|(i, (((ai, axi), di), si))| {
+    let out = out.zip(shift_n.par_iter_mut()).zip(surface.par_iter_mut());
+    out.enumerate().with_min_len(128).for_each(|(i, (((((ai, axi), di), si), ni), surf_i))| {
         if kind[i] != Kind::Fluid {
             *ai = DVec2::ZERO;
             *axi = DVec2::ZERO;
@@ -159,6 +166,50 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         *ai = acc_p + acc_v + g;
         *axi = acc_x;
         *si = if SHIFT { shifting::shift_velocity(&sp, &sums, hi) } else { DVec2::ZERO };
+        if SHIFT {
+            *ni = sums.fickian_grad(sp.model);
+            *surf_i = sums.c < sp.surface_c && !sums.jump;
+        }
+    });
+    if SHIFT && sp.surface == ShiftSurface::Tangential {
+        surface_band(parts, nbrs, domain, sel);
+    }
+}
+
+/// Shifting next to a free surface ([`ShiftSurface::Tangential`]): the shifting velocity of a
+/// fluid particle with a fluid neighbour on the surface (its kernel sum below `surface_c`, so
+/// itself unshifted, and no
+/// fluid neighbour of another smoothing length: next to a resolution jump the kernel sum of
+/// the coarser side can fall below `surface_c` too, and that is not a surface) loses its
+/// component along the surface normal ([`shifting::tangential`]). Without this the layers
+/// under the surface, whose supports miss the air above, are pushed up into it and the surface
+/// rises (the hydrostatic tank with Fickian shifting, A = 10: 6 mm in 0.3 s). Nothing is done,
+/// and the pass costs one scan, where no particle is on a surface (a periodic or closed flow).
+fn surface_band(parts: &mut Particles, nbrs: &NeighborList, domain: &Domain, sel: Select) {
+    let Particles { x, h, kind, shift, shift_n, surface, bin, .. } = parts;
+    if !surface.iter().any(|&s| s) {
+        return;
+    }
+    let (x, h, kind, shift_n, surface, bin) = (&*x, &*h, &*kind, &*shift_n, &*surface, &*bin);
+    shift.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, si)| {
+        if kind[i] != Kind::Fluid || surface[i] || *si == DVec2::ZERO {
+            return;
+        }
+        match sel {
+            Select::Only(only) if !only[i] => return,
+            Select::Ending(sub) if !sub.ends(bin[i]) => return,
+            _ => {}
+        }
+        let near = nbrs.of(i).iter().any(|&j| {
+            let j = j as usize;
+            surface[j] && kind[j] == Kind::Fluid && {
+                let rad = pair_radius(h[i], h[j]);
+                domain.delta(x[i], x[j]).length_squared() < rad * rad
+            }
+        });
+        if near {
+            *si = shifting::tangential(*si, shift_n[i]);
+        }
     });
 }
 

@@ -38,7 +38,14 @@
 //! speed (`fluid.u_max`), so that shifting does not vanish in a flow at rest and is deterministic.
 //! Near a free surface `grad C` points out of the fluid and shifting would pull particles off the
 //! surface, so it is switched off where the kernel sum `C_i = sum_j V_j W(r_ij, hbar_ij) + V_i
-//! W(0, h_i)` falls below `surface_c` (0.9 of a full support).
+//! W(0, h_i)` falls below `surface_c` (0.9 of a full support). The layers under such a
+//! particle miss part of the air too (`C` 0.99 one spacing down on a lattice) and would be
+//! pushed up into the surface: with [`ShiftSurface::Tangential`] (the default under a body
+//! force) a particle with a surface neighbour keeps only the part of its shifting velocity
+//! along the surface, the normal being the direction of the Fickian gradient (Lind et al.
+//! 2012); with [`ShiftSurface::Fill`] (the default without one, where a low `C` is a void in
+//! the flow) it is shifted in full. The uniform hydrostatic tank with Fickian A = 10 at t =
+//! 0.5 s: pressure L2 0.43% tangential, 8.7% fill (the surface lifted; docs/accuracy.md).
 //!
 //! The shifting velocity is capped at `|delta_i| <= 3 u_ref` ([`SHIFT_CAP`]), a displacement of
 //! at most `3 CFL h u_ref / c0` (0.075 h at c0 = 10 u_ref) per step. It stops a pair brought
@@ -94,6 +101,42 @@ impl ShiftModel {
     }
 }
 
+/// What shifting does next to a low kernel sum (a particle whose `C` is below `surface_c`,
+/// itself never shifted).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ShiftSurface {
+    /// Its neighbours are shifted in full, towards it: a void or cavity inside the flow (the
+    /// wake of a towed body) is filled. The default without a body force.
+    Fill,
+    /// A free surface: a particle with such a neighbour is shifted along the surface only
+    /// ([`tangential`]; Lind et al. 2012), so the layers under it are not pushed up into it.
+    /// The default with a body force (a liquid under gravity has a free surface).
+    Tangential,
+}
+
+impl ShiftSurface {
+    /// The scene-file names, in declaration order.
+    pub const NAMES: &'static [&'static str] = &["fill", "tangential"];
+
+    /// The scene-file name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ShiftSurface::Fill => "fill",
+            ShiftSurface::Tangential => "tangential",
+        }
+    }
+
+    /// Parses a scene-file name.
+    pub fn from_name(s: &str) -> Option<ShiftSurface> {
+        match s {
+            "fill" => Some(ShiftSurface::Fill),
+            "tangential" => Some(ShiftSurface::Tangential),
+            _ => None,
+        }
+    }
+}
+
 /// Constants of the shifting model.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShiftParams {
@@ -107,6 +150,8 @@ pub struct ShiftParams {
     pub u_ref: f64,
     /// Kernel sum below which a particle counts as near a free surface and is not shifted.
     pub surface_c: f64,
+    /// What its neighbours do.
+    pub surface: ShiftSurface,
 }
 
 /// Default Fickian coefficient `A`.
@@ -132,9 +177,12 @@ pub struct ShiftSums {
     /// The model's gradient sum: `sum_j V_j gradW(x_ij, hbar_ij)` (Fickian, 1/m) or `sum_j V_j
     /// x_ij / r^3` (Xu and Xu-Fickian, dimensionless).
     pub grad: DVec2,
-    /// Xu-Fickian only: the Fickian gradient sum (1/m), used where [`ShiftSums::jump`] is set.
+    /// The Fickian gradient sum (1/m): Xu-Fickian's gradient where [`ShiftSums::jump`] is set;
+    /// for every model the inward normal near a free surface ([`tangential`]). The Fickian model
+    /// keeps it in `grad` and leaves this zero.
     pub grad_f: DVec2,
-    /// Xu-Fickian only: a fluid neighbour has another smoothing length.
+    /// A fluid neighbour has another smoothing length (Xu-Fickian: Fickian's gradient is used;
+    /// every model: a low kernel sum is not taken for a free surface).
     pub jump: bool,
 }
 
@@ -142,6 +190,11 @@ impl ShiftSums {
     /// The sums with particle i's self term `V_i W(0, h_i)` in `C`.
     pub fn new(self_c: f64) -> Self {
         ShiftSums { c: self_c, ..Default::default() }
+    }
+
+    /// The Fickian gradient `sum_j V_j gradW(x_ij, hbar_ij)` (1/m), whatever the model.
+    pub fn fickian_grad(&self, model: ShiftModel) -> DVec2 {
+        if model == ShiftModel::Fickian { self.grad } else { self.grad_f }
     }
 
     /// Adds one neighbour's terms: its share of the kernel sum, `V_j W(r, hbar_ij)`, and of the
@@ -167,15 +220,28 @@ impl ShiftSums {
         let hb = 0.5 * (hi + hj);
         self.c += vol_j * kernel.w(r, hb);
         match model {
-            ShiftModel::Xu => self.grad += vol_j / (r2 * r) * d,
+            ShiftModel::Xu => {
+                self.grad += vol_j / (r2 * r) * d;
+                self.grad_f += vol_j * f * d;
+            }
             ShiftModel::Fickian => self.grad += vol_j * f * d,
             ShiftModel::XuFickian => {
                 self.grad += vol_j / (r2 * r) * d;
                 self.grad_f += vol_j * f * d;
-                self.jump |= fluid_j && (hj - hi).abs() > JUMP_H_TOL * hi.max(hj);
             }
         }
+        self.jump |= fluid_j && (hj - hi).abs() > JUMP_H_TOL * hi.max(hj);
     }
+}
+
+/// The shifting velocity `s` of a particle within a kernel support of a free surface, without
+/// its component along the surface normal, estimated by the direction of the Fickian gradient
+/// `grad_c` (Lind et al. 2012): the particle may slide along the surface but is not pushed
+/// into it or off it. For the Fickian model, whose velocity lies along `grad_c`, nothing is
+/// left. Unchanged where `grad_c` is zero.
+pub fn tangential(s: DVec2, grad_c: DVec2) -> DVec2 {
+    let g2 = grad_c.length_squared();
+    if g2 > 0.0 { s - (s.dot(grad_c) / g2) * grad_c } else { s }
 }
 
 /// Particle i's shifting velocity (m/s) from its sums: zero near a free surface (`C` below
