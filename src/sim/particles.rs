@@ -122,11 +122,13 @@ store! {
     rho_eval: f64 = 0.0,
     /// Shifting velocity (m/s), added to the drift only.
     shift: DVec2 = DVec2::ZERO,
-    /// Shifting only: the Fickian gradient `sum_j V_j gradW(x_ij, hbar_ij)` (1/m) at the last
-    /// rate evaluation, whose direction is the inward normal near a free surface.
+    /// Shifting with the tangential surface treatment only: the Fickian gradient `sum_j V_j
+    /// gradW(x_ij, hbar_ij)` (1/m) at the last rate evaluation, whose direction is the inward
+    /// normal near a free surface.
     shift_n: DVec2 = DVec2::ZERO,
-    /// Shifting only: the kernel sum `C` fell below `surface_c` at the last rate evaluation (the
-    /// particle is on a free surface).
+    /// Shifting with the tangential surface treatment only: the kernel sum `C` fell below
+    /// `surface_c` at the last rate evaluation, with no neighbour of another h (the particle is
+    /// on a free surface).
     surface: bool = false,
     /// Time-step bin of a fluid particle under per-level stepping (`integrate::assign_bins`):
     /// it steps with `dt_0 2^bin`. 0 (the finest step) with one global step and for every

@@ -106,6 +106,8 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         surface_c: 0.0,
         surface: ShiftSurface::Fill,
     });
+    // Only the surface treatment reads the normals and flags.
+    let tangential = SHIFT && sp.surface == ShiftSurface::Tangential;
     let out = a.par_iter_mut().zip(a_x.par_iter_mut()).zip(drho.par_iter_mut()).zip(shift.par_iter_mut());
     let out = out.zip(shift_n.par_iter_mut()).zip(surface.par_iter_mut());
     out.enumerate().with_min_len(128).for_each(|(i, (((((ai, axi), di), si), ni), surf_i))| {
@@ -135,7 +137,7 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         let mut acc_x = DVec2::ZERO;
         let mut d_div = 0.0;
         let mut d_dif = 0.0;
-        let mut sums = ShiftSums::new(if SHIFT { m[i] / rhoi * kernel.w0(hi) } else { 0.0 });
+        let mut sums = ShiftSums::new(if SHIFT { m[i] / rhoi * kernel.w0(hi) } else { 0.0 }, tangential);
         for &j in nbrs.of(i) {
             let j = j as usize;
             let hj = h[j];
@@ -166,22 +168,21 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         *ai = acc_p + acc_v + g;
         *axi = acc_x;
         *si = if SHIFT { shifting::shift_velocity(&sp, &sums, hi) } else { DVec2::ZERO };
-        if SHIFT {
+        if tangential {
             *ni = sums.fickian_grad(sp.model);
             *surf_i = sums.c < sp.surface_c && !sums.jump;
         }
     });
-    if SHIFT && sp.surface == ShiftSurface::Tangential {
+    if tangential {
         surface_band(parts, nbrs, domain, sel);
     }
 }
 
 /// Shifting next to a free surface ([`ShiftSurface::Tangential`]): the shifting velocity of a
 /// fluid particle with a fluid neighbour on the surface (its kernel sum below `surface_c`, so
-/// itself unshifted, and no
-/// fluid neighbour of another smoothing length: next to a resolution jump the kernel sum of
-/// the coarser side can fall below `surface_c` too, and that is not a surface) loses its
-/// component along the surface normal ([`shifting::tangential`]). Without this the layers
+/// itself unshifted, and no fluid neighbour of another smoothing length: next to a resolution
+/// jump the kernel sum of the coarser side can fall below `surface_c` too, and that is not a
+/// surface) loses its component along the surface normal ([`shifting::tangential`]). Without this the layers
 /// under the surface, whose supports miss the air above, are pushed up into it and the surface
 /// rises (the hydrostatic tank with Fickian shifting, A = 10: 6 mm in 0.3 s). Nothing is done,
 /// and the pass costs one scan, where no particle is on a surface (a periodic or closed flow).

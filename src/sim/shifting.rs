@@ -184,12 +184,16 @@ pub struct ShiftSums {
     /// A fluid neighbour has another smoothing length (Xu-Fickian: Fickian's gradient is used;
     /// every model: a low kernel sum is not taken for a free surface).
     pub jump: bool,
+    /// The surface treatment reads `grad_f` and `jump` ([`ShiftSurface::Tangential`]); without
+    /// it the Xu and Fickian models do not sum them, so their pair loops do only their own work.
+    pub surface: bool,
 }
 
 impl ShiftSums {
-    /// The sums with particle i's self term `V_i W(0, h_i)` in `C`.
-    pub fn new(self_c: f64) -> Self {
-        ShiftSums { c: self_c, ..Default::default() }
+    /// The sums with particle i's self term `V_i W(0, h_i)` in `C`; `surface`: the surface
+    /// treatment will read the normal and the jump flag.
+    pub fn new(self_c: f64, surface: bool) -> Self {
+        ShiftSums { c: self_c, surface, ..Default::default() }
     }
 
     /// The Fickian gradient `sum_j V_j gradW(x_ij, hbar_ij)` (1/m), whatever the model.
@@ -222,7 +226,9 @@ impl ShiftSums {
         match model {
             ShiftModel::Xu => {
                 self.grad += vol_j / (r2 * r) * d;
-                self.grad_f += vol_j * f * d;
+                if self.surface {
+                    self.grad_f += vol_j * f * d;
+                }
             }
             ShiftModel::Fickian => self.grad += vol_j * f * d,
             ShiftModel::XuFickian => {
@@ -230,7 +236,9 @@ impl ShiftSums {
                 self.grad_f += vol_j * f * d;
             }
         }
-        self.jump |= fluid_j && (hj - hi).abs() > JUMP_H_TOL * hi.max(hj);
+        if self.surface || model == ShiftModel::XuFickian {
+            self.jump |= fluid_j && (hj - hi).abs() > JUMP_H_TOL * hi.max(hj);
+        }
     }
 }
 
