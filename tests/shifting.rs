@@ -2,7 +2,9 @@
 //! two-resolution lattice at rest the bulk of each half does not move (by symmetry), and the push
 //! at the interface is measured against the push the same model gives a lattice with 10%
 //! disorder: neither model makes the interface a fixed point, the tests bound how far from one it
-//! is. A perturbed uniform lattice becomes more regular under both.
+//! is. The Fickian model's push there is the pressure term's own imbalance under a uniform
+//! pressure (the same kernel sum), and it settles where that vanishes. A perturbed uniform
+//! lattice becomes more regular under both.
 
 mod common;
 use common::*;
@@ -215,6 +217,76 @@ fn two_resolution_lattice_settles_next_to_its_start() {
         "XuFickian, h ratio 0.5: interface push {first:.3} -> {last:.3} of the (Xu) disorder push, moved {moved:.3} dx_fine"
     );
     assert!(last < 0.5 * first, "Xu-Fickian interface after settling: {first} -> {last}");
+}
+
+/// The acceleration (m/s^2) a uniform pressure `p0` (Pa) exerts on each particle (the paper's
+/// pressure term, eq. 6, with the mean-h pair kernel; nothing else on).
+fn uniform_pressure_accel(p: &mut Particles, d: &Domain, p0: f64) -> Vec<DVec2> {
+    let nl = neighbour_lists(p, d);
+    for i in 0..p.len() {
+        p.rho_eval[i] = p.rho[i];
+        p.v_eval[i] = DVec2::ZERO;
+        p.p[i] = p0;
+    }
+    let rp = RateParams {
+        kernel: Kernel::new(KernelKind::WendlandC2),
+        nu: None,
+        xi: None,
+        c0: 10.0,
+        g: DVec2::ZERO,
+        shift: None,
+    };
+    evaluate(p, &nl, d, &rp);
+    p.a.clone()
+}
+
+#[test]
+fn the_interface_settles_where_a_uniform_pressure_exerts_no_force() {
+    // Why the Fickian push at the default split's jump is not an error to remove: with equal
+    // densities the pressure term under a uniform pressure p0 is `a_i = -(2 p0 / rho) sum_j V_j
+    // gradW(x_ij, hbar_ij)`, the very sum the Fickian model shifts down (`-A h_i u_ref` times
+    // it). So the two-resolution lattice, on which a uniform pressure pushes the edge particles
+    // (lesson 5), is not a state at rest of the momentum equation either, and the point
+    // Fickian shifting settles to is the one where the uniform pressure's force vanishes.
+    // Measured (1 000 Pa, rho 1 000, Wendland C2): largest edge acceleration 12.6 m/s^2 on the
+    // lattice, 0.50 after 100 shifting iterations (a 25th; the settling test's iterations). A
+    // gradient that left the lattice itself in place (taken at the fine h with the coarse
+    // particles seen as their split's children: push round-off; tried 2026-12-20, not kept)
+    // keeps the 12.6 m/s^2: in lesson 5's box under 4 000 Pa (Fickian A 10) the kinetic energy
+    // at t = 0.3 s was 0.33 J/m against 0.067 with the mean-h sum and 0.080 unshifted, and in
+    // lesson 1's tank the pressure error went from 2% to 9.5% in 20 steps. Bounds: the shift
+    // and the force are parallel at every particle (cosine above 1 - 1e-9: the same sum), and
+    // the force falls below a tenth after settling.
+    let (mut p, d) = two_resolution_lattice(0.5);
+    let df = 1.0 / 80.0;
+    let dc = 1.0 / 40.0;
+    let edge = |x: f64| x.min(1.0 - x).min((x - 0.5).abs()) < 2.0 * SUPPORT * 1.3 * dc;
+    let max_edge = |p: &Particles, a: &[DVec2]| {
+        (0..p.len()).filter(|&i| edge(p.x[i].x)).map(|i| a[i].length()).fold(0.0, f64::max)
+    };
+    let a0 = uniform_pressure_accel(&mut p, &d, 1000.0);
+    shift_velocities(&mut p, &d, ShiftModel::Fickian);
+    for (i, (&s, &a)) in p.shift.iter().zip(&a0).enumerate() {
+        if a.length() > 1e-9 {
+            let cos = s.dot(a) / (s.length() * a.length());
+            assert!(cos > 1.0 - 1e-9, "particle {i}: shift {s:?} not along the pressure force {a:?}");
+        }
+    }
+    let before = max_edge(&p, &a0);
+    for _ in 0..100 {
+        for i in 0..p.len() {
+            p.x[i] = d.wrap(p.x[i] + 0.02 * df * p.shift[i]);
+        }
+        shift_velocities(&mut p, &d, ShiftModel::Fickian);
+    }
+    let a1 = uniform_pressure_accel(&mut p, &d, 1000.0);
+    let after = max_edge(&p, &a1);
+    eprintln!("uniform 1000 Pa: largest edge acceleration {before:.4} m/s^2 on the lattice, {after:.4} after settling");
+    assert!(before > 1.0, "a uniform pressure pushes the two-resolution lattice's edge: {before}");
+    assert!(
+        after < 0.1 * before,
+        "settled by Fickian shifting, the edge feels no uniform pressure: {before} -> {after}"
+    );
 }
 
 #[test]
