@@ -27,7 +27,7 @@ fn every_bin_integrates_a_constant_acceleration_exactly() {
     let dt0 = 0.01;
     for s in 0..4 {
         let sub = Substep { dt0, s };
-        kick_drift_predict(&mut p, sub, &domain);
+        kick_drift_predict(&mut p, sub, &domain, false);
         let t = dt0 * f64::from(s + 1);
         for i in 0..3 {
             assert!((p.v_eval[i] - (v0 + a * t)).length() < 1e-12, "bin {i}, substep {s}: {}", p.v_eval[i]);
@@ -84,7 +84,7 @@ fn a_pair_in_two_bins_exchanges_equal_and_opposite_impulses() {
     for _ in 0..10 {
         for s in 0..2 {
             let sub = Substep { dt0, s };
-            kick_drift_predict(&mut p, sub, &d);
+            kick_drift_predict(&mut p, sub, &d, false);
             rates(&mut p, sub);
             final_kick(&mut p, sub);
         }

@@ -10,10 +10,11 @@ mod common;
 use common::*;
 use glam::DVec2;
 use vrsph::sim::domain::Domain;
+use vrsph::sim::integrate::{Substep, kick_drift_predict};
 use vrsph::sim::kernel::{Kernel, KernelKind, SUPPORT};
 use vrsph::sim::particles::{Kind, NewParticle, Particles};
 use vrsph::sim::rates::{RateParams, evaluate};
-use vrsph::sim::shifting::{SURFACE_C, ShiftModel, ShiftParams, ShiftSurface};
+use vrsph::sim::shifting::{SURFACE_C, ShiftCorrection, ShiftModel, ShiftParams, ShiftSurface};
 
 fn shift_velocities(p: &mut Particles, d: &Domain, model: ShiftModel) {
     let nl = neighbour_lists(p, d);
@@ -35,6 +36,7 @@ fn shift_velocities(p: &mut Particles, d: &Domain, model: ShiftModel) {
             u_ref: 1.0,
             surface_c: SURFACE_C,
             surface: ShiftSurface::Fill,
+            correction: ShiftCorrection::None,
         }),
     };
     evaluate(p, &nl, d, &rp);
@@ -287,6 +289,90 @@ fn the_interface_settles_where_a_uniform_pressure_exerts_no_force() {
         after < 0.1 * before,
         "settled by Fickian shifting, the edge feels no uniform pressure: {before} -> {after}"
     );
+}
+
+/// A 30 x 30 lattice in the unit box (not periodic), jittered by `jitter` dx, in the linear
+/// field v = (G y, E x), evaluated with Fickian shifting and the velocity correction; returns
+/// the particles, the box and the largest relative error of the stored velocity gradient over
+/// the particles more than a support from the box's edges.
+fn linear_field(jitter: f64) -> (Particles, Domain, f64) {
+    let d = Domain { min: DVec2::ZERO, max: DVec2::splat(1.0), periodic: [false, false] };
+    let dx = 1.0 / 30.0;
+    let (g, e) = (2.0, -0.5);
+    let mut rng = Rng(11);
+    let mut p = Particles::new();
+    for j in 0..30 {
+        for i in 0..30 {
+            let jit = DVec2::new(rng.range(-jitter, jitter), rng.range(-jitter, jitter)) * dx;
+            push(&mut p, DVec2::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx) + jit, dx);
+        }
+    }
+    let nl = neighbour_lists(&p, &d);
+    for i in 0..p.len() {
+        p.v[i] = DVec2::new(g * p.x[i].y, e * p.x[i].x);
+        p.v_eval[i] = p.v[i];
+        p.rho_eval[i] = p.rho[i];
+        p.p[i] = 0.0;
+    }
+    let rp = RateParams {
+        kernel: Kernel::new(KernelKind::WendlandC2),
+        nu: None,
+        xi: None,
+        c0: 10.0,
+        g: DVec2::ZERO,
+        shift: Some(ShiftParams {
+            model: ShiftModel::Fickian,
+            a: 2.0,
+            beta: 0.3,
+            u_ref: 1.0,
+            surface_c: SURFACE_C,
+            surface: ShiftSurface::Fill,
+            correction: ShiftCorrection::Velocity,
+        }),
+    };
+    evaluate(&mut p, &nl, &d, &rp);
+    let mut worst = 0.0f64;
+    for i in (0..p.len()).filter(|&i| p.x[i].min_element() > 0.1 && p.x[i].max_element() < 0.9) {
+        // Columns are d/dx and d/dy: dv_x/dy = G, dv_y/dx = E, the others 0.
+        let gv = p.grad_v[i];
+        worst = worst.max((gv.y_axis.x - g).abs() / g.abs()).max((gv.x_axis.y - e).abs() / e.abs());
+        worst = worst.max(gv.x_axis.x.abs() / g.abs()).max(gv.y_axis.y.abs() / g.abs());
+    }
+    (p, d, worst)
+}
+
+#[test]
+fn the_velocity_correction_moves_a_shifted_particle_onto_the_field() {
+    // `physics.shifting.correction = "velocity"`: the rate pass stores `grad v = sum_j V_j (v_j -
+    // v_i) gradW_ij` and the drift adds `dt (grad v) delta` to a shifted particle's velocity.
+    // The stored gradient of a linear field: on the lattice within 5% (the Wendland C2 gradient
+    // moment is 2.6% weak at h/dx 1.3; measured below), with a 10% jitter within 20% (the SPH
+    // gradient is not renormalised; measured 11.5%): the correction is a first-order one.
+    let (_, _, lattice) = linear_field(0.0);
+    let (mut p, d, jittered) = linear_field(0.1);
+    eprintln!(
+        "velocity gradient of a linear field: largest relative error {lattice:.4} on the lattice, {jittered:.4} jittered by 0.1 dx"
+    );
+    assert!(lattice < 0.05, "the stored velocity gradient on a lattice: {lattice}");
+    assert!(jittered < 0.2, "the stored velocity gradient on a jittered lattice: {jittered}");
+    let shifted = (0..p.len()).filter(|&i| p.shift[i].length() > 0.0).count();
+    assert!(shifted > 100, "the jittered lattice's particles are shifted: {shifted}");
+    // One drift with the correction: v changes by dt (grad v) delta, to round-off.
+    let before: Vec<DVec2> = p.v.clone();
+    let expect: Vec<DVec2> = (0..p.len()).map(|i| p.grad_v[i] * p.shift[i]).collect();
+    let dt = 1e-3;
+    for i in 0..p.len() {
+        p.a[i] = DVec2::ZERO;
+    }
+    kick_drift_predict(&mut p, Substep::global(dt), &d, true);
+    for i in 0..p.len() {
+        let dv = p.v[i] - before[i];
+        assert!((dv - dt * expect[i]).length() <= 1e-15, "particle {i}: {dv:?} against {:?}", dt * expect[i]);
+    }
+    // Without it the drift leaves the velocity alone.
+    let before: Vec<DVec2> = p.v.clone();
+    kick_drift_predict(&mut p, Substep::global(dt), &d, false);
+    assert_eq!(p.v, before);
 }
 
 #[test]

@@ -818,6 +818,7 @@ impl Scene {
                     u_ref: self.fluid.u_max,
                     surface_c: crate::sim::shifting::SURFACE_C,
                     surface: c.surface_for(self.physics.body_force.is_some()),
+                    correction: c.correction,
                 }
             }),
             cfl: self.time.cfl,

@@ -3,7 +3,8 @@
 //! `vrsph params`, and the explorer's parameter panel.
 
 use super::types::{
-    BodyForceCfg, DiffusionCfg, MultiStep, RefinementCfg, Scene, ShiftModel, ShiftSurface, ShiftingCfg, ViscosityCfg,
+    BodyForceCfg, DiffusionCfg, MultiStep, RefinementCfg, Scene, ShiftCorrection, ShiftModel, ShiftSurface,
+    ShiftingCfg, ViscosityCfg,
 };
 use crate::sim::kernel::KernelKind;
 use serde::Serialize;
@@ -382,6 +383,22 @@ pub const PARAMS: &[ParamDecl] = &[
                 && let Some(m) = ShiftSurface::from_name(name)
             {
                 s.physics.shifting.get_or_insert_with(ShiftingCfg::default).surface = Some(m);
+            }
+        },
+    },
+    ParamDecl {
+        key: "physics.shifting.correction",
+        unit: "1",
+        kind: ParamKind::Choice(ShiftCorrection::NAMES),
+        help: "a shifted particle's velocity: none (the paper's: only positions move, momentum exact; the shift carries momentum across the flow like a diffusion) or velocity (corrected to the field at the new position, v += dt (grad v) delta, Lind et al. 2012; momentum not exact)",
+        live: true,
+        on: None,
+        get: |s| s.physics.shifting.as_ref().map(|d| ParamValue::Choice(d.correction.name().into())),
+        set: |s, v| {
+            if let ParamValue::Choice(name) = v
+                && let Some(m) = ShiftCorrection::from_name(name)
+            {
+                s.physics.shifting.get_or_insert_with(ShiftingCfg::default).correction = m;
             }
         },
     },

@@ -205,7 +205,7 @@ pub struct PhysicsCfg {
     pub shifting: Option<ShiftingCfg>,
 }
 
-pub use crate::sim::shifting::{ShiftModel, ShiftSurface};
+pub use crate::sim::shifting::{ShiftCorrection, ShiftModel, ShiftSurface};
 
 /// `[physics.shifting]`.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -224,6 +224,14 @@ pub struct ShiftingCfg {
     /// else `fill` ([`ShiftingCfg::surface_for`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub surface: Option<ShiftSurface>,
+    /// What a shifted particle's velocity does (`none`: the paper's; `velocity`: corrected to
+    /// the field at its new position).
+    #[serde(default, skip_serializing_if = "is_default_correction")]
+    pub correction: ShiftCorrection,
+}
+
+fn is_default_correction(c: &ShiftCorrection) -> bool {
+    *c == ShiftCorrection::None
 }
 
 impl ShiftingCfg {
@@ -255,7 +263,13 @@ fn default_shift_beta() -> f64 {
 
 impl Default for ShiftingCfg {
     fn default() -> Self {
-        ShiftingCfg { model: ShiftModel::Fickian, a: default_shift_a(), beta: default_shift_beta(), surface: None }
+        ShiftingCfg {
+            model: ShiftModel::Fickian,
+            a: default_shift_a(),
+            beta: default_shift_beta(),
+            surface: None,
+            correction: ShiftCorrection::None,
+        }
     }
 }
 

@@ -136,10 +136,11 @@ impl Substep {
 /// prediction of every fluid particle's state at the substep's end: afterwards `v`, `rho` hold
 /// the half-step values, `x` the new positions, `v_eval`, `rho_eval` the predicted state.
 /// Walls are moved by their motion law (`Simulation::step`), not here; open-boundary buffer
-/// particles drift with `v`.
-pub fn kick_drift_predict(parts: &mut Particles, sub: Substep, domain: &Domain) {
+/// particles drift with `v`. `correct`: shifting's velocity correction is on
+/// ([`crate::sim::shifting::ShiftCorrection::Velocity`]).
+pub fn kick_drift_predict(parts: &mut Particles, sub: Substep, domain: &Domain, correct: bool) {
     let dt = sub.dt0;
-    let Particles { x, v, rho, a, a_x, drho, v_eval, rho_eval, shift, kind, bin, .. } = parts;
+    let Particles { x, v, rho, a, a_x, drho, v_eval, rho_eval, shift, grad_v, kind, bin, .. } = parts;
     x.par_iter_mut()
         .zip(v.par_iter_mut())
         .zip(rho.par_iter_mut())
@@ -160,6 +161,11 @@ pub fn kick_drift_predict(parts: &mut Particles, sub: Substep, domain: &Domain) 
                     *vi += 0.5 * sub.step_of(b - 1) * a_x[i];
                 }
                 *xi = domain.wrap(*xi + dt * (*vi + shift[i]));
+                // Shifting's velocity correction (zero gradient without it): the velocity of
+                // the field where the shift has moved the particle.
+                if correct {
+                    *vi += dt * (grad_v[i] * shift[i]);
+                }
                 let ahead = sub.predict_offset(b);
                 *ve = *vi + ahead * a[i];
                 if b > 0 {

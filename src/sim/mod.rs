@@ -801,7 +801,8 @@ impl Simulation {
         for s in 0..(1u32 << top) {
             let sub = integrate::Substep { dt0: dt, s };
             let mut sw = Stopwatch::start();
-            integrate::kick_drift_predict(&mut self.parts, sub, &self.params.domain);
+            let correct = self.params.shift.is_some_and(|s| s.correction == shifting::ShiftCorrection::Velocity);
+            integrate::kick_drift_predict(&mut self.parts, sub, &self.params.domain, correct);
             let d = self.move_rigid(self.time, dt);
             moved.resize(d.len(), DVec2::ZERO);
             moved.iter_mut().zip(&d).for_each(|(m, d)| *m += *d);

@@ -5,7 +5,7 @@
 //! Each particle carries its own mass `m` (kg per metre of depth, 2D) and smoothing length `h`
 //! (m); both change only through a split or a merge, never in time.
 
-use glam::DVec2;
+use glam::{DMat2, DVec2};
 
 /// What a particle is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -122,6 +122,10 @@ store! {
     rho_eval: f64 = 0.0,
     /// Shifting velocity (m/s), added to the drift only.
     shift: DVec2 = DVec2::ZERO,
+    /// Shifting with the velocity correction only ([`crate::sim::shifting::ShiftCorrection`]):
+    /// the velocity gradient `dv_a/dx_b = sum_j V_j (v_j - v_i)_a dW/dx_b` (1/s, columns `b`)
+    /// at the last rate evaluation; the drift adds `dt (grad v) delta` to the velocity.
+    grad_v: DMat2 = DMat2::ZERO,
     /// Shifting with the tangential surface treatment only: the Fickian gradient `sum_j V_j
     /// gradW(x_ij, hbar_ij)` (1/m) at the last rate evaluation, whose direction is the inward
     /// normal near a free surface.

@@ -21,8 +21,8 @@ use super::kernel::{Kernel, pair_radius};
 use super::momentum::{pressure_coeff, viscous_coeff};
 use super::neighbors::NeighborList;
 use super::particles::{Kind, Particles};
-use super::shifting::{self, ShiftModel, ShiftParams, ShiftSums, ShiftSurface};
-use glam::DVec2;
+use super::shifting::{self, ShiftCorrection, ShiftModel, ShiftParams, ShiftSums, ShiftSurface};
+use glam::{DMat2, DVec2};
 use rayon::prelude::*;
 
 /// Constants of the rate evaluation.
@@ -92,7 +92,8 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
     rp: &RateParams,
     sel: Select,
 ) {
-    let Particles { x, v, v_eval, rho_eval, p, m, h, kind, a, a_x, drho, shift, shift_n, surface, bin, .. } = parts;
+    let Particles { x, v, v_eval, rho_eval, p, m, h, kind, a, a_x, drho, shift, shift_n, surface, grad_v, bin, .. } =
+        parts;
     let (x, v, v_eval, rho_eval, p, m, h, kind, bin) = (&*x, &*v, &*v_eval, &*rho_eval, &*p, &*m, &*h, &*kind, &*bin);
     let kernel = rp.kernel;
     let nu = rp.nu.unwrap_or(0.0);
@@ -105,17 +106,21 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         u_ref: 0.0,
         surface_c: 0.0,
         surface: ShiftSurface::Fill,
+        correction: ShiftCorrection::None,
     });
     // Only the surface treatment reads the normals and flags.
     let tangential = SHIFT && sp.surface == ShiftSurface::Tangential;
+    // Only the velocity correction reads the velocity gradient.
+    let correct = SHIFT && sp.correction == ShiftCorrection::Velocity;
     let out = a.par_iter_mut().zip(a_x.par_iter_mut()).zip(drho.par_iter_mut()).zip(shift.par_iter_mut());
-    let out = out.zip(shift_n.par_iter_mut()).zip(surface.par_iter_mut());
-    out.enumerate().with_min_len(128).for_each(|(i, (((((ai, axi), di), si), ni), surf_i))| {
+    let out = out.zip(shift_n.par_iter_mut()).zip(surface.par_iter_mut()).zip(grad_v.par_iter_mut());
+    out.enumerate().with_min_len(128).for_each(|(i, ((((((ai, axi), di), si), ni), surf_i), gvi))| {
         if kind[i] != Kind::Fluid {
             *ai = DVec2::ZERO;
             *axi = DVec2::ZERO;
             *di = 0.0;
             *si = DVec2::ZERO;
+            *gvi = DMat2::ZERO;
             return;
         }
         let bi = bin[i];
@@ -137,6 +142,7 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         let mut acc_x = DVec2::ZERO;
         let mut d_div = 0.0;
         let mut d_dif = 0.0;
+        let (mut gvx, mut gvy) = (DVec2::ZERO, DVec2::ZERO);
         let mut sums = ShiftSums::new(if SHIFT { m[i] / rhoi * kernel.w0(hi) } else { 0.0 }, tangential);
         for &j in nbrs.of(i) {
             let j = j as usize;
@@ -152,6 +158,12 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
             }
             if SHIFT {
                 sums.add(&kernel, sp.model, vol_j, d, r2, r, hi, hj, f, !wall_j);
+                if correct {
+                    // gradW_ij = d F; walls with their extrapolated no-slip velocity.
+                    let dv = vol_j * f * (v_eval[j] - vi);
+                    gvx += dv * d.x;
+                    gvy += dv * d.y;
+                }
             }
             let (ap, av) = momentum_pair::<VISC>(m[j], rhoi, rhoj, pi, p[j], hi, hj, vi - v_eval[j], nu, d, r2, f);
             // A finer-bin fluid neighbour's pair share is kicked with its step (`a_x`).
@@ -168,6 +180,9 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         *ai = acc_p + acc_v + g;
         *axi = acc_x;
         *si = if SHIFT { shifting::shift_velocity(&sp, &sums, hi) } else { DVec2::ZERO };
+        if correct {
+            *gvi = DMat2::from_cols(gvx, gvy);
+        }
         if tangential {
             *ni = sums.fickian_grad(sp.model);
             *surf_i = sums.c < sp.surface_c && !sums.jump;

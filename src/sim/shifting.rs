@@ -47,6 +47,14 @@
 //! the flow) it is shifted in full. The uniform hydrostatic tank with Fickian A = 10 at t =
 //! 0.5 s: pressure L2 0.43% tangential, 8.7% fill (the surface lifted; docs/accuracy.md).
 //!
+//! A shifted particle keeps its velocity ([`ShiftCorrection::None`], the paper's eq. 10), so
+//! it carries it to where the field differs by `dt (delta . grad) v`: across a shear layer that
+//! acts as a diffusion of momentum. [`ShiftCorrection::Velocity`] corrects it to the field's
+//! value at the new position (Lind et al. 2012's Taylor correction, for the velocity alone), at
+//! the price of exact momentum: in the Schafer-Turek 2D-2 channel with a D/20 zone it let the
+//! street grow to a lift amplitude of 0.7 at St 0.30 where without it the wake stayed steady
+//! (docs/open_boundaries.md).
+//!
 //! The shifting velocity is capped at `|delta_i| <= 3 u_ref` ([`SHIFT_CAP`]), a displacement of
 //! at most `3 CFL h u_ref / c0` (0.075 h at c0 = 10 u_ref) per step. It stops a pair brought
 //! unusually close from flinging a particle through a wall by Xu's `1/r^2` pair term: without it
@@ -137,6 +145,44 @@ impl ShiftSurface {
     }
 }
 
+/// What a shifted particle's velocity does (Lind et al. 2012 correct the hydrodynamic
+/// variables of a shifted particle by a Taylor expansion, `phi' = phi + dr . grad phi`).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ShiftCorrection {
+    /// Positions move, velocities do not (the paper's eq. 10; momentum exact). A shifted particle
+    /// carries its velocity to where the field differs by `dt (delta . grad) v`, which acts as a
+    /// diffusion of momentum.
+    #[default]
+    None,
+    /// The velocity is corrected to the field's value at the new position: `v += dt (grad v)
+    /// delta` at the drift, with `grad v = sum_j V_j (v_j - v_i) gradW_ij`. Momentum is no
+    /// longer exact (the corrections do not sum to zero).
+    Velocity,
+}
+
+impl ShiftCorrection {
+    /// The scene-file names, in declaration order.
+    pub const NAMES: &'static [&'static str] = &["none", "velocity"];
+
+    /// The scene-file name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ShiftCorrection::None => "none",
+            ShiftCorrection::Velocity => "velocity",
+        }
+    }
+
+    /// Parses a scene-file name.
+    pub fn from_name(s: &str) -> Option<ShiftCorrection> {
+        match s {
+            "none" => Some(ShiftCorrection::None),
+            "velocity" => Some(ShiftCorrection::Velocity),
+            _ => None,
+        }
+    }
+}
+
 /// Constants of the shifting model.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShiftParams {
@@ -152,6 +198,8 @@ pub struct ShiftParams {
     pub surface_c: f64,
     /// What its neighbours do.
     pub surface: ShiftSurface,
+    /// What a shifted particle's velocity does.
+    pub correction: ShiftCorrection,
 }
 
 /// Default Fickian coefficient `A`.
