@@ -23,23 +23,28 @@ fn shift_velocities(p: &mut Particles, d: &Domain, model: ShiftModel) {
         p.v_eval[i] = DVec2::ZERO;
         p.p[i] = 0.0;
     }
-    let rp = RateParams {
+    evaluate(p, &nl, d, &rate_params(Some((model, ShiftCorrection::None))));
+}
+
+/// The tests' rate constants (Wendland C2, nothing but the pressure term and, with `shift`,
+/// the model at A = 2, beta = 0.3, u_ref = 1 with the given velocity correction).
+fn rate_params(shift: Option<(ShiftModel, ShiftCorrection)>) -> RateParams {
+    RateParams {
         kernel: Kernel::new(KernelKind::WendlandC2),
         nu: None,
         xi: None,
         c0: 10.0,
         g: DVec2::ZERO,
-        shift: Some(ShiftParams {
+        shift: shift.map(|(model, correction)| ShiftParams {
             model,
             a: 2.0,
             beta: 0.3,
             u_ref: 1.0,
             surface_c: SURFACE_C,
             surface: ShiftSurface::Fill,
-            correction: ShiftCorrection::None,
+            correction,
         }),
-    };
-    evaluate(p, &nl, d, &rp);
+    }
 }
 
 fn push(p: &mut Particles, x: DVec2, dx: f64) {
@@ -230,15 +235,7 @@ fn uniform_pressure_accel(p: &mut Particles, d: &Domain, p0: f64) -> Vec<DVec2> 
         p.v_eval[i] = DVec2::ZERO;
         p.p[i] = p0;
     }
-    let rp = RateParams {
-        kernel: Kernel::new(KernelKind::WendlandC2),
-        nu: None,
-        xi: None,
-        c0: 10.0,
-        g: DVec2::ZERO,
-        shift: None,
-    };
-    evaluate(p, &nl, d, &rp);
+    evaluate(p, &nl, d, &rate_params(None));
     p.a.clone()
 }
 
@@ -314,23 +311,7 @@ fn linear_field(jitter: f64) -> (Particles, Domain, f64) {
         p.rho_eval[i] = p.rho[i];
         p.p[i] = 0.0;
     }
-    let rp = RateParams {
-        kernel: Kernel::new(KernelKind::WendlandC2),
-        nu: None,
-        xi: None,
-        c0: 10.0,
-        g: DVec2::ZERO,
-        shift: Some(ShiftParams {
-            model: ShiftModel::Fickian,
-            a: 2.0,
-            beta: 0.3,
-            u_ref: 1.0,
-            surface_c: SURFACE_C,
-            surface: ShiftSurface::Fill,
-            correction: ShiftCorrection::Velocity,
-        }),
-    };
-    evaluate(&mut p, &nl, &d, &rp);
+    evaluate(&mut p, &nl, &d, &rate_params(Some((ShiftModel::Fickian, ShiftCorrection::Velocity))));
     let mut worst = 0.0f64;
     for i in (0..p.len()).filter(|&i| p.x[i].min_element() > 0.1 && p.x[i].max_element() < 0.9) {
         // Columns are d/dx and d/dy: dv_x/dy = G, dv_y/dx = E, the others 0.
