@@ -17,13 +17,19 @@ use vrsph::sim::rates::{RateParams, evaluate};
 use vrsph::sim::shifting::{SURFACE_C, ShiftCorrection, ShiftModel, ShiftParams, ShiftSurface};
 
 fn shift_velocities(p: &mut Particles, d: &Domain, model: ShiftModel) {
+    evaluate_at_rest(p, d, 0.0, Some((model, ShiftCorrection::None)));
+}
+
+/// One rate evaluation of the particles at rest at their own densities under the uniform
+/// pressure `p0` (Pa), with [`rate_params`]`(shift)`.
+fn evaluate_at_rest(p: &mut Particles, d: &Domain, p0: f64, shift: Option<(ShiftModel, ShiftCorrection)>) {
     let nl = neighbour_lists(p, d);
     for i in 0..p.len() {
         p.rho_eval[i] = p.rho[i];
         p.v_eval[i] = DVec2::ZERO;
-        p.p[i] = 0.0;
+        p.p[i] = p0;
     }
-    evaluate(p, &nl, d, &rate_params(Some((model, ShiftCorrection::None))));
+    evaluate(p, &nl, d, &rate_params(shift));
 }
 
 /// The tests' rate constants (Wendland C2, nothing but the pressure term and, with `shift`,
@@ -229,13 +235,7 @@ fn two_resolution_lattice_settles_next_to_its_start() {
 /// The acceleration (m/s^2) a uniform pressure `p0` (Pa) exerts on each particle (the paper's
 /// pressure term, eq. 6, with the mean-h pair kernel; nothing else on).
 fn uniform_pressure_accel(p: &mut Particles, d: &Domain, p0: f64) -> Vec<DVec2> {
-    let nl = neighbour_lists(p, d);
-    for i in 0..p.len() {
-        p.rho_eval[i] = p.rho[i];
-        p.v_eval[i] = DVec2::ZERO;
-        p.p[i] = p0;
-    }
-    evaluate(p, &nl, d, &rate_params(None));
+    evaluate_at_rest(p, d, p0, None);
     p.a.clone()
 }
 
@@ -293,17 +293,10 @@ fn the_interface_settles_where_a_uniform_pressure_exerts_no_force() {
 /// the particles, the box and the largest relative error of the stored velocity gradient over
 /// the particles more than a support from the box's edges.
 fn linear_field(jitter: f64) -> (Particles, Domain, f64) {
+    // The periodic test lattice in a closed box.
+    let (mut p, _) = perturbed_lattice(jitter, 11);
     let d = Domain { min: DVec2::ZERO, max: DVec2::splat(1.0), periodic: [false, false] };
-    let dx = 1.0 / 30.0;
     let (g, e) = (2.0, -0.5);
-    let mut rng = Rng(11);
-    let mut p = Particles::new();
-    for j in 0..30 {
-        for i in 0..30 {
-            let jit = DVec2::new(rng.range(-jitter, jitter), rng.range(-jitter, jitter)) * dx;
-            push(&mut p, DVec2::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx) + jit, dx);
-        }
-    }
     let nl = neighbour_lists(&p, &d);
     for i in 0..p.len() {
         p.v[i] = DVec2::new(g * p.x[i].y, e * p.x[i].x);

@@ -798,10 +798,10 @@ impl Simulation {
         let top = self.assign_bins(dt, &mut t);
         sw.lap(&mut t.integrate);
         let mut moved: Vec<DVec2> = Vec::new();
+        let correct = self.params.shift.is_some_and(|s| s.correction == shifting::ShiftCorrection::Velocity);
         for s in 0..(1u32 << top) {
             let sub = integrate::Substep { dt0: dt, s };
             let mut sw = Stopwatch::start();
-            let correct = self.params.shift.is_some_and(|s| s.correction == shifting::ShiftCorrection::Velocity);
             integrate::kick_drift_predict(&mut self.parts, sub, &self.params.domain, correct);
             let d = self.move_rigid(self.time, dt);
             moved.resize(d.len(), DVec2::ZERO);

@@ -120,7 +120,6 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
             *axi = DVec2::ZERO;
             *di = 0.0;
             *si = DVec2::ZERO;
-            *gvi = DMat2::ZERO;
             return;
         }
         let bi = bin[i];
@@ -180,8 +179,10 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         *ai = acc_p + acc_v + g;
         *axi = acc_x;
         *si = if SHIFT { shifting::shift_velocity(&sp, &sums, hi) } else { DVec2::ZERO };
-        if correct {
-            *gvi = DMat2::from_cols(gvx, gvy);
+        // Without the correction a shifting scene stores zero, so that switching it on during
+        // a run does not apply a gradient left from an earlier spell at the next drift.
+        if SHIFT {
+            *gvi = if correct { DMat2::from_cols(gvx, gvy) } else { DMat2::ZERO };
         }
         if tangential {
             *ni = sums.fickian_grad(sp.model);
