@@ -313,6 +313,33 @@ fn split_lab_solves_the_published_masses_and_e_follows_eps() {
 }
 
 #[test]
+fn the_packing_error_field_shows_where_splits_part_density_and_packing() {
+    // Lesson 1's tank with its zone (the default split), 300 steps in: the packing error (the
+    // kernel-summed density over the carried one) is drawn with the diverging map, both signs
+    // present. Looked at (the PNG saved below): red along the zone's rim, where the fine
+    // particles next to the coarse ones pack more than their density says; a fainter blue ring
+    // of coarse neighbours outside it; deep blue along the free surface, whose kernel sums are
+    // truncated (it sets the auto range); white elsewhere.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("lessons").join("01_resolution_jump.toml");
+    let src = vrsph::scene::SceneSource::open(&path, &[]).unwrap();
+    let mut app = ExplorerApp::inline(src);
+    app.step_inline(300);
+    let pe = app.snapshot().map(|s| s.error.clone());
+    assert!(pe.is_some_and(|e| e.is_none()), "the run failed");
+    app.send(Command::SetField("packing_error".into()));
+    let mut h = harness(app);
+    h.run();
+    assert_eq!(h.state().snapshot().unwrap().field, "packing_error");
+    let img = h.render().expect("render");
+    let (n, samples) = coloured_pixels(&img);
+    assert!(n > 200, "coloured particles drawn: {n}");
+    let red = samples.iter().filter(|p| p[0] as i32 - p[2] as i32 > 60).count();
+    let blue = samples.iter().filter(|p| p[2] as i32 - p[0] as i32 > 60).count();
+    assert!(red > 20 && blue > 20, "both signs: {red} red, {blue} blue pixels");
+    img.save(std::env::temp_dir().join("vrsph_packing_error.png")).unwrap();
+}
+
+#[test]
 fn every_lesson_loads_steps_through_and_runs() {
     // Each lesson in lessons/ opens with its first step shown; "Next step" applies each step's
     // changes (the test checks the parameters, the field, the lab and the compare mode against

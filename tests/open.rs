@@ -15,7 +15,8 @@ use vrsph::sim::particles::Kind;
 /// over from it still moves the flux by 1.5% (rms) after t = 4, so one snapshot is not enough); the
 /// budget `M_end - M_0 - mass_in + mass_out` to round-off (1e-12 of the mass: nothing else
 /// changes it); the outflow within 2% of the inflow over the run's second half (the channel's
-/// mass is steady once developed).
+/// mass is steady once developed); the packing error past x = 0.3 m within 0.5% (measured
+/// -0.14%: with one resolution the continuity density follows the particles' kernel sum).
 #[test]
 fn open_channel_reproduces_the_parabola_and_closes_its_budget() {
     let src = case("channel_open.toml", &[]);
@@ -61,6 +62,10 @@ fn open_channel_reproduces_the_parabola_and_closes_its_budget() {
     let (in0, out0) = flux_half.unwrap();
     let (din, dout) = (st.mass_in - in0, st.mass_out - out0);
     assert!(din > 0.0 && ((dout - din) / din).abs() < 0.02, "in {din}, out {dout} over t in [3, 6] s");
+    // The continuity density and the particles' packing agree (no split or merge to part them).
+    let pack = downstream_packing_error(&sim);
+    eprintln!("uniform channel: packing error past x = 0.3 m {pack:.5}");
+    assert!(pack.abs() < 0.005, "packing error {pack:.4} (bound 0.5%)");
     // Nothing is left behind the inlet or in front of the outlet.
     let bad = (0..sim.parts.len())
         .filter(|&i| sim.parts.kind[i] == Kind::Fluid && !(-0.005..=0.405).contains(&sim.parts.x[i].x))
@@ -143,21 +148,70 @@ fn a_coarse_schafer_turek_2d1_gives_the_drag_within_ten_percent() {
 }
 
 /// Open boundaries with refinement: the open channel with a zone at half the spacing over its
-/// middle third (coarse inlet, coarse outlet, a fine region in between). Particles split as they
-/// enter the zone and merge as they leave it, and the budget closes with split and merged
-/// particles crossing the outlet.
+/// middle third (coarse inlet, coarse outlet, a fine region in between), with the default split
+/// (square, daughters' h from the spacing). Particles split as they enter the zone and merge as
+/// they leave it, and the budget closes with split and merged particles crossing the outlet.
 ///
-/// **A known defect, held, not the goal:** past the zone the time-averaged profile is 6.2% low
-/// (L2 at x = 0.36 m over t in [4, 5] s; uniform: 0.63%; 5.5% before the symmetrised pair
-/// kernel) and the channel keeps filling at about 5% of the inflow (mass in 26.7, out 25.6 kg/m
-/// to t = 5; 25.8 before): from the zone's entry on, the
-/// particles pack 2-6% more mass per area than their continuity density says (the resolution
-/// jump's continuity error, docs/open_boundaries.md).
-/// The bound, 8%, catches a change for the worse; the goal is the uniform case's 2%. The mass
-/// budget is held to round-off.
+/// **A known defect of the default split, held, not the goal:** past the zone the
+/// time-averaged profile is 6.2% low (L2 at x = 0.36 m over t in [4, 5] s; uniform: 0.63%) and
+/// the channel keeps filling at about 4% of the inflow (mass in 26.7, out 25.6 kg/m to t = 5):
+/// the particles pack 2-5% more mass per area than their continuity density says. The cause
+/// (docs/open_boundaries.md): a split or merge changes the kernel volume sum `sum_j V_j W_ij`
+/// of the particles around it without moving any fluid, the continuity equation then reads the
+/// new arrangement's relaxation as a compression or expansion, and this split changes that sum
+/// by 4% on a disordered lattice (its density-field error is 4 000 times the paper's
+/// hexagon's). The bound, 8%, catches a change for the worse; the paper's split, next test,
+/// meets the uniform channel's 2%. The mass budget is held to round-off.
 #[test]
 fn an_open_channel_with_a_refined_middle_closes_its_budget() {
-    let src = case_with_zone("channel_open.toml");
+    let r = through_zone("pattern = \"square\"\nsplit_h = \"spacing\"\nmerge_h = \"spacing\"");
+    assert!(r.l2 < 0.08, "profile past the zone: L2 {:.4} (bound 8%: a known defect, see above)", r.l2);
+}
+
+/// The same channel and zone with the paper's split (a hexagon and a centre daughter, eps 0.4,
+/// daughters' h 0.9 of the mother's, merged h by kernel matching), whose split keeps the
+/// density field (`E` 1.7e-4 of `int W^2`, docs/refinement-study.md): the profile past the zone
+/// within the uniform channel's bound, 2% (measured 1.80%, against 0.63% uniform and 6.2% with
+/// the default split; inside the zone, x = 0.2 m, 1.06% against 3.7%); the channel no longer
+/// fills: the outflow to t = 5 within 2% of the inflow (measured 26.59 out against 26.70 in,
+/// -0.4%; default split -4.2%); and the fluid past the zone packs within 2% of its carried
+/// density (measured +1.1%; default split +5.3%, uniform channel -0.14%).
+#[test]
+fn the_papers_split_carries_the_parabola_through_a_zone() {
+    let r = through_zone(
+        "pattern = \"hex_centre\"\neps = 0.4\nalpha = 0.9\nsplit_h = \"alpha\"\nmerge_h = \"kernel\"\nr_merge = 0.4\nr_merge_max = 1.0",
+    );
+    assert!(r.l2 < 0.02, "profile past the zone: L2 {:.4} (bound 2%, the uniform channel's)", r.l2);
+    let gap = (r.mass_out - r.mass_in) / r.mass_in;
+    assert!(gap.abs() < 0.02, "mass in {}, out {} to t = 5 s", r.mass_in, r.mass_out);
+    assert!(r.packing.abs() < 0.02, "packing error past the zone {:.4} (bound 2%)", r.packing);
+}
+
+/// What [`through_zone`] measured.
+struct ThroughZone {
+    /// L2 of the time-averaged profile at x = 0.36 m over t in [4, 5] s against the parabola.
+    l2: f64,
+    /// Mass in and out to t = 5 s (kg/m).
+    mass_in: f64,
+    mass_out: f64,
+    /// [`downstream_packing_error`] at t = 5 s.
+    packing: f64,
+}
+
+/// The mean packing error (`sum_j m_j W_ij / rho_i - 1`, the registered field) of the fluid past
+/// x = 0.3 m: how much more mass the particles there pack than their carried density says.
+fn downstream_packing_error(sim: &vrsph::sim::Simulation) -> f64 {
+    let pe = sim.packing_error();
+    let p = &sim.parts;
+    let sel: Vec<usize> =
+        (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid && (0.3..=0.4).contains(&p.x[i].x)).collect();
+    sel.iter().map(|&i| pe[i]).sum::<f64>() / sel.len() as f64
+}
+
+/// Runs the open channel with the zone of [`case_with_zone`] and the given `[refinement]` body to
+/// t = 5 s; checks that particles split and merged and that the mass budget closes to round-off.
+fn through_zone(refinement: &str) -> ThroughZone {
+    let src = case_with_zone("channel_open.toml", refinement);
     let mut sim = src.scene.build(2);
     let (h, u) = (0.1, 0.1);
     let ys: Vec<f64> = (1..19).map(|k| (k as f64 + 0.5) * 0.005).collect();
@@ -183,29 +237,39 @@ fn an_open_channel_with_a_refined_middle_closes_its_budget() {
         num += (got - exact) * (got - exact);
         den += exact * exact;
     }
-    let l2 = (num / den).sqrt();
     let t = sim.total_refine;
     assert!(t.splits > 100 && t.merges > 100, "splits {}, merges {}", t.splits, t.merges);
-    assert!(l2 < 0.08, "profile past the zone: L2 {l2:.4} (bound 8%: a known defect, see above)");
     let st = &sim.open_state;
     let budget = (sim.diagnostics().mass - m0 - st.mass_in + st.mass_out) / m0;
     assert!(budget.abs() < 1e-12, "mass budget off by {budget:e}");
+    let r = ThroughZone {
+        l2: (num / den).sqrt(),
+        mass_in: st.mass_in,
+        mass_out: st.mass_out,
+        packing: downstream_packing_error(&sim),
+    };
+    eprintln!(
+        "through the zone: L2 {:.4}, in {:.3}, out {:.3}, packing error {:.4}",
+        r.l2, r.mass_in, r.mass_out, r.packing
+    );
+    r
 }
 
-/// The open channel with a zone at dx/2 over x in [0.13, 0.27] m, across the channel.
-fn case_with_zone(name: &str) -> vrsph::scene::SceneSource {
+/// The open channel with a zone at dx/2 over x in [0.13, 0.27] m, across the channel, and the
+/// given `[refinement]` body.
+fn case_with_zone(name: &str, refinement: &str) -> vrsph::scene::SceneSource {
     common::case_with(
         name,
-        r#"
+        &format!(
+            r#"
 [refinement]
-pattern = "square"
-split_h = "spacing"
-merge_h = "spacing"
+{refinement}
 [[zone]]
 shape = "box"
 min = [0.13, -0.01]
 max = [0.27, 0.11]
 dx = 0.0025
-"#,
+"#
+        ),
     )
 }

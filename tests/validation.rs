@@ -151,6 +151,26 @@ fn a_resolution_jump_in_the_tank_with_fickian_shifting() {
 }
 
 #[test]
+fn a_resolution_jump_in_the_tank_with_the_daughters_at_nine_tenths_of_h() {
+    // Lesson 1 as shipped (no shifting) but with the daughters' smoothing length 0.9 of their
+    // mother's (`split_h = alpha`, the paper's alpha; the square pattern at the lattice-filling
+    // eps 0.272; merged h by kernel matching) instead of half of it (the default, h from the
+    // spacing). Measured at t = 1 (release, 2 threads): pressure L2 1.10%, largest speed 0.030
+    // m/s, at 1.05 times the default split's wall time; the default split 11.3% and 0.15 m/s; the
+    // paper's hexagon 0.89% (2.4 times). The default split halves h across the jump and
+    // changes the kernel sum of the particles around each split without moving fluid, which the
+    // continuity equation then reads as an expansion (docs/open_boundaries.md, "A defect with
+    // refinement in a through-flow"). Tolerance: 2%, the Fickian run's above, which the default
+    // split misses fivefold.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("lessons").join("01_resolution_jump.toml");
+    let set = ["refinement.split_h=alpha", "refinement.alpha=0.9", "refinement.eps=0.272", "refinement.merge_h=kernel"];
+    let src = SceneSource::open(&path, &set.map(String::from)).unwrap_or_else(|e| panic!("{e}"));
+    let e = errors_at(&src, 1.0);
+    assert!(e["pressure_l2_rel"] < 0.02, "refined tank {}", e["pressure_l2_rel"]);
+    assert!(e["velocity_max"] < 0.1, "refined tank spurious speed {}", e["velocity_max"]);
+}
+
+#[test]
 fn taylor_green_with_a_refinement_zone() {
     // The shipped refined case (base 50 x 50, a zone asking for dx/2 over the central quarter;
     // cubic spline, Xu-Fickian shifting: Xu beta 1 in the bulk, Fickian A 5 next to the jump)

@@ -35,6 +35,12 @@ pub const FIELDS: &[FieldDecl] = &[
     FieldDecl { name: "level", unit: "1", help: "refinement level (0 = base resolution)", diverging: false },
     FieldDecl { name: "mass", unit: "kg/m", help: "particle mass", diverging: false },
     FieldDecl {
+        name: "packing_error",
+        unit: "1",
+        help: "sum_j m_j W(x_ij, hbar_ij) / rho - 1 (self, walls and buffers included): where the particles pack more (+) or less (-) mass than their carried density says; splits and merges leave it here",
+        diverging: true,
+    },
+    FieldDecl {
         name: "step_bin",
         unit: "1",
         help: "time-step bin k: the particle steps with 2^k times the finest dt (per-level stepping; 0 with one global step)",
@@ -64,6 +70,7 @@ impl Simulation {
             "density_error" => p.rho.iter().map(|r| r / eos.rho0 - 1.0).collect(),
             "level" => p.level.iter().map(|&l| l as f64).collect(),
             "mass" => p.m.clone(),
+            "packing_error" => self.packing_error(),
             "step_bin" => p.bin.iter().map(|&b| f64::from(b)).collect(),
             _ => return None,
         };
@@ -74,6 +81,33 @@ impl Simulation {
     /// (2D cross product `a x b = a_x b_y - a_y b_x`), fluid neighbours only; 0 on walls.
     pub fn vorticity(&self) -> Vec<f64> {
         (0..self.parts.len()).into_par_iter().with_min_len(256).map(|i| self.vorticity_of(i)).collect()
+    }
+
+    /// The packing error (1) of every slot: `sum_j m_j W(x_ij, hbar_ij) / rho_i - 1` over the
+    /// particle itself and every neighbour (walls and buffers too, as in the continuity
+    /// equation), `hbar_ij = (h_i + h_j)/2`; 0 on walls and buffers. The continuity equation
+    /// integrates the rate of that kernel sum, so along a particle's path between refinement
+    /// passes the two move together; a split or merge changes the sum around it without moving
+    /// any fluid, and the difference stays (docs/open_boundaries.md).
+    pub fn packing_error(&self) -> Vec<f64> {
+        let p = &self.parts;
+        let (dom, k) = (&self.params.domain, &self.params.kernel);
+        (0..p.len())
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|i| {
+                if p.kind[i] != Kind::Fluid {
+                    return 0.0;
+                }
+                let mut s = p.m[i] * k.w(0.0, p.h[i]);
+                for &j in self.nbrs.of(i) {
+                    let j = j as usize;
+                    let r = dom.delta(p.x[i], p.x[j]).length();
+                    s += p.m[j] * k.w(r, 0.5 * (p.h[i] + p.h[j]));
+                }
+                s / p.rho[i] - 1.0
+            })
+            .collect()
     }
 
     /// Vorticity (1/s) of one slot (see [`Simulation::vorticity`]).
