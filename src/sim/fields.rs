@@ -86,8 +86,8 @@ impl Simulation {
     /// The packing error (1) of every slot: `sum_j m_j W(x_ij, hbar_ij) / rho_i - 1` over the
     /// particle itself and every neighbour (walls and buffers too, as in the continuity
     /// equation), `hbar_ij = (h_i + h_j)/2`; 0 on walls and buffers. The continuity equation
-    /// integrates the rate of that kernel sum, so along a particle's path between refinement
-    /// passes the two move together; a split or merge changes the sum around it without moving
+    /// integrates the rate of that kernel sum (to first order in the density's variation), so
+    /// along a particle's path between refinement passes the two move together; a split or merge changes the sum around it without moving
     /// any fluid, and the difference stays (docs/open_boundaries.md).
     pub fn packing_error(&self) -> Vec<f64> {
         let p = &self.parts;
