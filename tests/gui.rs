@@ -324,8 +324,8 @@ fn the_packing_error_field_shows_where_splits_part_density_and_packing() {
     let src = vrsph::scene::SceneSource::open(&path, &[]).unwrap();
     let mut app = ExplorerApp::inline(src);
     app.step_inline(300);
-    let pe = app.snapshot().map(|s| s.error.clone());
-    assert!(pe.is_some_and(|e| e.is_none()), "the run failed");
+    let error = app.snapshot().map(|s| s.error.clone());
+    assert!(error.is_some_and(|e| e.is_none()), "the run failed");
     app.send(Command::SetField("packing_error".into()));
     let mut h = harness(app);
     h.run();
