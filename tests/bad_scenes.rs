@@ -278,16 +278,13 @@ fn bad_bodies_are_refused_where_they_are_written() {
 
 #[test]
 fn a_zone_no_particle_would_split_for_is_refused() {
-    // The paper's 7 daughters (with the default alpha h, the Wendland C2 masses): the lightest
-    // carries 0.114, so a base particle splits only beyond 1.02 x 0.6 / 0.114 = 5.35 times its
-    // target; a zone at half the spacing asks for 4 (it used to be accepted and to refine
-    // nothing). At 0.0216 m it asks for 5.36.
+    // The paper's 7 daughters with spacing h: the lightest carries 1/7, so a base particle
+    // splits only beyond 1.02 x 0.6 x 7 = 4.28 times its target; a zone at half the spacing asks
+    // for 4 (it used to be accepted and to refine nothing).
     let z = "[refinement]\npattern = \"hex_centre\"\n[[zone]]\nshape = \"box\"\nmin = [0.2, 0.2]\nmax = [0.4, 0.4]\ndx = 0.025\n[[block]]";
-    expect(("[[block]]", z), &["zone[0].dx", "no particle would split", "r_split = 5.353"]);
-    check(&GOOD.replacen("[[block]]", &z.replace("dx = 0.025", "dx = 0.0216"), 1)).unwrap();
-    // The default square + centre and the square split at half the spacing.
-    check(&GOOD.replacen("[[block]]", &z.replace("pattern = \"hex_centre\"", "pattern = \"square_centre\""), 1))
-        .unwrap();
+    expect(("[[block]]", z), &["zone[0].dx", "no particle would split", "r_split = 4.284"]);
+    check(&GOOD.replacen("[[block]]", &z.replace("dx = 0.025", "dx = 0.024"), 1)).unwrap();
+    // The default square pattern splits at half the spacing.
     check(&GOOD.replacen("[[block]]", &z.replace("pattern = \"hex_centre\"", "pattern = \"square\""), 1)).unwrap();
 }
 

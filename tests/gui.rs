@@ -314,7 +314,7 @@ fn split_lab_solves_the_published_masses_and_e_follows_eps() {
 
 #[test]
 fn the_packing_error_field_shows_where_splits_part_density_and_packing() {
-    // Lesson 1's tank with its zone (its square split that halves h), 300 steps in: the packing error (the
+    // Lesson 1's tank with its zone (the default split), 300 steps in: the packing error (the
     // kernel-summed density over the carried one) is drawn with the diverging map, both signs
     // present. Looked at (the PNG saved below): red along the zone's rim, where the fine
     // particles next to the coarse ones pack more than their density says; a fainter blue ring

@@ -151,14 +151,9 @@ u = 1.0
 
 #[test]
 fn zone_on_and_off_twenty_times() {
-    // The square with daughters' and merged h from the spacing (the default until 2026-12-21):
-    // h/dx stays 1.3 and the neighbour count near 21 (measured: at most 37 with the coarse
-    // neighbours of fine ones).
-    cycles(zone_case_with("pattern = \"square\"\nsplit_h = \"spacing\"\nmerge_h = \"spacing\"\n"), 1.25, 1.35, 60);
-    // The default (square + centre, h = 0.9 h_mother, kernel-matched merges): h/dx 0.9 x 1.3 /
-    // sqrt(lambda) = 2.0 (centre) to 2.8 (vertices) after a split; over twenty cycles it
-    // stays at most 2.88, with at most 100 neighbours (measured). Bounds 3.2 and 130.
-    cycles(zone_case_with(""), 1.0, 3.2, 130);
+    // The defaults (square, daughters' and merged h from the spacing): h/dx stays 1.3 and the
+    // neighbour count near 21 (measured: at most 37 with the coarse neighbours of fine ones).
+    cycles(zone_case_with(""), 1.25, 1.35, 60);
     // The paper's h = alpha h_mother and kernel-matched merges: h/dx 0.9 x 1.3 /
     // sqrt(lambda_min) = 3.46 after a split; over twenty cycles it levels off at 3.85 with at
     // most 168 neighbours (measured from cycle 7 on; 3.70 and 134 when a pass ran every step,
@@ -349,23 +344,10 @@ fn refinement_under_stress() {
     // steps; then every zone off. Checked every 100 steps: the fluid mass exact to round-off
     // (a split or merge conserves mass exactly), every state value finite, the count bounded,
     // and the mass ratio of any two neighbours below 2 / lambda_min (one split of the lightest
-    // daughter, times a merged pair: 8 for the square with equal masses), the bound the zone
-    // cycles above hold (measured 4.01 with that square; at most 12 668 particles, 7.9 times the base, with the dx/8
+    // daughter, times a merged pair: 8 for the default square), the bound the zone cycles
+    // above hold (measured 4.01; at most 12 668 particles, 7.9 times the base, with the dx/8
     // zone's bands). After the zones are gone the count comes back to near the base (below).
-    // With the default split (square + centre, unequal daughters: 0.17 at the vertices, 0.32
-    // at the centre) the pairs merge unequal masses, and the ratio exceeds 2 / lambda_min
-    // (11.7): measured 11.73, at most 9 941 particles; held below the zone cycles' 18. Its
-    // unequal masses also leave more particles in the hysteresis band when the zones are gone:
-    // measured 2 199 (1.37 n0), masses 0.31 to 1.14 of the target; bound 1.5 n0.
-    stress("pattern = \"square\"\nsplit_h = \"spacing\"\nmerge_h = \"spacing\"\n", |lambda_min| 2.0 / lambda_min, 1.2);
-    stress("", |_| 18.0, 1.5);
-}
-
-/// [`refinement_under_stress`] with the given `[refinement]` body; `bound(lambda_min)` is the
-/// largest neighbour mass ratio allowed, `after` the most particles, over the base count, left
-/// 600 steps after the zones are switched off.
-fn stress(refinement: &str, bound: fn(f64) -> f64, after: f64) {
-    let src = zone_case_with(refinement);
+    let src = zone_case_with("");
     let mut sim = src.scene.build(2);
     let m0 = sim.diagnostics().mass;
     let n0 = sim.parts.fluid_count();
@@ -413,7 +395,7 @@ fn stress(refinement: &str, bound: fn(f64) -> f64, after: f64) {
     }
     eprintln!("under stress: at most {max_n} particles (base {n0}), neighbour mass ratio {max_ratio:.2}");
     assert!(max_n > n0 && max_n < 10 * n0, "{max_n} particles against {n0} (measured 7.9 n0)");
-    assert!(max_ratio < bound(lambda_min), "neighbour mass ratio {max_ratio} >= {}", bound(lambda_min));
+    assert!(max_ratio < 2.0 / lambda_min, "neighbour mass ratio {max_ratio} >= {}", 2.0 / lambda_min);
     for z in sim.zones_mut().unwrap().iter_mut() {
         z.enabled = false;
     }
@@ -429,8 +411,8 @@ fn stress(refinement: &str, bound: fn(f64) -> f64, after: f64) {
     // merged mass stays below r_merge_max = 1.2: a quarter or a half whose neighbours are all
     // above 0.6 stays (the hysteresis band, by design). Measured: 1 842 particles (1.15 n0)
     // 600 steps after, still 1 834 after 3 000; masses 0.25 to 1.13 of the target.
-    assert!(n >= n0 && (n as f64) < after * n0 as f64, "{n} particles against the base {n0}");
-    assert!(lo >= 0.8 * lambda_min && hi <= 1.2, "masses {lo} to {hi} of the target after the zones");
+    assert!(n >= n0 && (n as f64) < 1.2 * n0 as f64, "{n} particles against the base {n0}");
+    assert!(lo >= 0.2 && hi <= 1.2, "masses {lo} to {hi} of the target after the zones");
 }
 
 #[test]

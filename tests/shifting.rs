@@ -161,8 +161,8 @@ fn check_two_resolution(h_ratio: f64, bounds: &[(ShiftModel, f64)]) {
 #[test]
 fn two_resolution_lattice_bulk_still_interface_push_bounded() {
     // The mass jumps by 4 across the interface. The smoothing length jumps by 0.9, as after the
-    // paper's split (h_k = alpha h, alpha = 0.9; the default split since 2026-12-21), which
-    // keeps h nearly continuous while the mass drops. Acceptance: the bulk of each half does not move at all (symmetry), and the
+    // paper's split (h_k = alpha h, alpha = 0.9), which keeps h nearly continuous while the
+    // mass drops. Acceptance: the bulk of each half does not move at all (symmetry), and the
     // push at the interface is below what a 10% disorder of the lattice produces with the same
     // model: a fifth of it for the Fickian model (measured: 0.086). For the Xu model the bound is
     // all of it (measured: 0.82; its 1/r^2 pair term is dominated by the nearest, unequal

@@ -135,24 +135,38 @@ fn shifting_does_not_lift_a_free_surface() {
 }
 
 #[test]
-fn the_refined_tank_stays_hydrostatic_with_the_default_split() {
+fn a_resolution_jump_in_the_tank_with_fickian_shifting() {
+    // Lesson 1: the shipped tank with a zone at dx/2 over [0.1, 0.3]^2, here with Fickian
+    // shifting (A = 10, tangential at the surface), to t = 1 (the tank's end). Measured:
+    // pressure L2 1.08% at t = 1 (mean of the metrics rows over [0.5, 1] s 1.34%, largest
+    // 2.19%: the jump keeps an acoustic oscillation going); without shifting 11-16%, with
+    // `surface = fill` 9.9% (the surface lifted). The uniform tank's bound (1%) is not met at
+    // every instant; the tolerance, 2%, holds the tenfold gain and fails for either defect.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("lessons").join("01_resolution_jump.toml");
+    let src = SceneSource::open(&path, &["physics.shifting.model=fickian".into(), "physics.shifting.a=10".into()])
+        .unwrap_or_else(|e| panic!("{e}"));
+    let e = errors_at(&src, 1.0);
+    assert!(e["pressure_l2_rel"] < 0.02, "refined tank {}", e["pressure_l2_rel"]);
+    assert!(e["velocity_max"] < 0.1, "refined tank spurious speed {}", e["velocity_max"]);
+}
+
+#[test]
+fn the_refined_tank_stays_hydrostatic_with_the_papers_h_rule() {
     // cases/hydrostatic_tank_refined.toml: the shipped tank with a zone at dx/2 over
-    // [0.1, 0.3]^2, split with the defaults (square + centre, daughters at 0.9 of their
-    // mother's h, kernel-matched merges; the file writes them out and this test checks that
-    // they are the code's defaults), Fickian shifting A 10 (tangential at the surface), to
-    // t = 1 s (its end). Measured (release, 2 threads, 44 s): pressure L2 at most 0.95% over
+    // [0.1, 0.3]^2, split on the square + centre with the daughters at 0.9 of their mother's h
+    // (the paper's rule) and kernel-matched merges, Fickian shifting A 10 (tangential at the
+    // surface), to t = 1 s (its end). Measured (release, 2 threads, 44 s): pressure L2 at most 0.95% over
     // the metrics rows of [0.1, 1] s (mean 0.4-0.7% per quarter second), 0.66% at t = 1, the
     // largest speed 0.021 m/s at the end; the uniform tank reaches 1.8% in its start-up
-    // oscillation. Without shifting 0.60% at t = 1 but up to 1.5% over [0.1, 0.6] s; the
-    // previous default split (square, h from the spacing, half the mother's h) with the same
-    // shifting 1.0-1.8% per half second, and without shifting 11.3% (lesson 1). Tolerances:
+    // oscillation. Without shifting 0.60% at t = 1 but up to 2.0% over [0.1, 0.6] s; the
+    // default split (square, h from the spacing, half the mother's h) with the same shifting
+    // up to 2.2% (the lesson 1 test below), and without shifting 11.3% (lesson 1). Tolerances:
     // the uniform tank's bound, 1%, at every metrics row after the first 0.1 s (the start-up's
     // settling, when the uniform tank itself is above it), and 0.04 m/s for the speed, its
     // bound too.
     let src = case("hydrostatic_tank_refined.toml", &[]);
     let rf = src.scene.refinement.clone().expect("refinement");
-    let d = vrsph::scene::RefinementCfg::default();
-    assert_eq!((rf.pattern, rf.split_h, rf.merge_h, rf.alpha), (d.pattern, d.split_h, d.merge_h, d.alpha));
+    assert_eq!(rf.split_h, vrsph::sim::refinement::split::SplitH::Alpha);
     let csv = std::env::temp_dir().join(format!("vrsph_refined_tank_{}.csv", std::process::id()));
     let out = run(&src, &RunOptions { until: Some(1.0), threads: 2, metrics: Some(csv.clone()), ..Default::default() })
         .expect("run");

@@ -23,12 +23,11 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "snake_case")]
 pub enum MergeH {
     /// Kernel matching at the merged position (the paper): about 1.1 h for neighbours. Paired
-    /// with the paper's split h it keeps the merged particle's h close to its neighbours'. The
-    /// default, paired with the default split (daughters' h = alpha h).
-    #[default]
+    /// with the paper's split h it keeps the merged particle's h close to its neighbours'.
     Kernel,
-    /// `h_M = (h/dx) sqrt(m_M/rho_M)`: h/dx stays constant. Paired with daughters' h from the
-    /// spacing.
+    /// `h_M = (h/dx) sqrt(m_M/rho_M)`: h/dx stays constant. The default, paired with the
+    /// default split (daughters' h from the spacing).
+    #[default]
     Spacing,
 }
 

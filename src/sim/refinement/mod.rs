@@ -14,14 +14,12 @@
 //! the other's closest candidate (so each particle merges at most once per pass). Hysteresis:
 //! a split's lightest daughter has `R >= lambda_min r_split`, which must be at least `r_merge`,
 //! or daughters would merge straight back; scene validation enforces it. Coarsening goes by
-//! pairs, so daughters of mass `m/4` (the square split) come back as `m/2` then `m`:
+//! pairs, so daughters of mass `m/4` (the default square split) come back as `m/2` then `m`:
 //! `r_merge` must exceed 1/2 for the halves to merge again, and `r_merge_max` must let their
-//! pair (1.0) through. Defaults: `r_merge` 0.6, `r_merge_max` 1.2, so for the square
-//! `r_split` = 1.02 x 0.6 / 0.25 = 2.45 (a zone splits particles once it asks for `dx / 1.57`
-//! or finer) and for the default square + centre, whose vertex daughters carry about 0.17 of
-//! the mass, about 3.6 (`dx / 1.9`). (With the paper's hexagon, `lambda_min` 0.114, the band
-//! is 8.9 wide and the scene must set `r_merge = 0.4`, `r_merge_max = 1.0` for a zone at dx/2
-//! to split.)
+//! pair (1.0) through. Defaults: `r_merge` 0.6, `r_merge_max` 1.2, so `r_split` = 1.02 x 0.6 /
+//! 0.25 = 2.45: a zone splits particles once it asks for `dx / 1.57` or finer. (With the
+//! paper's hexagon, `lambda_min` 0.114, the band is 8.9 wide and the scene must set
+//! `r_merge = 0.4`, `r_merge_max = 1.0` for a zone at dx/2 to split.)
 
 pub mod lab;
 pub mod merge;

@@ -24,17 +24,13 @@ use serde::{Deserialize, Serialize};
 pub enum Pattern {
     /// Six vertices of a hexagon plus a centre daughter (the authors' 2D choice, the reference).
     HexCentre,
-    /// Four vertices of a square plus a centre daughter. The default (with the paper's
-    /// daughters' h, `alpha h`, and kernel-matched merges): a split keeps its mother's density
-    /// field (E 2e-4 of `int W^2`), so refinement in a through-flow or a tank at rest neither
-    /// overpacks nor stirs the fluid (docs/refinement-study.md), and, unlike the hexagon, a
-    /// zone at half the base spacing splits (the lightest daughter carries 0.17 of the mass).
-    #[default]
+    /// Four vertices of a square plus a centre daughter.
     SquareCentre,
-    /// Four vertices of a square. At `eps h = dx sqrt(2)/4` with the daughters' h from the
-    /// spacing it turns a lattice into the lattice of half the spacing exactly; the cheapest
-    /// split, and the one whose added error on Poiseuille flow along the jump is negligible
-    /// (the shipped refined cases use it).
+    /// Four vertices of a square. The default (with daughters' h from the spacing): at
+    /// `eps h = dx sqrt(2)/4` it turns a lattice into the lattice of half the spacing exactly;
+    /// the refinement study (docs/refinement-study.md) found it the only configuration whose
+    /// added error on Poiseuille flow is negligible, at half the cost of the paper's hexagon.
+    #[default]
     Square,
 }
 
@@ -81,12 +77,11 @@ impl Pattern {
 pub enum SplitH {
     /// `h_k = alpha h` (the paper): the split weights are solved for this h, and the summation
     /// density of a single split matches the mother's (E ~ 1e-4); the price is h/dx of 3.3
-    /// and ~120 neighbours after a hexagonal split (86 after the default square + centre).
-    /// The default.
-    #[default]
+    /// and ~120 neighbours after a hexagonal split.
     Alpha,
     /// `h_k = (h/dx) sqrt(m_k/rho)`: h/dx and the neighbour count stay constant; the weights
-    /// take equal masses ([`SplitRule::solve_for`]).
+    /// take equal masses ([`SplitRule::solve_for`]). The default.
+    #[default]
     Spacing,
 }
 
