@@ -155,15 +155,15 @@ fn the_refined_tank_stays_hydrostatic_with_the_papers_h_rule() {
     // cases/hydrostatic_tank_refined.toml: the shipped tank with a zone at dx/2 over
     // [0.1, 0.3]^2, split on the square + centre with the daughters at 0.9 of their mother's h
     // (the paper's rule) and kernel-matched merges, Fickian shifting A 10 (tangential at the
-    // surface), to t = 1 s (its end). Measured (release, 2 threads, 44 s): pressure L2 at most 0.95% over
-    // the metrics rows of [0.1, 1] s (mean 0.4-0.7% per quarter second), 0.66% at t = 1, the
-    // largest speed 0.021 m/s at the end; the uniform tank reaches 1.8% in its start-up
-    // oscillation. Without shifting 0.60% at t = 1 but up to 2.0% over [0.1, 0.6] s; the
-    // default split (square, h from the spacing, half the mother's h) with the same shifting
-    // up to 2.2% (the lesson 1 test below), and without shifting 11.3% (lesson 1). Tolerances:
-    // the uniform tank's bound, 1%, at every metrics row after the first 0.1 s (the start-up's
-    // settling, when the uniform tank itself is above it), and 0.04 m/s for the speed, its
-    // bound too.
+    // surface), to t = 1 s (its end). Measured (release, 2 threads, 44 s): pressure L2 at most
+    // 0.95% over the metrics rows of [0.1, 1] s (mean 0.4-0.7% per quarter second), 0.66% at t = 1,
+    // the largest speed 0.021 m/s at the end; the uniform tank reaches 1.8% in its start-up
+    // oscillation. Without shifting 0.60% at t = 1 but up to 2.0% over [0.1, 0.6] s; the default
+    // split (square, h from the spacing, half the mother's h) with the same shifting up to 3.4% over
+    // [0.1, 1] s (1.08% at t = 1, the lesson 1 test above), and without shifting 11.3% (lesson 1).
+    // Tolerances: the uniform tank's bound, 1%, at every metrics row after the first 0.1 s (the
+    // start-up's settling, when the uniform tank itself is above it), and 0.04 m/s for the speed,
+    // its bound too.
     let src = case("hydrostatic_tank_refined.toml", &[]);
     let rf = src.scene.refinement.clone().expect("refinement");
     assert_eq!(rf.split_h, vrsph::sim::refinement::split::SplitH::Alpha);
