@@ -167,25 +167,19 @@ fn the_refined_tank_stays_hydrostatic_with_the_papers_h_rule() {
     let src = case("hydrostatic_tank_refined.toml", &[]);
     let rf = src.scene.refinement.clone().expect("refinement");
     assert_eq!(rf.split_h, vrsph::sim::refinement::split::SplitH::Alpha);
-    let csv = std::env::temp_dir().join(format!("vrsph_refined_tank_{}.csv", std::process::id()));
-    let out = run(&src, &RunOptions { until: Some(1.0), threads: 2, metrics: Some(csv.clone()), ..Default::default() })
-        .expect("run");
+    let dir = tempfile::tempdir().unwrap();
+    let metrics = dir.path().join("m.csv");
+    let out =
+        run(&src, &RunOptions { until: Some(1.0), threads: 2, metrics: Some(metrics.clone()), ..Default::default() })
+            .expect("run");
     let s = &out.summary;
     assert!(s.stable, "{:?}", s.error);
     assert!(s.mass_rel_drift.abs() < 1e-12);
-    let text = std::fs::read_to_string(&csv).expect("metrics");
-    let _ = std::fs::remove_file(&csv);
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().expect("header").split(',').collect();
-    let col = |name: &str| head.iter().position(|c| *c == name).unwrap_or_else(|| panic!("no column {name}"));
-    let (ct, cp) = (col("time"), col("pressure_l2_rel"));
-    let rows: Vec<(f64, f64)> = lines
-        .map(|l| {
-            let f: Vec<f64> = l.split(',').map(|x| x.parse().expect("number")).collect();
-            (f[ct], f[cp])
-        })
-        .filter(|&(t, _)| t >= 0.1)
-        .collect();
+    let csv = Csv::read(&metrics);
+    let (ct, cp) = (csv.col("time"), csv.col("pressure_l2_rel"));
+    let all: Vec<(f64, f64)> = csv.rows.iter().map(|r| (r[ct], r[cp])).collect();
+    assert!(all.iter().all(|&(t, p)| t.is_finite() && p.is_finite()), "a metrics row is not a number");
+    let rows: Vec<(f64, f64)> = all.into_iter().filter(|&(t, _)| t >= 0.1).collect();
     assert!(rows.len() > 50, "{} rows", rows.len());
     let worst = rows.iter().cloned().fold((0.0, 0.0), |a, r| if r.1 > a.1 { r } else { a });
     let e = s.errors.as_ref().expect("errors");

@@ -87,8 +87,9 @@ impl Simulation {
     /// particle itself and every neighbour (walls and buffers too, as in the continuity
     /// equation), `hbar_ij = (h_i + h_j)/2`; 0 on walls and buffers. The continuity equation
     /// integrates the rate of that kernel sum (to first order in the density's variation), so
-    /// along a particle's path between refinement passes the two move together; a split or merge changes the sum around it without moving
-    /// any fluid, and the difference stays (docs/open_boundaries.md).
+    /// along a particle's path between refinement passes the two move together; a split or
+    /// merge changes the sum around it without moving any fluid, and the difference stays
+    /// (docs/open_boundaries.md).
     pub fn packing_error(&self) -> Vec<f64> {
         let p = &self.parts;
         let (dom, k) = (&self.params.domain, &self.params.kernel);
@@ -99,7 +100,7 @@ impl Simulation {
                 if p.kind[i] != Kind::Fluid {
                     return 0.0;
                 }
-                let mut s = p.m[i] * k.w(0.0, p.h[i]);
+                let mut s = p.m[i] * k.w0(p.h[i]);
                 for &j in self.nbrs.of(i) {
                     let j = j as usize;
                     let r = dom.delta(p.x[i], p.x[j]).length();

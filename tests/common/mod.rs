@@ -163,3 +163,27 @@ fn scaled_refined(src: SceneSource, k: f64) -> SceneSource {
         s.zones[0].dx = 0.01 * k;
     })
 }
+
+/// A metrics (or probe) CSV file read back: its header's column names and its rows, each value
+/// parsed as a number (`NaN` where a cell is not one).
+pub struct Csv {
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Csv {
+    /// Reads `path`; panics with the path when it cannot be read or has no header.
+    pub fn read(path: &std::path::Path) -> Csv {
+        let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut lines = text.lines();
+        let header = lines.next().unwrap_or_else(|| panic!("{}: no header", path.display()));
+        let header = header.split(',').map(String::from).collect();
+        let rows = lines.map(|l| l.split(',').map(|v| v.parse().unwrap_or(f64::NAN)).collect()).collect();
+        Csv { header, rows }
+    }
+
+    /// The index of column `name`; panics when there is none.
+    pub fn col(&self, name: &str) -> usize {
+        self.header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"))
+    }
+}
