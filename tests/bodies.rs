@@ -409,3 +409,60 @@ fn a_fixed_body_is_drawn_and_measured_about_its_centre() {
     let c = now[0].outline.iter().fold(DVec2::ZERO, |a, p| a + *p) / n;
     assert!((c - DVec2::new(0.2, 0.2)).length() < 1e-9, "outline centred at {c}");
 }
+
+/// Walls take the suction the fluid has: in a closed box of fluid at rest under a uniform
+/// pressure of -50 Pa (no gravity), every wall particle with fluid neighbours carries -50 Pa
+/// after a step (Adami's extrapolation of a uniform field is exact), unless the scene floors
+/// the wall pressure (`fluid.wall_pressure_floor`), when it carries the floor. Schafer-Turek
+/// 2D-2 lost most of its lift to a floor at 0 (docs/open_boundaries.md).
+#[test]
+fn walls_take_the_fluids_suction_unless_floored() {
+    let text = r#"version = 1
+name = "suction"
+[domain]
+min = [0.0, 0.0]
+max = [0.2, 0.2]
+[fluid]
+rho0 = 1000.0
+u_max = 1.0
+[resolution]
+dx = 0.01
+[time]
+end = 1.0
+[[block]]
+min = [0.0, 0.0]
+max = [0.2, 0.2]
+[[wall]]
+shape = "container"
+min = [0.0, 0.0]
+max = [0.2, 0.2]
+"#;
+    let wall_pressures = |text: &str| {
+        let mut sim = scene(text).scene.build(1);
+        let eos = sim.params.eos;
+        for i in 0..sim.parts.len() {
+            if sim.parts.kind[i] == Kind::Fluid {
+                sim.parts.rho[i] = eos.density(-50.0);
+            }
+        }
+        sim.step().expect("stable");
+        let p = &sim.parts;
+        // The wall particles of the first layer (within dx of the fluid).
+        (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Wall)
+            .filter(|&i| {
+                let x = p.x[i];
+                x.x > -0.01 && x.x < 0.21 && x.y > -0.01 && x.y < 0.21
+            })
+            .map(|i| p.p[i])
+            .collect::<Vec<f64>>()
+    };
+    let free = wall_pressures(text);
+    assert!(free.len() > 40, "{} first-layer wall particles", free.len());
+    for p in &free {
+        assert!((p + 50.0).abs() < 0.5, "a wall particle at {p} Pa next to fluid at -50 Pa");
+    }
+    let floored = wall_pressures(&text.replace("u_max = 1.0", "u_max = 1.0\nwall_pressure_floor = 0.0"));
+    assert_eq!(floored.len(), free.len());
+    assert!(floored.iter().all(|&p| p == 0.0), "floored at 0: {floored:?}");
+}

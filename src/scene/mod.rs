@@ -806,6 +806,7 @@ impl Scene {
         SimParams {
             kernel: Kernel::new(self.resolution.kernel),
             eos: self.eos(),
+            wall_p_floor: self.fluid.wall_pressure_floor,
             nu: self.physics.viscosity.as_ref().map(|v| v.nu),
             body_force: self.physics.body_force.as_ref().map(|b| DVec2::new(b.x, b.y)),
             xi: self.physics.density_diffusion.as_ref().map(|d| d.xi),

@@ -218,6 +218,16 @@ pub const PARAMS: &[ParamDecl] = &[
         set: |s, v| s.fluid.background_pressure = real(v),
     },
     ParamDecl {
+        key: "fluid.wall_pressure_floor",
+        unit: "Pa",
+        kind: r(-1e9, 1e9),
+        help: "lowest pressure a wall particle takes (absent: none); 0 keeps walls from pulling a free surface's particles, but cuts off suction on bodies",
+        live: false,
+        on: None,
+        get: |s| s.fluid.wall_pressure_floor.map(ParamValue::Real),
+        set: |s, v| s.fluid.wall_pressure_floor = Some(real(v)),
+    },
+    ParamDecl {
         key: "resolution.dx",
         unit: "m",
         kind: r(1e-7, 1e3),

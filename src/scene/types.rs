@@ -93,6 +93,13 @@ pub struct FluidCfg {
     /// Background pressure added to the equation of state (Pa).
     #[serde(default)]
     pub background_pressure: f64,
+    /// The lowest pressure a wall particle's extrapolation may give (Pa, on the equation of
+    /// state's scale, background included); absent: none, Adami et al.'s extrapolation as
+    /// published. A floor at 0 keeps a wall from pulling a free surface's particles onto it;
+    /// in a flow whose pressure is a gauge pressure (a channel with its outlet at 0, a closed
+    /// box) it cuts off every suction on the walls and bodies.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_pressure_floor: Option<f64>,
 }
 
 fn default_gamma() -> f64 {

@@ -8,6 +8,11 @@
 //! v~_w  = sum_f v_f W_wf / sum_f W_wf,   v^_w = 2 v_w - v~_w                            (no-slip, eq. 22-23)
 //! ```
 //!
+//! The pressure is floored where the scene asks (`fluid.wall_pressure_floor`), nowhere by
+//! default: a floor at 0 in a flow whose pressure is a gauge pressure (a channel with its
+//! outlet at 0) removed the suction on most of a cylinder's surface (54 of its 66 wall
+//! particles at the floor in Schafer-Turek 2D-2 at t = 1.6 s) and with it most of the lift.
+//!
 //! `W_wf = W(r_wf, h_w)`. The prescribed wall velocity `v_w` enters the continuity equation
 //! (no penetration), the extrapolated `v^_w` the viscous term (no slip). A wall with no fluid
 //! neighbour keeps `p = p_b`, `rho = rho0`, `v^ = v_w`.
@@ -21,14 +26,16 @@ use glam::DVec2;
 use rayon::prelude::*;
 
 /// Updates `p`, `rho_eval` and `v_eval` of every wall particle from the fluid's evaluation state.
-/// `g` is the body force (m/s^2), `accel(group, x)` the acceleration of the wall particle of
+/// `floor` is the lowest wall pressure (Pa; `None`: none), `g` the body force (m/s^2), `accel(group, x)` the acceleration of the wall particle of
 /// `group` at `x` (m/s^2; zero for fixed and uniformly moving walls).
+#[allow(clippy::too_many_arguments)]
 pub fn extrapolate_walls(
     parts: &mut Particles,
     nbrs: &NeighborList,
     domain: &Domain,
     kernel: &Kernel,
     eos: &Tait,
+    floor: Option<f64>,
     g: DVec2,
     accel: &(dyn Fn(u16, DVec2) -> DVec2 + Sync),
 ) {
@@ -50,7 +57,8 @@ pub fn extrapolate_walls(
                 sv += v_f[j] * w;
             }
             if sw > 0.0 {
-                let p = ((sp + (g - accel(group[i], x[i])).dot(srx)) / sw).max(0.0);
+                let p = (sp + (g - accel(group[i], x[i])).dot(srx)) / sw;
+                let p = floor.map_or(p, |f| p.max(f));
                 (i, p, eos.density(p), 2.0 * v[i] - sv / sw)
             } else {
                 (i, eos.p_background, eos.rho0, v[i])

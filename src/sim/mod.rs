@@ -45,6 +45,9 @@ pub struct SimParams {
     pub kernel: Kernel,
     /// Equation of state (restart).
     pub eos: Tait,
+    /// The lowest pressure a wall particle takes (Pa, the equation of state's scale); `None`:
+    /// none (restart).
+    pub wall_p_floor: Option<f64>,
     /// Kinematic viscosity (m^2/s); `None`: no viscous term (live).
     pub nu: Option<f64>,
     /// Body force (m/s^2); `None`: none (live).
@@ -420,6 +423,7 @@ impl Simulation {
             &self.params.domain,
             &self.params.kernel,
             &eos,
+            self.params.wall_p_floor,
             self.params.body_force.unwrap_or(DVec2::ZERO),
             &wall_accel,
         );
