@@ -26,8 +26,9 @@ use glam::DVec2;
 use rayon::prelude::*;
 
 /// Updates `p`, `rho_eval` and `v_eval` of every wall particle from the fluid's evaluation state.
-/// `floor` is the lowest wall pressure (Pa; `None`: none), `g` the body force (m/s^2), `accel(group, x)` the acceleration of the wall particle of
-/// `group` at `x` (m/s^2; zero for fixed and uniformly moving walls).
+/// `floor` is the lowest wall pressure (Pa; `None`: none), `g` the body force (m/s^2),
+/// `accel(group, x)` the acceleration of the wall particle of `group` at `x` (m/s^2; zero for
+/// fixed and uniformly moving walls).
 #[allow(clippy::too_many_arguments)]
 pub fn extrapolate_walls(
     parts: &mut Particles,
