@@ -189,11 +189,23 @@ fn a_probe_that_follows_a_body_reports_the_documented_probes_block() {
 #[test]
 fn a_body_case_reports_the_documented_bodies_block_and_metrics_columns() {
     let (s, m) = run_with_summary_and_metrics(&["cases/moving_square.toml", "--steps", "20", "--quiet"]);
-    let keys = ["name", "cd_mean", "cd_rms", "cl_mean", "cl_amplitude", "strouhal", "average_from", "average_to"];
+    let keys = [
+        "name",
+        "cd_mean",
+        "cd_rms",
+        "cl_mean",
+        "cl_amplitude",
+        "strouhal",
+        "cd_max_fit",
+        "cl_max_fit",
+        "cl_amplitude_fit",
+        "average_from",
+        "average_to",
+    ];
     let b = documented_single_entry(&s, "bodies", &keys);
     assert_eq!(b["name"], "square");
     // 20 steps end long before the window (t >= 5 s): no means yet, and null says so.
-    assert!(b["cd_mean"].is_null() && b["strouhal"].is_null(), "{b}");
+    assert!(b["cd_mean"].is_null() && b["strouhal"].is_null() && b["cd_max_fit"].is_null(), "{b}");
     let header = m.lines().next().unwrap();
     assert!(header.ends_with(",body.square.fx,body.square.fy,body.square.cd,body.square.cl"), "{header}");
 }

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use vrsph::sweep::plot::{PlotData, Point};
+use vrsph::sweep::plot::{Against, PlotData, Point};
 use vrsph::sweep::table::{Row, STATUS_OK, STATUS_REFUSED, STATUS_UNSTABLE};
 use vrsph::sweep::{Sweep, SweepOptions, run_sweep};
 
@@ -86,6 +86,8 @@ fn bad_sweep_files_are_refused_with_their_location() {
         ("[[config]]\nname = \"a\"\n[[config]]\nname = \"a\"\n", "sweep.toml:4:", "appears twice"),
         ("[[config]]\nname = \"a\"\nrefinement = true\n", "sweep.toml:2:", "refinement = true"),
         ("reference = \"zz\"\n[[config]]\nname = \"a\"\n", "sweep.toml", "reference `zz`"),
+        ("reference = \"a\"\nreference_value = 1.0\n[[config]]\nname = \"a\"\n", "sweep.toml", "give one"),
+        ("reference_value = 0.0\n[[config]]\nname = \"a\"\n", "sweep.toml", "nonzero"),
         ("[grid]\n\"time.cfl\" = []\n", "sweep.toml", "at least one value"),
         ("[grid]\n\"time.cfl\" = [[1]]\n", "sweep.toml", "expected numbers or names"),
         ("until = \"soon\"\n[[config]]\nname = \"a\"\n", "sweep.toml:2:", "invalid type"),
@@ -191,11 +193,19 @@ fn errors_are_measured_against_the_reference_row() {
         r
     };
     let rows = [row("fine", "100", "2.0"), row("refined", "10", "2.1"), row("coarse", "1", "2.5")];
-    let d = PlotData::new(&rows, "body.c.cd_mean", Some("fine"), "t");
+    let d = PlotData::new(&rows, "body.c.cd_mean", Against::Row("fine"), "t");
     assert_eq!(d.reference, Some(("fine".into(), 100.0)));
     let e: Vec<(String, f64)> = d.points.iter().map(|p| (p.name.clone(), p.error)).collect();
     assert_eq!(e.len(), 2);
     assert!((e[0].1 - 0.05).abs() < 1e-12 && (e[1].1 - 0.25).abs() < 1e-12, "{e:?}");
+    // Against a benchmark's value every row is a point, the fine one too.
+    let d = PlotData::new(&rows, "body.c.cd_mean", Against::Value(2.2), "t");
+    assert_eq!(d.reference, None);
+    let e: Vec<f64> = d.points.iter().map(|p| p.error).collect();
+    assert_eq!(e.len(), 3);
+    for (got, want) in e.iter().zip([0.2 / 2.2, 0.1 / 2.2, 0.3 / 2.2]) {
+        assert!((got - want).abs() < 1e-12, "{e:?}");
+    }
 }
 
 #[test]

@@ -28,6 +28,15 @@ pub struct BodySummary {
     /// `C_L` does not oscillate (amplitude below 0.01, fewer than two periods in the window, or a
     /// spectral peak whose sinusoid has less than half the amplitude: noise).
     pub strouhal: Option<f64>,
+    /// The largest `C_D` of the periodic fit: the window's rows fitted by least squares to a
+    /// mean and the first four harmonics of the lift frequency (the one behind `strouhal`), its
+    /// maximum over a period. The benchmark's "C_D max" of a periodic flow, without the
+    /// acoustic noise of a weakly compressible run that `cd_max` keeps. Null when `strouhal` is.
+    pub cd_max_fit: Option<f64>,
+    /// The largest `C_L` of the same fit of `C_L` (null when `strouhal` is).
+    pub cl_max_fit: Option<f64>,
+    /// Half the peak-to-peak of the fitted `C_L` (null when `strouhal` is).
+    pub cl_amplitude_fit: Option<f64>,
     /// Start of the window (s).
     pub average_from: f64,
     /// End of the window: the run's end (s).
@@ -119,10 +128,10 @@ impl BodyLog {
                     rows.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, r| (a.0.min(r.2), a.1.max(r.2)));
                 let cl_amplitude = (!rows.is_empty()).then_some(0.5 * (hi - lo));
                 let cd_max = rows.iter().map(|r| r.1).reduce(f64::max);
-                let strouhal = cl_amplitude
-                    .filter(|&a| a >= 0.01)
-                    .and_then(|_| dominant_frequency(rows))
-                    .map(|f| f * b.d_ref / b.u_ref);
+                let freq = cl_amplitude.filter(|&a| a >= 0.01).and_then(|_| dominant_frequency(rows));
+                let strouhal = freq.map(|f| f * b.d_ref / b.u_ref);
+                let cd_fit = freq.and_then(|f| periodic_fit(rows, |r| r.1, f, FIT_HARMONICS));
+                let cl_fit = freq.and_then(|f| periodic_fit(rows, |r| r.2, f, FIT_HARMONICS));
                 BodySummary {
                     name: b.name.clone(),
                     cd_mean,
@@ -132,6 +141,9 @@ impl BodyLog {
                     cd_max,
                     cl_max: (!rows.is_empty()).then_some(hi),
                     strouhal,
+                    cd_max_fit: cd_fit.map(|(_, hi)| hi),
+                    cl_max_fit: cl_fit.map(|(_, hi)| hi),
+                    cl_amplitude_fit: cl_fit.map(|(lo, hi)| 0.5 * (hi - lo)),
                     average_from: b.average_from,
                     average_to: end,
                 }
@@ -178,11 +190,100 @@ pub fn dominant_frequency(rows: &[(f64, f64, f64)]) -> Option<f64> {
             best_p = p;
         }
     }
+    // The peak to a fiftieth of the grid step (the grid alone leaves up to df/2: 0.5% of a
+    // 3 Hz street over a 3 s window).
+    let coarse = best;
+    for i in -50..=50 {
+        let f = coarse + i as f64 * df / 50.0;
+        let p = power(f);
+        if p > best_p {
+            best = f;
+            best_p = p;
+        }
+    }
     // The best-fitting sinusoid's amplitude (2 |X(f)| / N for even sampling) must carry at least
     // half the signal's half peak-to-peak: a periodic signal, not noise with a peak somewhere.
     let (lo, hi) = rows.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, r| (a.0.min(r.2), a.1.max(r.2)));
     let fitted = 2.0 * best_p.sqrt() / rows.len() as f64;
     (best * span >= 2.0 && fitted >= 0.25 * (hi - lo)).then_some(best)
+}
+
+/// Harmonics of the lift frequency in the periodic fit: `C_L` is odd (f, 3f), `C_D` even (2f,
+/// 4f); four keep both to their second term.
+const FIT_HARMONICS: usize = 4;
+
+/// The least-squares fit of `value(row)` over `rows` to `a0 + sum_k (a_k cos 2 pi k f t + b_k
+/// sin 2 pi k f t)`, `k = 1..=harmonics`, and the fit's least and largest value over one period
+/// (sampled at 2 000 points). `None` with fewer rows than twice the unknowns or a singular
+/// system.
+pub fn periodic_fit(
+    rows: &[(f64, f64, f64)],
+    value: impl Fn(&(f64, f64, f64)) -> f64,
+    f: f64,
+    harmonics: usize,
+) -> Option<(f64, f64)> {
+    let m = 2 * harmonics + 1;
+    if rows.len() < 2 * m || f.is_nan() || f <= 0.0 {
+        return None;
+    }
+    let t0 = rows[0].0;
+    let w = 2.0 * std::f64::consts::PI * f;
+    let basis = |t: f64, out: &mut [f64]| {
+        out[0] = 1.0;
+        for k in 1..=harmonics {
+            let ph = k as f64 * w * (t - t0);
+            out[2 * k - 1] = ph.cos();
+            out[2 * k] = ph.sin();
+        }
+    };
+    // Normal equations A x = y, A = sum phi phi^T.
+    let mut a = vec![0.0; m * m];
+    let mut y = vec![0.0; m];
+    let mut phi = vec![0.0; m];
+    for r in rows {
+        basis(r.0, &mut phi);
+        let v = value(r);
+        for i in 0..m {
+            y[i] += phi[i] * v;
+            for j in 0..m {
+                a[i * m + j] += phi[i] * phi[j];
+            }
+        }
+    }
+    // Gaussian elimination with partial pivoting.
+    for c in 0..m {
+        let p = (c..m).max_by(|&i, &j| a[i * m + c].abs().total_cmp(&a[j * m + c].abs()))?;
+        if a[p * m + c].abs() < 1e-12 * rows.len() as f64 {
+            return None;
+        }
+        if p != c {
+            for j in 0..m {
+                a.swap(c * m + j, p * m + j);
+            }
+            y.swap(c, p);
+        }
+        for i in c + 1..m {
+            let q = a[i * m + c] / a[c * m + c];
+            for j in c..m {
+                a[i * m + j] -= q * a[c * m + j];
+            }
+            y[i] -= q * y[c];
+        }
+    }
+    let mut x = vec![0.0; m];
+    for c in (0..m).rev() {
+        let s: f64 = (c + 1..m).map(|j| a[c * m + j] * x[j]).sum();
+        x[c] = (y[c] - s) / a[c * m + c];
+    }
+    let samples = 2000;
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for i in 0..samples {
+        basis(t0 + i as f64 / (samples as f64 * f), &mut phi);
+        let v: f64 = phi.iter().zip(&x).map(|(p, c)| p * c).sum();
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    lo.is_finite().then_some((lo, hi))
 }
 
 #[cfg(test)]
@@ -213,5 +314,46 @@ mod tests {
         assert!(dominant_frequency(&noise).is_none());
         let slow: Vec<_> = (0..400).map(|k| (0.05 * k as f64, 0.0, (0.3 * k as f64 / 400.0).sin())).collect();
         assert!(dominant_frequency(&slow).is_none());
+    }
+
+    /// A street's loads as a weakly compressible run gives them: C_L = 1.0 sin(2 pi f t) plus a
+    /// third harmonic, C_D = 3.2 + 0.03 cos(4 pi f t), each with uniform noise of +-0.1 (the
+    /// acoustic noise of the 2D-2 rows). The rows' maxima overshoot by about the noise; the fit
+    /// recovers the clean maxima to a few thousandths (the noise's mean over 600 rows is
+    /// 0.1/sqrt(3 * 600) = 0.0024 per coefficient).
+    #[test]
+    fn the_periodic_fit_recovers_the_maxima_under_noise() {
+        let f = 3.0;
+        let mut z: u64 = 11;
+        let mut noise = move || {
+            z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            0.2 * ((z >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
+        };
+        let tau = 2.0 * std::f64::consts::PI;
+        let rows: Vec<_> = (0..600)
+            .map(|k| {
+                let t = 5.0 + 0.005 * k as f64;
+                let cl = (tau * f * t).sin() + 0.05 * (3.0 * tau * f * t).sin();
+                let cd = 3.2 + 0.03 * (2.0 * tau * f * t).cos();
+                (t, cd + noise(), cl + noise())
+            })
+            .collect();
+        let found = dominant_frequency(&rows).expect("a frequency");
+        assert!((found - f).abs() < 0.003 * f, "{found}");
+        let raw_cd = rows.iter().map(|r| r.1).fold(f64::NEG_INFINITY, f64::max);
+        let (_, cd_max) = periodic_fit(&rows, |r| r.1, found, FIT_HARMONICS).expect("a fit");
+        let (cl_min, cl_max) = periodic_fit(&rows, |r| r.2, found, FIT_HARMONICS).expect("a fit");
+        // The clean maxima: 3.23, and max of sin x + 0.05 sin 3x = 0.95 (at x = pi/2, where
+        // sin 3x = -1).
+        let clean_cl = (0..100_000)
+            .map(|i| {
+                let x = tau * i as f64 / 100_000.0;
+                x.sin() + 0.05 * (3.0 * x).sin()
+            })
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert!(raw_cd > 3.29, "the rows overshoot: {raw_cd}");
+        assert!((cd_max - 3.23).abs() < 0.01, "{cd_max}");
+        assert!((cl_max - clean_cl).abs() < 0.015, "{cl_max} vs {clean_cl}");
+        assert!((cl_min + clean_cl).abs() < 0.015, "{cl_min}");
     }
 }

@@ -58,6 +58,8 @@ struct SweepCfg {
     error: Option<String>,
     /// A configuration the others' `error` column is measured against.
     reference: Option<String>,
+    /// A value (a literature or analytic one) every row's `error` column is measured against.
+    reference_value: Option<f64>,
     quick: Option<QuickCfg>,
     #[serde(default)]
     grid: BTreeMap<String, Vec<toml::Value>>,
@@ -79,6 +81,9 @@ pub struct Sweep {
     pub error: Option<String>,
     /// The configuration the plotted column is measured against (`|y - y_ref| / |y_ref|`).
     pub reference: Option<String>,
+    /// A value the plotted column is measured against instead (`|y - v| / |v|`: a benchmark's
+    /// figure); exclusive with `reference`.
+    pub reference_value: Option<f64>,
     /// The runs, in order.
     pub configs: Vec<Config>,
     /// The stability map's axes: each a `[grid]` key and its values as `--set` takes them
@@ -297,6 +302,7 @@ impl Sweep {
                 });
             }
         }
+        let cfg_had_reference = cfg.reference.is_some();
         let mut reference = cfg.reference;
         if let Some(r) = &reference
             && !configs.iter().any(|c| &c.name == r)
@@ -306,6 +312,22 @@ impl Sweep {
                 reference = None;
             } else {
                 return Err(at(None, Some("reference"), format!("reference `{r}` is not one of the configurations")));
+            }
+        }
+        if let Some(v) = cfg.reference_value {
+            if cfg_had_reference {
+                return Err(at(
+                    None,
+                    Some("reference_value"),
+                    "reference_value and reference: give one (a value or a configuration to measure against)".into(),
+                ));
+            }
+            if !(v.is_finite() && v != 0.0) {
+                return Err(at(
+                    None,
+                    Some("reference_value"),
+                    format!("reference_value {v}: expected a finite, nonzero number (errors are relative to it)"),
+                ));
             }
         }
         let mut map = Vec::new();
@@ -318,7 +340,15 @@ impl Sweep {
         if cfg.map.as_ref().is_some_and(|m| m.is_empty() || m.len() > 2) {
             return Err(at(None, Some("map"), "map: expected one or two keys of [grid]".into()));
         }
-        Ok(Sweep { path: path.to_path_buf(), description: cfg.description, error: cfg.error, reference, configs, map })
+        Ok(Sweep {
+            path: path.to_path_buf(),
+            description: cfg.description,
+            error: cfg.error,
+            reference,
+            reference_value: cfg.reference_value,
+            configs,
+            map,
+        })
     }
 }
 

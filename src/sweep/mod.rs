@@ -180,7 +180,12 @@ pub fn run_sweep_with(
     if let Some(column) = sweep.error.clone().or_else(|| plot::default_column(&rows)) {
         let title =
             if sweep.description.is_empty() { sweep.path.display().to_string() } else { sweep.description.clone() };
-        let data = plot::PlotData::new(&rows, &column, sweep.reference.as_deref(), &title);
+        let against = match (&sweep.reference, sweep.reference_value) {
+            (Some(r), _) => plot::Against::Row(r),
+            (None, Some(v)) => plot::Against::Value(v),
+            (None, None) => plot::Against::Nothing,
+        };
+        let data = plot::PlotData::new(&rows, &column, against, &title);
         if !data.points.is_empty() {
             plots.extend(write_svg_png(&opts.out, "sweep", &data.svg()?)?);
         }

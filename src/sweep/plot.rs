@@ -44,17 +44,36 @@ pub fn default_column(rows: &[Row]) -> Option<String> {
         .or_else(|| keys.iter().find(|k| k.starts_with("body.") && k.ends_with(".cd_mean")).map(|k| k.to_string()))
 }
 
+/// What a sweep's plotted column is measured against.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Against<'a> {
+    /// Nothing: the column's magnitude is plotted.
+    Nothing,
+    /// The row of this configuration (`|y - y_ref| / |y_ref|`).
+    Row(&'a str),
+    /// A fixed value, a benchmark's figure (`|y - v| / |v|`).
+    Value(f64),
+}
+
 impl PlotData {
     /// The plot of `rows` (this sweep's rows, in order) for column `column`, measured against
-    /// the row named `reference` when given.
-    pub fn new(rows: &[Row], column: &str, reference: Option<&str>, title: &str) -> PlotData {
+    /// `against`.
+    pub fn new(rows: &[Row], column: &str, against: Against, title: &str) -> PlotData {
+        let reference = match against {
+            Against::Row(r) => Some(r),
+            _ => None,
+        };
         let reference_row = reference.and_then(|r| rows.iter().find(|row| row.get("name") == Some(r)));
-        let y_ref = reference_row.and_then(|r| r.number(column));
+        let y_ref = match against {
+            Against::Value(v) => Some(v),
+            _ => reference_row.and_then(|r| r.number(column)),
+        };
         let mut d = PlotData {
             title: title.to_string(),
-            y_label: match reference {
-                Some(r) => format!("|{column} - ref| / |ref|  (ref: {r})"),
-                None => column.to_string(),
+            y_label: match against {
+                Against::Row(r) => format!("|{column} - ref| / |ref|  (ref: {r})"),
+                Against::Value(v) => format!("|{column} - {v}| / {}", v.abs()),
+                Against::Nothing => column.to_string(),
             },
             ..PlotData::default()
         };

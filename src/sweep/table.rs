@@ -115,6 +115,9 @@ impl Row {
                 ("cd_max", b.cd_max),
                 ("cl_max", b.cl_max),
                 ("strouhal", b.strouhal),
+                ("cd_max_fit", b.cd_max_fit),
+                ("cl_max_fit", b.cl_max_fit),
+                ("cl_amplitude_fit", b.cl_amplitude_fit),
             ];
             for (k, v) in coefficients {
                 r.set(&format!("body.{}.{k}", b.name), optional(v));
