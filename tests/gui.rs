@@ -436,5 +436,15 @@ fn open_boundaries_are_drawn_and_the_inflow_is_live() {
     h.run();
     let snap = h.state().snapshot().unwrap();
     assert_eq!(snap.scene.scene.inlets[0].scale, 0.5);
-    assert!(h.render().is_ok());
+    // The wall pressure floor, absent in an open case, is offered ("enable") and applies live.
+    h.get_by_label("fluid.wall_pressure_floor");
+    assert_eq!(snap.scene.scene.fluid.wall_pressure_floor, None);
+    h.state_mut().send(Command::SetParam("fluid.wall_pressure_floor".into(), ParamValue::Real(0.0)));
+    h.state_mut().step_inline(10);
+    h.run();
+    let snap = h.state().snapshot().unwrap();
+    assert_eq!(snap.scene.scene.fluid.wall_pressure_floor, Some(0.0));
+    h.get_by_label("wall_pressure_floor Pa");
+    let img = h.render().expect("rendered");
+    img.save(std::env::temp_dir().join("vrsph_open_floor.png")).unwrap();
 }

@@ -799,6 +799,7 @@ impl Scene {
         p.density_bound = fresh.density_bound;
         p.open = fresh.open;
         p.multi_step = fresh.multi_step;
+        p.wall_p_floor = fresh.wall_p_floor;
     }
 
     /// The solver parameters of this scene.
