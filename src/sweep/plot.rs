@@ -55,6 +55,13 @@ pub enum Against<'a> {
     Value(f64),
 }
 
+/// A point's label: its name and wall time (the wall-time axis may span too little for ticks).
+fn point_label(p: &Point) -> String {
+    let w = p.wall;
+    let w = if w >= 10.0 { format!("{w:.0}") } else { format!("{w:.2}") };
+    format!("{} ({w} s)", p.name)
+}
+
 impl PlotData {
     /// The plot of `rows` (this sweep's rows, in order) for column `column`, measured against
     /// `against`.
@@ -136,7 +143,7 @@ impl PlotData {
             let (x0, x1) = span(&walls, (0.1, 10.0));
             // Room for the rightmost point's label (about 7 px a character at 13 px, in a plot
             // area about 820 px wide), so that it is not cut at the frame.
-            let labels = self.points.iter().map(|p| (p.wall, p.name.len()));
+            let labels = self.points.iter().map(|p| (p.wall, point_label(p).len()));
             let labels = labels.chain(self.unstable.iter().map(|u| (u.1, u.0.len() + " (unstable)".len())));
             let x1 = match labels.filter(|l| l.0 > 0.0).max_by(|a, b| a.0.total_cmp(&b.0)) {
                 Some((wall, chars)) if x0 > 0.0 && wall > x0 => {
@@ -186,7 +193,7 @@ impl PlotData {
                 .draw_series(self.points.iter().map(|p| {
                     EmptyElement::at((p.wall, p.error))
                         + Circle::new((0, 0), 4, blue.filled())
-                        + Text::new(p.name.clone(), (7, -14), ("sans-serif", 13).into_font())
+                        + Text::new(point_label(p), (7, -14), ("sans-serif", 13).into_font())
                 }))
                 .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
             if let Some((name, w)) = &self.reference {
