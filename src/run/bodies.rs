@@ -179,28 +179,20 @@ pub fn dominant_frequency(rows: &[(f64, f64, f64)]) -> Option<f64> {
         }
         c * c + s * s
     };
+    // The highest power over `f0 + i step`, `i` in `range`, unless it does not beat `seed`.
+    let peak = |seed: (f64, f64), f0: f64, step: f64, range: std::ops::RangeInclusive<i64>| {
+        range.fold(seed, |a, i| {
+            let f = f0 + i as f64 * step;
+            let p = power(f);
+            if p > a.1 { (f, p) } else { a }
+        })
+    };
     let df = 0.1 / span;
-    let n = ((nyquist - 0.5 / span) / df).floor().max(0.0) as usize;
-    let (mut best, mut best_p) = (0.0, -1.0);
-    for i in 0..=n {
-        let f = 0.5 / span + i as f64 * df;
-        let p = power(f);
-        if p > best_p {
-            best = f;
-            best_p = p;
-        }
-    }
+    let n = ((nyquist - 0.5 / span) / df).floor().max(0.0) as i64;
+    let coarse = peak((0.0, -1.0), 0.5 / span, df, 0..=n);
     // The peak to a fiftieth of the grid step (the grid alone leaves up to df/2: 0.5% of a
     // 3 Hz street over a 3 s window).
-    let coarse = best;
-    for i in -50..=50 {
-        let f = coarse + i as f64 * df / 50.0;
-        let p = power(f);
-        if p > best_p {
-            best = f;
-            best_p = p;
-        }
-    }
+    let (best, best_p) = peak(coarse, coarse.0, df / 50.0, -50..=50);
     // The best-fitting sinusoid's amplitude (2 |X(f)| / N for even sampling) must carry at least
     // half the signal's half peak-to-peak: a periodic signal, not noise with a peak somewhere.
     let (lo, hi) = rows.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, r| (a.0.min(r.2), a.1.max(r.2)));
@@ -215,7 +207,7 @@ const FIT_HARMONICS: usize = 4;
 /// The least-squares fit of `value(row)` over `rows` to `a0 + sum_k (a_k cos 2 pi k f t + b_k
 /// sin 2 pi k f t)`, `k = 1..=harmonics`, and the fit's least and largest value over one period
 /// (sampled at 2 000 points). `None` with fewer rows than twice the unknowns or a singular
-/// system.
+/// system (a coefficient that is not finite).
 pub fn periodic_fit(
     rows: &[(f64, f64, f64)],
     value: impl Fn(&(f64, f64, f64)) -> f64,
@@ -237,43 +229,22 @@ pub fn periodic_fit(
         }
     };
     // Normal equations A x = y, A = sum phi phi^T.
-    let mut a = vec![0.0; m * m];
+    let mut a = vec![vec![0.0; m]; m];
     let mut y = vec![0.0; m];
     let mut phi = vec![0.0; m];
     for r in rows {
         basis(r.0, &mut phi);
         let v = value(r);
-        for i in 0..m {
+        for (i, row) in a.iter_mut().enumerate() {
             y[i] += phi[i] * v;
-            for j in 0..m {
-                a[i * m + j] += phi[i] * phi[j];
+            for (aij, pj) in row.iter_mut().zip(&phi) {
+                *aij += phi[i] * pj;
             }
         }
     }
-    // Gaussian elimination with partial pivoting.
-    for c in 0..m {
-        let p = (c..m).max_by(|&i, &j| a[i * m + c].abs().total_cmp(&a[j * m + c].abs()))?;
-        if a[p * m + c].abs() < 1e-12 * rows.len() as f64 {
-            return None;
-        }
-        if p != c {
-            for j in 0..m {
-                a.swap(c * m + j, p * m + j);
-            }
-            y.swap(c, p);
-        }
-        for i in c + 1..m {
-            let q = a[i * m + c] / a[c * m + c];
-            for j in c..m {
-                a[i * m + j] -= q * a[c * m + j];
-            }
-            y[i] -= q * y[c];
-        }
-    }
-    let mut x = vec![0.0; m];
-    for c in (0..m).rev() {
-        let s: f64 = (c + 1..m).map(|j| a[c * m + j] * x[j]).sum();
-        x[c] = (y[c] - s) / a[c * m + c];
+    let x = crate::sim::refinement::split::solve(a, y);
+    if !x.iter().all(|c| c.is_finite()) {
+        return None;
     }
     let samples = 2000;
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);

@@ -302,20 +302,8 @@ impl Sweep {
                 });
             }
         }
-        let cfg_had_reference = cfg.reference.is_some();
-        let mut reference = cfg.reference;
-        if let Some(r) = &reference
-            && !configs.iter().any(|c| &c.name == r)
-        {
-            if quick_cfg.as_ref().is_some_and(|q| q.skip.contains(r)) {
-                // A quick run that skips the reference plots the column itself.
-                reference = None;
-            } else {
-                return Err(at(None, Some("reference"), format!("reference `{r}` is not one of the configurations")));
-            }
-        }
         if let Some(v) = cfg.reference_value {
-            if cfg_had_reference {
+            if cfg.reference.is_some() {
                 return Err(at(
                     None,
                     Some("reference_value"),
@@ -328,6 +316,17 @@ impl Sweep {
                     Some("reference_value"),
                     format!("reference_value {v}: expected a finite, nonzero number (errors are relative to it)"),
                 ));
+            }
+        }
+        let mut reference = cfg.reference;
+        if let Some(r) = &reference
+            && !configs.iter().any(|c| &c.name == r)
+        {
+            if quick_cfg.as_ref().is_some_and(|q| q.skip.contains(r)) {
+                // A quick run that skips the reference plots the column itself.
+                reference = None;
+            } else {
+                return Err(at(None, Some("reference"), format!("reference `{r}` is not one of the configurations")));
             }
         }
         let mut map = Vec::new();

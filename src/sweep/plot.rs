@@ -70,10 +70,10 @@ impl PlotData {
             Against::Row(r) => Some(r),
             _ => None,
         };
-        let reference_row = reference.and_then(|r| rows.iter().find(|row| row.get("name") == Some(r)));
         let y_ref = match against {
+            Against::Row(r) => rows.iter().find(|row| row.get("name") == Some(r)).and_then(|row| row.number(column)),
             Against::Value(v) => Some(v),
-            _ => reference_row.and_then(|r| r.number(column)),
+            Against::Nothing => None,
         };
         let mut d = PlotData {
             title: title.to_string(),

@@ -161,9 +161,10 @@ fn products(k: &Kernel, centres: &[DVec2], alphas: &[f64], n: usize) -> (Vec<Vec
     (a.iter().map(|r| r.iter().map(|v| v * s).collect()).collect(), b.iter().map(|v| v * s).collect(), pp * s)
 }
 
-/// Solves a small dense system by Gaussian elimination with partial pivoting.
+/// Solves a small dense system by Gaussian elimination with partial pivoting (also the
+/// summary's periodic fit of body loads). A singular system gives non-finite values.
 #[allow(clippy::needless_range_loop)]
-fn solve(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Vec<f64> {
+pub(crate) fn solve(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Vec<f64> {
     let n = r.len();
     for c in 0..n {
         let piv = (c..n).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs())).unwrap_or(c);
