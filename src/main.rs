@@ -23,7 +23,7 @@ struct Cli {
     command: Option<Command>,
     /// Refuse scenes estimated above this many particles (default: half the available memory
     /// at 1 KiB a particle).
-    #[arg(long, global = true, value_name = "N")]
+    #[arg(long, global = true, value_name = "N", value_parser = parse_count, allow_negative_numbers = true)]
     max_particles: Option<u64>,
 }
 
@@ -50,8 +50,8 @@ struct RerunArgs {
     /// Start a rerun viewer (the `rerun` executable) and stream to it.
     #[arg(long)]
     rerun_spawn: bool,
-    /// Log one frame every N steps.
-    #[arg(long, default_value_t = 10, value_name = "N")]
+    /// Log one frame every N steps (1 or more).
+    #[arg(long, default_value_t = 10, value_name = "N", value_parser = parse_count, allow_negative_numbers = true)]
     rerun_every: u64,
     /// The field that colours the logged particles.
     #[arg(long, default_value = "speed", value_name = "FIELD")]
@@ -84,8 +84,8 @@ enum Command {
         /// Simulated end time in seconds (default: the scene's time.end).
         #[arg(long, conflicts_with = "steps", value_parser = parse_until, allow_negative_numbers = true)]
         until: Option<f64>,
-        /// Run this many steps instead of to an end time.
-        #[arg(long)]
+        /// Run this many steps (1 or more) instead of to an end time.
+        #[arg(long, value_parser = parse_count, allow_negative_numbers = true)]
         steps: Option<u64>,
         /// Override a declared parameter (repeatable): --set physics.density_diffusion.xi=0.2
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -105,8 +105,8 @@ enum Command {
         /// Write ParaView frames (DIR/frame_STEP.vtu) and their collection DIR/run.pvd.
         #[arg(long, value_name = "DIR")]
         vtk: Option<PathBuf>,
-        /// Steps between ParaView frames (also written at the first and last step).
-        #[arg(long, default_value_t = 100, value_name = "N")]
+        /// Steps between ParaView frames, 1 or more (also written at the first and last step).
+        #[arg(long, default_value_t = 100, value_name = "N", value_parser = parse_count, allow_negative_numbers = true)]
         vtk_every: u64,
         /// No progress bar and no summary on standard output.
         #[arg(long)]
@@ -161,6 +161,16 @@ fn parse_until(text: &str) -> Result<f64, String> {
         Ok(t) if t.is_finite() && t > 0.0 => Ok(t),
         Ok(t) => Err(format!("expected a finite time above 0 s, found {t}")),
         Err(_) => Err(format!("expected a time in seconds, found `{text}`")),
+    }
+}
+
+/// A count flag (`--steps`, `--vtk-every`, `--rerun-every`, `--max-particles`): a whole number,
+/// 1 or more. clap names the flag in front of the message.
+fn parse_count(text: &str) -> Result<u64, String> {
+    match text.trim().parse::<i128>() {
+        Ok(n) if (1..=u64::MAX as i128).contains(&n) => Ok(n as u64),
+        Ok(n) => Err(format!("{n}: expected a whole number from 1 to {}", u64::MAX)),
+        Err(_) => Err(format!("expected a whole number from 1 to {}, found `{text}`", u64::MAX)),
     }
 }
 
@@ -352,6 +362,12 @@ fn run_case(a: RunArgs, budget: u64) -> ExitCode {
         vtk,
         vtk_every,
     };
+    // Outputs over the scene or over each other are a usage error: refused before anything is
+    // written (run_with checks the same).
+    if let Err(e) = vrsph::run::check_outputs(&src, &opts) {
+        eprintln!("error: {e}");
+        return ExitCode::from(2);
+    }
     let mut extra: Vec<Box<dyn Observer + Send>> = Vec::new();
     if !quiet && std::io::stderr().is_terminal() {
         extra.push(Box::new(Progress::new(steps, until.unwrap_or(src.scene.time.end))));
@@ -435,6 +451,9 @@ fn run_sweep(path: &std::path::Path, out: PathBuf, threads: usize, quick: bool, 
     };
     match run_sweep_with(&sweep, &opts, &mut report) {
         Ok(o) => {
+            for w in &o.warnings {
+                eprintln!("warning: {w}");
+            }
             if !quiet {
                 for r in &o.rows {
                     println!(

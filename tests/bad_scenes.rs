@@ -402,8 +402,31 @@ fn bad_inlets_and_outlets_are_refused_where_they_are_written() {
     expect_open(("u = 0.5", "u = 0.5\nscale = 3.0"), &["inlet", "scale", "[0, 2]"]);
     expect_open(
         ("a = [1.0, 0.0]\nb = [1.0, 0.2]", "a = [0.0, 0.1]\nb = [1.0, 0.1]"),
-        &["outlet[0]", "domain's centre"],
+        &["bad.toml:21:5", "outlet[0]", "does not lie on an edge of the domain"],
     );
+    // An outlet at the inlet's place, a second inlet over the first, an inlet on a closed side.
+    expect_open(
+        ("a = [1.0, 0.0]\nb = [1.0, 0.2]", "a = [0.0, 0.05]\nb = [0.0, 0.15]"),
+        &["outlet[0]", "share the stretch"],
+    );
+    expect_open(
+        ("[[outlet]]", "[[inlet]]\na = [0.0, 0.1]\nb = [0.0, 0.2]\nu = 0.5\n[[outlet]]"),
+        &["inlet[1]", "share the stretch [0.100000, 0.200000]"],
+    );
+    expect_open(
+        (
+            "[[inlet]]",
+            "[[wall]]\nshape = \"container\"\nmin = [0.0, 0.0]\nmax = [1.0, 0.2]\nsides = [\"left\"]\n[[inlet]]",
+        ),
+        &["inlet[0]", "lies on `wall[0]` (container)"],
+    );
+    // End to end on one edge is fine.
+    check(
+        &OPEN
+            .replacen("a = [1.0, 0.0]\nb = [1.0, 0.2]", "a = [0.0, 0.2]\nb = [0.0, 0.3]", 1)
+            .replace("max = [1.0, 0.2]", "max = [1.0, 0.3]"),
+    )
+    .unwrap();
     expect_open(("pressure = 0.0", "pressure = 0.0\nwidth = 2"), &["bad.toml:24:1", "unknown field `width`"]);
     let no_inlet = OPEN.replacen("[[inlet]]\na = [0.0, 0.0]\nb = [0.0, 0.2]\nu = 0.5\n", "", 1);
     check(&no_inlet).unwrap();

@@ -271,6 +271,69 @@ fn bad_until_and_threads_are_refused() {
     }
 }
 
+#[test]
+fn count_flags_name_themselves_and_their_range() {
+    // 0 was taken as 1 without a word; negatives got clap's "use `-- -1`" tip, which fails.
+    for (flag, value) in
+        [("--vtk-every", "0"), ("--vtk-every", "-1"), ("--steps", "0"), ("--steps", "-5"), ("--rerun-every", "0")]
+    {
+        let out = vrsph().args(["run", "cases/taylor_green.toml", flag, value]).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{flag} {value}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(flag) && err.contains("expected a whole number from 1"), "{flag} {value}: {err}");
+        assert!(!err.contains("-- -"), "{flag} {value}: {err}");
+    }
+    for value in ["-1", "0", "many"] {
+        let out = vrsph().args(["check", "cases/taylor_green.toml", "--max-particles", value]).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "--max-particles {value}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--max-particles") && err.contains("from 1"), "--max-particles {value}: {err}");
+    }
+}
+
+#[test]
+fn an_output_over_the_scene_or_another_output_is_refused_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = dir.path().join("tg.toml");
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/taylor_green.toml")).unwrap();
+    std::fs::write(&case, &text).unwrap();
+    let metrics = dir.path().join("m.csv");
+    std::fs::write(&metrics, "old metrics\n").unwrap();
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(&case, dir.path().join("link.toml")).unwrap();
+    let p = |name: &str| dir.path().join(name).display().to_string();
+    let same_dir = format!("{}/./tg.toml", dir.path().display());
+    let mut tries: Vec<(Vec<String>, &str)> = vec![
+        (vec!["--summary".into(), p("tg.toml")], "--summary"),
+        (vec!["--metrics".into(), same_dir], "--metrics"),
+        (vec!["--summary".into(), p("m.csv"), "--metrics".into(), p("m.csv")], "--summary and --metrics"),
+        (vec!["--probes".into(), p("tg.toml")], "--probes"),
+    ];
+    if cfg!(unix) {
+        tries.push((vec!["--summary".into(), p("link.toml")], "--summary"));
+    }
+    for (args, what) in &tries {
+        let out = vrsph().arg("run").arg(&case).args(["--steps", "2", "--quiet"]).args(args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(what) && err.contains("nothing was written"), "{args:?}: {err}");
+        assert_eq!(std::fs::read_to_string(&case).unwrap(), text, "{args:?}: the scene was touched");
+        assert_eq!(std::fs::read_to_string(&metrics).unwrap(), "old metrics\n", "{args:?}: the metrics were touched");
+    }
+    // The library refuses the same (a caller that is not the command line).
+    let src = vrsph::scene::SceneSource::open(&case, &[]).unwrap();
+    let opts = vrsph::run::RunOptions { summary: Some(case.clone()), steps: Some(1), ..Default::default() };
+    let e = vrsph::run::run(&src, &opts).err().unwrap().to_string();
+    assert!(e.contains("is the scene file"), "{e}");
+    assert_eq!(std::fs::read_to_string(&case).unwrap(), text);
+    // ... and a run with nothing to run to.
+    for until in [f64::NAN, f64::INFINITY, 0.0, -1.0] {
+        let opts = vrsph::run::RunOptions { until: Some(until), ..Default::default() };
+        let e = vrsph::run::run(&src, &opts).err().unwrap().to_string();
+        assert!(e.contains("not a finite time above 0 s"), "{until}: {e}");
+    }
+}
+
 /// Waits for a child up to `secs` seconds (a guard against a hang, not a timing check); kills it
 /// and fails if it is still running.
 fn wait_at_most(child: &mut std::process::Child, secs: u64) -> std::process::ExitStatus {
@@ -357,7 +420,10 @@ fn scenes_beyond_the_particle_budget_are_refused_before_allocating() {
     let out = vrsph().arg("check").arg(&bad).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("in walls") && err.contains("--max-particles"), "{err}");
+    // Named as the wall it is, not as the spacing (issue 39).
+    assert!(err.contains("`wall[") && err.contains("(polyline) alone") && err.contains("--max-particles"), "{err}");
+    let at = err.find("long_wall.toml:").map(|i| &err[i + "long_wall.toml:".len()..]);
+    assert!(at.is_some_and(|r| r.starts_with(|c: char| c.is_ascii_digit())), "no line: {err}");
 }
 
 #[test]

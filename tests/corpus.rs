@@ -60,7 +60,11 @@ fn refused_with_location(file: &Path, want: &str) {
 #[test]
 fn every_corpus_scene_is_refused_with_its_location_or_runs() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/corpus");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
     files.sort();
     assert!(files.len() >= 40, "{} corpus files", files.len());
     let (mut refused, mut ok) = (0, 0);
@@ -82,6 +86,28 @@ fn every_corpus_scene_is_refused_with_its_location_or_runs() {
 }
 
 #[test]
+fn every_corpus_sweep_is_refused_with_its_location_before_it_runs() {
+    // Sweep files whose run lengths, grids or columns are wrong (`tests/corpus/sweeps/`, each
+    // first line `# expect: TEXT`): `vrsph sweep` exits 2 with `FILE:LINE:COLUMN:` and runs
+    // nothing (the output directory is never made).
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/corpus/sweeps");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    files.sort();
+    assert!(files.len() >= 7, "{} sweep corpus files", files.len());
+    let out = tempfile::tempdir().unwrap();
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        let want = text.lines().next().and_then(|l| l.strip_prefix("# expect: ")).expect("first line: # expect: ...");
+        let o = out.path().join(f.file_stem().unwrap());
+        let (code, text) = run(&["sweep", "--out", o.to_str().unwrap()], f);
+        assert_eq!(code, Some(2), "{}: exit {code:?}: {text}", f.display());
+        assert!(has_location(&text, f), "{}: no file:line:column in `{text}`", f.display());
+        assert!(text.contains(want), "{}: `{text}` does not say `{want}`", f.display());
+        assert!(!o.exists(), "{}: the sweep made its output directory", f.display());
+    }
+}
+
+#[test]
 fn empty_huge_and_binary_files_are_refused_quickly() {
     let dir = tempfile::tempdir().unwrap();
     let empty = dir.path().join("empty.toml");
@@ -100,6 +126,17 @@ fn empty_huge_and_binary_files_are_refused_quickly() {
     let t = Instant::now();
     refused_with_location(&huge, "padding");
     assert!(t.elapsed() < Duration::from_secs(60));
+    // 60 000 probes (4 MB): checked in one pass over them (duplicate names were compared
+    // pairwise, 36 s for 2 MB; this file took minutes then).
+    let probes = dir.path().join("probes.toml");
+    let mut text =
+        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("cases/taylor_green.toml")).unwrap();
+    for k in 0..60_000 {
+        text.push_str(&format!("\n[[probe]]\nname = \"p{k}\"\na = [0.1, 0.1]\nb = [0.9, 0.9]\nn = 3\n"));
+    }
+    std::fs::write(&probes, &text).unwrap();
+    let (code, out) = run(&["check"], &probes);
+    assert_eq!(code, Some(0), "{out}");
     // Binary garbage (not UTF-8).
     let garbage = dir.path().join("garbage.toml");
     let bytes: Vec<u8> = (0..4096u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();

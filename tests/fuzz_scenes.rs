@@ -1,11 +1,25 @@
-//! Property tests of the scene loader (issue 13): mutated shipped cases (a value replaced by
-//! another type or an extreme number, a line deleted or duplicated, the text cut short) and
-//! random TOML-like text never make the loader, the validation or the budget check panic, and
-//! every error they give carries its line and column (or is about the file as a whole: a
-//! missing table, or no fluid at all, which have no line of their own).
+//! Property tests of the scene and sweep loaders (issues 13 and 39): mutated shipped cases and
+//! studies (a value replaced by another type or an extreme number, a line deleted or
+//! duplicated, the text cut short) and random TOML-like text never make the loader, the
+//! validation or the budget check panic, and every error they give carries its line and column
+//! (or is about the file as a whole: a missing table, or no fluid at all, which have no line of
+//! their own). A sweep's configuration names map one to one onto safe file names.
 
 use proptest::prelude::*;
 use vrsph::scene::{SceneError, SceneSource};
+
+/// The shipped studies' texts.
+fn studies() -> Vec<String> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("studies");
+    let mut texts: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .map(|p| std::fs::read_to_string(p).unwrap())
+        .collect();
+    texts.sort();
+    texts
+}
 
 fn cases() -> Vec<String> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -104,6 +118,43 @@ proptest! {
         }
         if let Err(e) = open(&text) {
             prop_assert!(located(&e), "unlocated error `{e}` for\n{text}");
+        }
+    }
+
+    #[test]
+    fn mutated_studies_never_panic_and_errors_are_located(
+        study in 0usize..64, line in 0usize..200, kind in 0u8..4, value in 0usize..64, cut in 0usize..4000,
+        quick: bool,
+    ) {
+        let texts = studies();
+        let text = mutate(&texts[study % texts.len()], line, kind, value, cut);
+        // In studies/, so that the cases resolve as they do for the shipped file.
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/fuzz.toml");
+        match vrsph::sweep::Sweep::parse(&text, &path, quick) {
+            Err(e) => prop_assert!(
+                e.position.is_some() || e.message.contains("missing field") || e.message.contains("no [quick] table")
+                    || e.message.contains("at least one [[config]]"),
+                "unlocated error `{e}` for\n{text}"
+            ),
+            Ok(s) => {
+                prop_assert!(s.configs.len() <= vrsph::sweep::MAX_CONFIGS);
+                for c in &s.configs {
+                    prop_assert!(c.until.is_none_or(|t| t.is_finite() && t > 0.0), "{}: until {:?}", c.name, c.until);
+                    prop_assert!(c.steps != Some(0) && !(c.until.is_some() && c.steps.is_some()), "{}", c.name);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn configuration_names_map_one_to_one_onto_safe_file_names(a in "\\PC{0,300}", b in "\\PC{0,300}") {
+        use vrsph::sweep::file_stem;
+        let (fa, fb) = (file_stem(&a), file_stem(&b));
+        prop_assert_eq!(a == b, fa == fb, "{:?} {:?} -> {} {}", a, b, fa, fb);
+        for (name, f) in [(&a, &fa), (&b, &fb)] {
+            prop_assert!(f.len() <= 200 && (f.is_empty() == name.is_empty()), "{:?} -> {}", name, f);
+            prop_assert!(f.bytes().all(|c| c.is_ascii_graphic() && c != b'/' && c != b'\\'), "{}", f);
+            prop_assert!(f != "." && f != "..");
         }
     }
 

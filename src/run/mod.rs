@@ -3,9 +3,11 @@
 
 mod bodies;
 pub mod observe;
+mod outputs;
 mod probes;
 
 pub use bodies::{BodySummary, dominant_frequency};
+pub use outputs::{check_outputs, same_file};
 pub use probes::{ProbeSummary, recirculation_length};
 
 use crate::scene::SceneSource;
@@ -187,13 +189,21 @@ pub fn run_with(
     opts: &RunOptions,
     extra: Vec<Box<dyn Observer + Send>>,
 ) -> anyhow::Result<RunOutcome> {
+    // No output over the scene file or over another output, and a time to run to.
+    check_outputs(src, opts).map_err(anyhow::Error::msg)?;
+    let scene = &src.scene;
+    let end = opts.until.unwrap_or(scene.time.end);
+    if opts.steps.is_none() && !(end.is_finite() && end > 0.0) {
+        anyhow::bail!("the end time {end} s is not a finite time above 0 s: nothing to run to");
+    }
+    if opts.steps == Some(0) {
+        anyhow::bail!("0 steps: a run takes at least 1 step");
+    }
     // The summary is written at the end: make sure it can be, before any work is done.
     if let Some(p) = &opts.summary {
         std::fs::File::create(p).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", p.display()))?;
     }
-    let scene = &src.scene;
     let analytic = scene.analytic();
-    let end = opts.until.unwrap_or(scene.time.end);
     let mut sim = scene.build(opts.threads);
     if let Some(max) = opts.max_particles {
         sim.set_particle_budget(usize::try_from(max).unwrap_or(usize::MAX));

@@ -138,8 +138,28 @@ impl Analytic {
         n
     }
 
-    /// The named error norms of the current state (see the README for each key).
+    /// Every key [`Analytic::errors`] can give (a sweep's `error` column is checked against it).
+    pub const ERROR_KEYS: &'static [&'static str] = &[
+        "velocity_l2_rel",
+        "velocity_linf_rel",
+        "decay_rel",
+        "decay_max_rel",
+        "amplitude",
+        "amplitude_exact",
+        "pressure_l2_rel",
+        "pressure_linf_rel",
+        "velocity_max",
+    ];
+
+    /// The named error norms of the current state (see the README for each key; each one of
+    /// [`Analytic::ERROR_KEYS`]).
     pub fn errors(&self, sim: &Simulation) -> BTreeMap<String, f64> {
+        let out = self.errors_impl(sim);
+        debug_assert!(out.keys().all(|k| Self::ERROR_KEYS.contains(&k.as_str())), "{:?}", out.keys());
+        out
+    }
+
+    fn errors_impl(&self, sim: &Simulation) -> BTreeMap<String, f64> {
         let p = &sim.parts;
         let t = sim.time;
         let fluid: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).collect();

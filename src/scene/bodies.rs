@@ -8,6 +8,15 @@ use crate::sim::forces::BodyParams;
 use crate::sim::motion::{RigidMotion, VelocityLaw};
 use glam::DVec2;
 
+/// The fewest particle spacings a body must span at its narrowest: with fewer it has at most
+/// two wall particles across, and neither its outline nor its loads are resolved (a radius of
+/// 1e-6 m on a 0.02 m lattice became one particle and reported C_D = 3.4e5).
+pub const MIN_BODY_SPACINGS: f64 = 3.0;
+
+/// The most vertices a polygon body may have: far finer than any lattice resolves, and few
+/// enough that checking the outline for self-intersection stays instant.
+pub const MAX_POLYGON_POINTS: usize = 100_000;
+
 /// A name fit for a metrics column or a file: letters, digits, `_` or `-`, not empty.
 fn is_plain_name(name: &str) -> bool {
     !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
@@ -97,6 +106,7 @@ impl SceneSource {
     /// probes.
     pub(super) fn validate_bodies(&self) -> Result<(), SceneError> {
         let s = &self.scene;
+        let mut names = std::collections::HashSet::with_capacity(s.bodies.len());
         for (k, b) in s.bodies.iter().enumerate() {
             let key = format!("body[{k}]");
             let err = |field: &str, msg: String| {
@@ -112,29 +122,10 @@ impl SceneSource {
                     ),
                 );
             }
-            if s.bodies[..k].iter().any(|o| o.name == b.name) {
+            if !names.insert(b.name.as_str()) {
                 return err("name", format!("`{key}.name` = {:?}: another body has this name", b.name));
             }
-            match &b.geom {
-                BodyGeom::Circle { radius: r, .. } => {
-                    if *r <= 0.0 {
-                        return err("radius", format!("`{key}.radius` = {r}: expected a positive radius in m"));
-                    }
-                }
-                BodyGeom::Box { min: a, max: c } => {
-                    if !(c[0] > a[0] && c[1] > a[1]) {
-                        return err("max", format!("`{key}.max` must exceed `{key}.min` on both axes"));
-                    }
-                }
-                BodyGeom::Polygon { points: pts } => {
-                    let area: f64 = (0..pts.len())
-                        .map(|i| DVec2::from(pts[i]).perp_dot(DVec2::from(pts[(i + 1) % pts.len()])))
-                        .sum();
-                    if pts.len() < 3 || area == 0.0 {
-                        return err("points", format!("`{key}.points` needs at least 3 vertices enclosing an area"));
-                    }
-                }
-            }
+            self.validate_body_shape(&key, b)?;
             self.check_layers(&key, b.layers)?;
             self.validate_motion(&key, &b.motion)?;
             if let Some(u) = b.u_ref
@@ -166,9 +157,91 @@ impl SceneSource {
         self.validate_probes()
     }
 
-    /// Checks the `[[probe]]` tables: names, point counts, sampling interval, body.
+    /// Checks a body's shape: a positive radius, an ordered box, a simple polygon of at most
+    /// [`MAX_POLYGON_POINTS`] vertices; and that the lattice can represent it: at least
+    /// [`MIN_BODY_SPACINGS`] particle spacings across its narrowest width.
+    fn validate_body_shape(&self, key: &str, b: &BodyCfg) -> Result<(), SceneError> {
+        let err = |field: &str, msg: String| Err(self.error_at(&format!("{key}.{field}"), msg));
+        let field = match &b.geom {
+            BodyGeom::Circle { radius: r, .. } => {
+                if *r <= 0.0 {
+                    return err("radius", format!("`{key}.radius` = {r}: expected a positive radius in m"));
+                }
+                "radius"
+            }
+            BodyGeom::Box { min: a, max: c } => {
+                if !(c[0] > a[0] && c[1] > a[1]) {
+                    return err("max", format!("`{key}.max` must exceed `{key}.min` on both axes"));
+                }
+                "max"
+            }
+            BodyGeom::Polygon { points: pts } => {
+                let area: f64 =
+                    (0..pts.len()).map(|i| DVec2::from(pts[i]).perp_dot(DVec2::from(pts[(i + 1) % pts.len()]))).sum();
+                if pts.len() < 3 || area == 0.0 {
+                    return err("points", format!("`{key}.points` needs at least 3 vertices enclosing an area"));
+                }
+                if pts.len() > MAX_POLYGON_POINTS {
+                    return err(
+                        "points",
+                        format!(
+                            "`{key}.points` has {} vertices: at most {MAX_POLYGON_POINTS} (the lattice resolves no finer outline)",
+                            pts.len()
+                        ),
+                    );
+                }
+                let v: Vec<DVec2> = pts.iter().map(|p| DVec2::from(*p)).collect();
+                if let Some(k) = (0..v.len()).find(|&k| v[k] == v[(k + 1) % v.len()]) {
+                    return err(
+                        "points",
+                        format!(
+                            "`{key}.points`: vertex {} repeats vertex {k}: give each corner once",
+                            (k + 1) % v.len()
+                        ),
+                    );
+                }
+                if let Some((i, j)) = geometry::self_intersection(&v) {
+                    return err(
+                        "points",
+                        format!(
+                            "`{key}.points`: edge {i} (vertex {i} to {}) and edge {j} (vertex {j} to {}) cross or touch: \
+                             a body is a simple polygon, its outline never meeting itself",
+                            i + 1,
+                            (j + 1) % v.len()
+                        ),
+                    );
+                }
+                "points"
+            }
+        };
+        let width = match &b.geom {
+            BodyGeom::Polygon { points } => {
+                geometry::min_width(&points.iter().map(|p| DVec2::from(*p)).collect::<Vec<_>>())
+            }
+            _ => geometry::body_extent(b, DVec2::X).min(geometry::body_extent(b, DVec2::Y)),
+        };
+        let dx = self.scene.body_dx(b);
+        if width < MIN_BODY_SPACINGS * dx {
+            return err(
+                field,
+                format!(
+                    "`{key}` (\"{}\") is {width:.4e} m across at its narrowest, {:.3} particle spacings of {dx} m: the \
+                     lattice cannot represent it (at least {MIN_BODY_SPACINGS} spacings across, or its outline and its \
+                     loads are not resolved); make it larger or refine around it (a [[zone]] that follows it)",
+                    b.name,
+                    width / dx
+                ),
+            );
+        }
+        Ok(())
+    }
+
+    /// Checks the `[[probe]]` tables: names, point counts, sampling interval, body, and that
+    /// the line has a length (or is a point, n = 1) and meets the domain.
     fn validate_probes(&self) -> Result<(), SceneError> {
         let s = &self.scene;
+        let mut names = std::collections::HashSet::with_capacity(s.probes.len());
+        let bodies: std::collections::HashSet<&str> = s.bodies.iter().map(|b| b.name.as_str()).collect();
         for (k, pr) in s.probes.iter().enumerate() {
             let key = format!("probe[{k}]");
             if !is_plain_name(&pr.name) {
@@ -177,7 +250,7 @@ impl SceneSource {
                     format!("`{key}.name` = {:?}: expected letters, digits, '_' or '-' (it names a file)", pr.name),
                 ));
             }
-            if s.probes[..k].iter().any(|o| o.name == pr.name) {
+            if !names.insert(pr.name.as_str()) {
                 return Err(self.error_at(&format!("{key}.name"), format!("`{key}.name`: another probe has this name")));
             }
             if !(1..=10_000).contains(&pr.n) {
@@ -193,12 +266,51 @@ impl SceneSource {
                 );
             }
             if let Some(name) = &pr.body
-                && s.body_group(name).is_none()
+                && !bodies.contains(name.as_str())
             {
                 return Err(self.error_at(&format!("{key}.body"), format!("`{key}.body` = {name:?}: no such body")));
             }
+            if pr.n > 1 && pr.a == pr.b {
+                return Err(self.error_at(
+                    &format!("{key}.b"),
+                    format!(
+                        "`{key}`: `a` and `b` are the same point, so its {} points coincide: a point probe has n = 1 \
+                         (the default), a line needs b away from a",
+                        pr.n
+                    ),
+                ));
+            }
+            if !self.segment_meets_domain(DVec2::from(pr.a), DVec2::from(pr.b)) {
+                return Err(self.error_at(
+                    &format!("{key}.a"),
+                    format!(
+                        "`{key}` from {:?} to {:?} lies wholly outside the domain [{:?}, {:?}]: it would sample nothing",
+                        pr.a, pr.b, s.domain.min, s.domain.max
+                    ),
+                ));
+            }
         }
         Ok(())
+    }
+
+    /// Whether the segment `a`-`b` meets the domain's rectangle on its closed axes (a periodic
+    /// axis wraps every point into the domain).
+    fn segment_meets_domain(&self, a: DVec2, b: DVec2) -> bool {
+        let d = &self.scene.domain;
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for ax in (0..2).filter(|&ax| !d.periodic[ax]) {
+            let (lo, hi, p, dp) = (d.min[ax], d.max[ax], a[ax], b[ax] - a[ax]);
+            if dp == 0.0 {
+                if p < lo || p > hi {
+                    return false;
+                }
+                continue;
+            }
+            let (ta, tb) = ((lo - p) / dp, (hi - p) / dp);
+            t0 = t0.max(ta.min(tb));
+            t1 = t1.min(ta.max(tb));
+        }
+        t0 <= t1
     }
 
     /// Checks a body's `[body.motion]`: the keys its law needs, and none it does not use.

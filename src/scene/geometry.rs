@@ -259,3 +259,172 @@ fn edge_distance(pts: &[DVec2], x: DVec2) -> f64 {
         })
         .fold(f64::INFINITY, f64::min)
 }
+
+/// True when `x` lies where wall `w` has its particles (`layers` deep at spacing `dx`): in a
+/// container's band outside its rectangle on the sides it has, inside a box or circle, in a
+/// polyline's band on the right of its direction of travel. The open boundaries' buffers must
+/// not lie there.
+pub fn in_wall_band(w: &WallCfg, x: DVec2, dx: f64, layers: u32) -> bool {
+    let depth = layers as f64 * dx;
+    match &w.geom {
+        WallGeom::Container { min, max, .. } => {
+            let sides = w.sides_or_all();
+            let has = |s: Side| sides.contains(&s);
+            let inside_x = x.x > min[0] && x.x < max[0];
+            let inside_y = x.y > min[1] && x.y < max[1];
+            if inside_x && inside_y {
+                return false;
+            }
+            let ok_x = inside_x
+                || (has(Side::Left) && x.x <= min[0] && x.x > min[0] - depth)
+                || (has(Side::Right) && x.x >= max[0] && x.x < max[0] + depth);
+            let ok_y = inside_y
+                || (has(Side::Bottom) && x.y <= min[1] && x.y > min[1] - depth)
+                || (has(Side::Top) && x.y >= max[1] && x.y < max[1] + depth);
+            ok_x && ok_y
+        }
+        WallGeom::Box { .. } | WallGeom::Circle { .. } => inside_solid(w, x),
+        WallGeom::Polyline { points } => points.windows(2).any(|s| {
+            let (a, b) = (DVec2::from(s[0]), DVec2::from(s[1]));
+            let len = (b - a).length();
+            if len == 0.0 {
+                return false;
+            }
+            let t = (b - a) / len;
+            let (along, right) = ((x - a).dot(t), (x - a).dot(DVec2::new(t.y, -t.x)));
+            along > 0.0 && along < len && right > 0.0 && right < depth
+        }),
+    }
+}
+
+/// The first pair of edges of the closed polygon `pts` that cross or touch (other than two
+/// neighbours meeting at their shared vertex), as edge indices (edge `k` runs from vertex `k`
+/// to `k + 1`); `None` for a simple polygon. Edges are swept in order of their left end, so
+/// only pairs whose x ranges overlap are compared.
+pub fn self_intersection(pts: &[DVec2]) -> Option<(usize, usize)> {
+    let n = pts.len();
+    let edge = |k: usize| (pts[k], pts[(k + 1) % n]);
+    let orient = |a: DVec2, b: DVec2, c: DVec2| (b - a).perp_dot(c - a);
+    let on_segment = |a: DVec2, b: DVec2, c: DVec2| {
+        c.x >= a.x.min(b.x) && c.x <= a.x.max(b.x) && c.y >= a.y.min(b.y) && c.y <= a.y.max(b.y)
+    };
+    let touch = |(a, b): (DVec2, DVec2), (c, d): (DVec2, DVec2)| {
+        let (d1, d2, d3, d4) = (orient(c, d, a), orient(c, d, b), orient(a, b, c), orient(a, b, d));
+        if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
+            return true;
+        }
+        (d1 == 0.0 && on_segment(c, d, a))
+            || (d2 == 0.0 && on_segment(c, d, b))
+            || (d3 == 0.0 && on_segment(a, b, c))
+            || (d4 == 0.0 && on_segment(a, b, d))
+    };
+    let adjacent = |i: usize, j: usize| (i + 1) % n == j || (j + 1) % n == i;
+    let mut order: Vec<usize> = (0..n).collect();
+    let left = |k: usize| edge(k).0.x.min(edge(k).1.x);
+    order.sort_by(|&i, &j| left(i).total_cmp(&left(j)));
+    let mut active: Vec<usize> = Vec::new();
+    for &i in &order {
+        let (a, b) = edge(i);
+        active.retain(|&j| edge(j).0.x.max(edge(j).1.x) >= a.x.min(b.x));
+        for &j in &active {
+            if adjacent(i, j) {
+                // Neighbours share a vertex; they overlap only if one folds back along the other.
+                let (c, d) = edge(j);
+                let (shared, p, q) = if (i + 1) % n == j { (b, a, d) } else { (a, b, c) };
+                if orient(shared, p, q) == 0.0 && (p - shared).dot(q - shared) > 0.0 {
+                    return Some((i.min(j), i.max(j)));
+                }
+                continue;
+            }
+            if touch((a, b), edge(j)) {
+                return Some((i.min(j), i.max(j)));
+            }
+        }
+        active.push(i);
+    }
+    None
+}
+
+/// The smallest width (m) of the convex hull of `pts`: the least distance between two parallel
+/// lines that hold every point, found over the hull's edges (where it is attained).
+pub fn min_width(pts: &[DVec2]) -> f64 {
+    let mut p: Vec<DVec2> = pts.to_vec();
+    p.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    p.dedup();
+    if p.len() < 3 {
+        return 0.0;
+    }
+    // Andrew's monotone chain.
+    let cross = |o: DVec2, a: DVec2, b: DVec2| (a - o).perp_dot(b - o);
+    let mut hull: Vec<DVec2> = Vec::with_capacity(2 * p.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &DVec2>> =
+            if pass == 0 { Box::new(p.iter()) } else { Box::new(p.iter().rev()) };
+        for &q in iter {
+            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0 {
+                hull.pop();
+            }
+            hull.push(q);
+        }
+        hull.pop();
+    }
+    let h = hull.len();
+    if h < 3 {
+        return 0.0;
+    }
+    // Rotating calipers: for each edge, the farthest vertex advances monotonically.
+    let mut far = 1;
+    let mut best = f64::INFINITY;
+    for i in 0..h {
+        let (a, b) = (hull[i], hull[(i + 1) % h]);
+        let len = (b - a).length();
+        let dist = |k: usize| cross(a, b, hull[k % h]) / len;
+        while dist(far + 1) >= dist(far) && far < i + h {
+            far += 1;
+        }
+        best = best.min(dist(far));
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pts(p: &[[f64; 2]]) -> Vec<DVec2> {
+        p.iter().map(|q| DVec2::from(*q)).collect()
+    }
+
+    #[test]
+    fn simple_polygons_pass_and_crossing_ones_are_found() {
+        let square = pts(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        assert_eq!(self_intersection(&square), None);
+        let ell = pts(&[[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]]);
+        assert_eq!(self_intersection(&ell), None);
+        // A bow tie: edges 0 and 2 cross at (0.5, 0.5).
+        let bow = pts(&[[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.9]]);
+        assert_eq!(self_intersection(&bow), Some((0, 2)));
+        // Two loops meeting at one vertex (a figure eight that only touches).
+        let eight = pts(&[[0.0, 0.0], [1.0, 1.0], [2.0, 0.0], [2.0, 2.0], [1.0, 1.0], [0.0, 2.0]]);
+        assert!(self_intersection(&eight).is_some());
+        // A spike folding back along its neighbour.
+        let spike = pts(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 1.0]]);
+        assert!(self_intersection(&spike).is_some());
+    }
+
+    #[test]
+    fn the_narrowest_width_is_found_at_any_angle() {
+        // A 2 x 0.5 rectangle turned by 30 degrees: 0.5 across, whatever the axes say.
+        let r = DVec2::from_angle(30f64.to_radians());
+        let rect: Vec<DVec2> =
+            pts(&[[0.0, 0.0], [2.0, 0.0], [2.0, 0.5], [0.0, 0.5]]).into_iter().map(|p| r.rotate(p)).collect();
+        assert!((min_width(&rect) - 0.5).abs() < 1e-12, "{}", min_width(&rect));
+        // An equilateral triangle of side 1: its height.
+        let tri = pts(&[[0.0, 0.0], [1.0, 0.0], [0.5, 0.75f64.sqrt()]]);
+        assert!((min_width(&tri) - 0.75f64.sqrt()).abs() < 1e-12);
+        // A 96-gon of radius 1: about its diameter.
+        let circle: Vec<DVec2> = (0..96).map(|k| DVec2::from_angle(k as f64 * std::f64::consts::TAU / 96.0)).collect();
+        assert!((min_width(&circle) - 2.0).abs() < 2e-3, "{}", min_width(&circle));
+    }
+}

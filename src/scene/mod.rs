@@ -64,6 +64,9 @@ pub struct SceneSource {
     pub text: String,
     /// Keys set from the command line (their errors are reported as `--set`).
     pub overridden: Vec<String>,
+    /// The file it was read from ([`SceneSource::load`]); `None` for text parsed directly. A run
+    /// refuses to write an output over it.
+    pub path: Option<std::path::PathBuf>,
 }
 
 /// The text of a `what` file ("scene", "sweep"); the error names the file.
@@ -85,7 +88,7 @@ pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
 }
 
 /// Finds the byte span of the value at a dotted path such as `resolution.dx` or `block[1].max`.
-fn locate(text: &str, path: &str) -> Option<std::ops::Range<usize>> {
+pub(crate) fn locate(text: &str, path: &str) -> Option<std::ops::Range<usize>> {
     use toml::de::{DeTable, DeValue};
     let doc = DeTable::parse(text).ok()?;
     let mut table: &DeTable = doc.get_ref();
@@ -250,6 +253,26 @@ impl SceneSource {
         if n <= max as f64 {
             return Ok(());
         }
+        // One wall or body that holds most of the count is the one to name (a polyline given in
+        // the wrong unit), not the spacing.
+        let s = &self.scene;
+        let elements = s.walls.iter().enumerate().map(|(k, w)| (format!("wall[{k}]"), w.geom.name(), s.wall_sites(w)));
+        let bodies = s.bodies.iter().enumerate().map(|(k, b)| (format!("body[{k}]"), "body", s.body_sites(b)));
+        if let Some((key, shape, m)) = elements.chain(bodies).max_by(|a, b| a.2.total_cmp(&b.2))
+            && m > 0.5 * n
+        {
+            return Err(self.error_at(
+                &key,
+                format!(
+                    "`{key}` ({shape}) alone gives about {m:.3e} wall particles at `resolution.dx` = {} (the scene about \
+                     {n:.3e}, {:.3e} bytes at {BYTES_PER_PARTICLE} B each); the limit is {max} particles \
+                     (--max-particles; by default half the available memory): check its size and unit (m), or raise \
+                     the limit with --max-particles",
+                    s.resolution.dx,
+                    n * BYTES_PER_PARTICLE
+                ),
+            ));
+        }
         Err(self.error_at(
             "resolution.dx",
             format!(
@@ -279,7 +302,9 @@ impl SceneSource {
 
     /// Reads and parses a scene file (no validation yet).
     pub fn load(path: &Path) -> Result<Self, SceneError> {
-        Self::parse(&read_text(path, "scene")?, &path.display().to_string())
+        let mut src = Self::parse(&read_text(path, "scene")?, &path.display().to_string())?;
+        src.path = Some(path.to_path_buf());
+        Ok(src)
     }
 
     /// Parses scene text; `file` labels messages.
@@ -315,7 +340,7 @@ impl SceneSource {
                 message: format!("`{key}` = {literal}: expected a finite number"),
             });
         }
-        Ok(SceneSource { scene, file: file.to_string(), text: text.to_string(), overridden: vec![] })
+        Ok(SceneSource { scene, file: file.to_string(), text: text.to_string(), overridden: vec![], path: None })
     }
 
     /// Applies `key=value` overrides through the parameter declarations (same checks as the file).
@@ -906,26 +931,35 @@ impl Scene {
     /// An upper estimate of the wall particles: the sites in each container's or box's grown
     /// rectangle, in each circle, along each polyline's layers.
     fn wall_estimate(&self) -> f64 {
+        let bodies: f64 = self.bodies.iter().map(|b| self.body_sites(b)).sum();
+        self.walls.iter().map(|w| self.wall_sites(w)).sum::<f64>() + bodies
+    }
+
+    /// An upper estimate of one wall's particles: the sites in a container's or box's grown
+    /// rectangle, in a circle, along a polyline's layers.
+    fn wall_sites(&self, w: &WallCfg) -> f64 {
         let dx = self.resolution.dx;
-        let wall = |w: &WallCfg| {
-            let layers = w.layers_for(self.resolution.h_over_dx);
-            match &w.geom {
-                WallGeom::Container { .. } | WallGeom::Box { .. } => {
-                    let (lo, hi) = wall_bounds(w, dx, layers);
-                    lattice_sites(lo, hi, dx)
-                }
-                WallGeom::Circle { radius, .. } => {
-                    let r = radius / dx + 1.0;
-                    std::f64::consts::PI * r * r
-                }
-                WallGeom::Polyline { points } => {
-                    let len: f64 = points.windows(2).map(|s| DVec2::from(s[0]).distance(DVec2::from(s[1]))).sum();
-                    (len / dx + 2.0 * layers as f64 + 1.0) * layers as f64
-                }
+        let layers = w.layers_for(self.resolution.h_over_dx);
+        match &w.geom {
+            WallGeom::Container { .. } | WallGeom::Box { .. } => {
+                let (lo, hi) = wall_bounds(w, dx, layers);
+                lattice_sites(lo, hi, dx)
             }
-        };
-        let bodies: f64 = self.bodies.iter().map(geometry::body_bounds).map(|(lo, hi)| lattice_sites(lo, hi, dx)).sum();
-        self.walls.iter().map(wall).sum::<f64>() + bodies
+            WallGeom::Circle { radius, .. } => {
+                let r = radius / dx + 1.0;
+                std::f64::consts::PI * r * r
+            }
+            WallGeom::Polyline { points } => {
+                let len: f64 = points.windows(2).map(|s| DVec2::from(s[0]).distance(DVec2::from(s[1]))).sum();
+                (len / dx + 2.0 * layers as f64 + 1.0) * layers as f64
+            }
+        }
+    }
+
+    /// An upper estimate of one body's particles: the sites of its bounding box.
+    fn body_sites(&self, b: &BodyCfg) -> f64 {
+        let (lo, hi) = geometry::body_bounds(b);
+        lattice_sites(lo, hi, self.resolution.dx)
     }
 
     /// The lattice sites of block `bi` that hold fluid: jittered as the block asks, outside

@@ -124,14 +124,18 @@ impl SceneSource {
                     ),
                 ));
             }
-            let (n, side) = s.centre_side(a, b);
-            if side.abs() < 1e-9 * len {
+            let Some(edge) = s.edge_of(a, b, 1e-3 * dx) else {
                 return Err(self.error_at(
                     &format!("{key}.a"),
-                    format!("`{key}`: the segment's line passes through the domain's centre, so its fluid side is unknown; an open boundary lies on the domain's edge"),
+                    format!(
+                        "`{key}`: the segment from {a:?} to {b:?} does not lie on an edge of the domain [{:?}, {:?}] \
+                         (x = {} or {}, y = {} or {}, within the domain's extent): an open boundary's buffer lies behind \
+                         it, outside the fluid; inside the domain the buffer would be laid over fluid particles",
+                        s.domain.min, s.domain.max, s.domain.min[0], s.domain.max[0], s.domain.min[1], s.domain.max[1]
+                    ),
                 ));
-            }
-            let axis = if n.x.abs() >= n.y.abs() { 0 } else { 1 };
+            };
+            let axis = edge.axis;
             if s.domain.periodic[axis] {
                 return Err(self.error_at(
                     &format!("{key}.a"),
@@ -197,19 +201,139 @@ impl SceneSource {
         for (k, o) in s.outlets.iter().enumerate() {
             let key = format!("outlet[{k}]");
             segment(&key, o.a, o.b, o.layers)?;
-            if o.absorbing && o.pressure.is_none() {
+            self.check_outlet(&key, o)?;
+        }
+        self.check_open_overlaps()?;
+        self.check_buffers_clear_of_walls()
+    }
+
+    /// An outlet's own keys: `absorbing` needs a pressure and an inlet.
+    fn check_outlet(&self, key: &str, o: &super::types::OutletCfg) -> Result<(), SceneError> {
+        if o.absorbing && o.pressure.is_none() {
+            return Err(self.error_at(
+                &format!("{key}.absorbing"),
+                format!("`{key}.absorbing` needs `pressure`: it absorbs waves about a prescribed outlet pressure"),
+            ));
+        }
+        if o.absorbing && self.scene.inlets.is_empty() {
+            return Err(self.error_at(
+                &format!("{key}.absorbing"),
+                format!("`{key}`: an absorbing outlet measures waves against the flow the inlets bring in, and this scene has no inlet: leave `absorbing` out (the pressure is then held)"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The open boundaries with their keys and edges (each already checked to lie on one).
+    fn open_edges(&self) -> Vec<(String, Edge)> {
+        let s = &self.scene;
+        let segs = s.inlets.iter().map(|i| (i.a, i.b)).enumerate().map(|(k, ab)| (format!("inlet[{k}]"), ab));
+        let outs = s.outlets.iter().map(|o| (o.a, o.b)).enumerate().map(|(k, ab)| (format!("outlet[{k}]"), ab));
+        segs.chain(outs)
+            .filter_map(|(key, (a, b))| {
+                let dx = s.dx_at(0.5 * (DVec2::from(a) + DVec2::from(b)));
+                s.edge_of(a, b, 1e-3 * dx).map(|e| (key, e))
+            })
+            .collect()
+    }
+
+    /// No two open boundaries share a stretch of an edge (an inlet and an outlet on one segment,
+    /// or two inlets that would double the inflow); touching at an end is allowed. Sorted along
+    /// each edge, so linear after the sort.
+    fn check_open_overlaps(&self) -> Result<(), SceneError> {
+        let mut edges = self.open_edges();
+        edges.sort_by(|(_, p), (_, q)| (p.axis, p.upper).cmp(&(q.axis, q.upper)).then(p.lo.total_cmp(&q.lo)));
+        let tol = 1e-3 * self.scene.resolution.dx;
+        for w in edges.windows(2) {
+            let ((ka, a), (kb, b)) = (&w[0], &w[1]);
+            if a.axis == b.axis && a.upper == b.upper && b.lo < a.hi - tol {
                 return Err(self.error_at(
-                    &format!("{key}.absorbing"),
-                    format!("`{key}.absorbing` needs `pressure`: it absorbs waves about a prescribed outlet pressure"),
-                ));
-            }
-            if o.absorbing && s.inlets.is_empty() {
-                return Err(self.error_at(
-                    &format!("{key}.absorbing"),
-                    format!("`{key}`: an absorbing outlet measures waves against the flow the inlets bring in, and this scene has no inlet: leave `absorbing` out (the pressure is then held)"),
+                    &format!("{kb}.a"),
+                    format!(
+                        "`{kb}` and `{ka}` share the stretch [{:.6}, {:.6}] m of the edge {} = {}: open boundaries on \
+                         one edge must not overlap (two inlets would double the inflow, an inlet and an outlet \
+                         fight over the same buffer); they may meet end to end",
+                        b.lo,
+                        a.hi.min(b.hi),
+                        ["x", "y"][a.axis],
+                        a.at
+                    ),
                 ));
             }
         }
         Ok(())
+    }
+
+    /// No open boundary's buffer lies where a wall has its particles (an inlet on a side that a
+    /// container closes). The buffer's lattice is sampled: every site, or about 4 000 of them
+    /// along a very long edge.
+    fn check_buffers_clear_of_walls(&self) -> Result<(), SceneError> {
+        let s = &self.scene;
+        let keys = self.open_edges();
+        for ((key, _), ob) in keys.iter().zip(s.open_boundaries()) {
+            let (t, n) = (ob.tangent(), ob.normal);
+            let cols = ob.columns();
+            let layers = (ob.depth / ob.dx).round().max(1.0) as usize;
+            let stride = (cols * layers / 4000).max(1);
+            for c in (0..cols).step_by(stride) {
+                for l in 0..layers {
+                    let x = ob.a + (c as f64 + 0.5) * ob.dx * t - (l as f64 + 0.5) * ob.dx * n;
+                    let hit = s.walls.iter().enumerate().find(|(_, w)| {
+                        super::geometry::in_wall_band(w, x, s.resolution.dx, w.layers_for(s.resolution.h_over_dx))
+                    });
+                    if let Some((k, w)) = hit {
+                        return Err(self.error_at(
+                            &format!("{key}.a"),
+                            format!(
+                                "`{key}`: its buffer (behind the segment, {:.4} m deep) lies on `wall[{k}]` ({}) at \
+                                 ({:.4}, {:.4}): an open boundary replaces the wall on its stretch of the edge; remove \
+                                 that side of the wall there (a container's `sides`, or box walls beside the opening)",
+                                ob.depth,
+                                w.geom.name(),
+                                x.x,
+                                x.y
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Where an open boundary lies on the domain's edge.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Edge {
+    /// The axis the edge faces (0: the edge is x = const, 1: y = const).
+    pub axis: usize,
+    /// Whether it is the domain's upper edge on that axis.
+    pub upper: bool,
+    /// The edge's coordinate (m).
+    pub at: f64,
+    /// The segment's extent along the edge (m).
+    pub lo: f64,
+    /// The segment's other end along the edge (m).
+    pub hi: f64,
+}
+
+impl Scene {
+    /// The domain edge that the segment `a`-`b` lies on (both ends within `tol` of it, and
+    /// within the domain's extent along it), or `None`.
+    pub fn edge_of(&self, a: [f64; 2], b: [f64; 2], tol: f64) -> Option<Edge> {
+        let (lo, hi) = (self.domain.min, self.domain.max);
+        for axis in 0..2 {
+            let other = 1 - axis;
+            for (upper, at) in [(false, lo[axis]), (true, hi[axis])] {
+                if (a[axis] - at).abs() > tol || (b[axis] - at).abs() > tol {
+                    continue;
+                }
+                let (s0, s1) = (a[other].min(b[other]), a[other].max(b[other]));
+                if s0 >= lo[other] - tol && s1 <= hi[other] + tol {
+                    return Some(Edge { axis, upper, at, lo: s0, hi: s1 });
+                }
+            }
+        }
+        None
     }
 }

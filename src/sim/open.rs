@@ -167,7 +167,7 @@ impl OpenBoundary {
     }
 
     /// Buffer columns along the segment: `len / dx`, at least one.
-    fn columns(&self) -> usize {
+    pub fn columns(&self) -> usize {
         (self.len() / self.dx).round().max(1.0) as usize
     }
 

@@ -14,6 +14,11 @@ pub struct Point {
     pub wall: f64,
     /// Error (the plotted column, relative to the reference when there is one).
     pub error: f64,
+    /// A uniform run (on the uniform front).
+    pub uniform: bool,
+    /// A run that is not uniform: its equal-error speed-up against the uniform front, and
+    /// whether it was extrapolated ([`super::front`]).
+    pub speedup: Option<(f64, bool)>,
 }
 
 /// What the plot shows: the points, the unstable runs, and the axis text.
@@ -55,11 +60,15 @@ pub enum Against<'a> {
     Value(f64),
 }
 
-/// A point's label: its name and wall time (the wall-time axis may span too little for ticks).
+/// A point's label: its name and wall time (the wall-time axis may span too little for ticks),
+/// and a refined run's equal-error speed-up (`~` when extrapolated beyond the uniform front).
 fn point_label(p: &Point) -> String {
     let w = p.wall;
     let w = if w >= 10.0 { format!("{w:.0}") } else { format!("{w:.2}") };
-    format!("{} ({w} s)", p.name)
+    match p.speedup {
+        Some((s, x)) => format!("{} ({w} s, {}{s:.2}x)", p.name, if x { "~" } else { "" }),
+        None => format!("{} ({w} s)", p.name),
+    }
 }
 
 impl PlotData {
@@ -106,10 +115,26 @@ impl PlotData {
                 None => y.abs(),
             };
             if error.is_finite() && error > 0.0 && wall > 0.0 {
-                d.points.push(Point { name: name.to_string(), wall, error });
+                let uniform = r.get("uniform") == Some("true");
+                d.points.push(Point { name: name.to_string(), wall, error, uniform, speedup: None });
             }
         }
+        let front = d.uniform_front();
+        for p in d.points.iter_mut().filter(|p| !p.uniform) {
+            p.speedup = super::front::speedup(&front, super::front::Cost { wall: p.wall, error: p.error });
+        }
         d
+    }
+
+    /// The uniform rows' front ([`super::front::front`]).
+    pub fn uniform_front(&self) -> Vec<super::front::Cost> {
+        let uniform: Vec<super::front::Cost> = self
+            .points
+            .iter()
+            .filter(|p| p.uniform)
+            .map(|p| super::front::Cost { wall: p.wall, error: p.error })
+            .collect();
+        super::front::front(&uniform)
     }
 
     /// The Pareto front: the points no other point beats in both wall time and error, by
@@ -188,9 +213,26 @@ impl PlotData {
                 .map_err(|e| anyhow::anyhow!("plot: {e}"))?
                 .label("Pareto front")
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
+            let uniform: Vec<(f64, f64)> = self.uniform_front().iter().map(|c| (c.wall, c.error)).collect();
+            if uniform.len() >= 2 {
+                let green = RGBColor(30, 140, 60);
+                chart
+                    .draw_series(DashedLineSeries::new(uniform, 8, 5, green.stroke_width(2)))
+                    .map_err(|e| anyhow::anyhow!("plot: {e}"))?
+                    .label("uniform front (speed-ups read off it)")
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], green.stroke_width(2)));
+            }
             let blue = RGBColor(30, 90, 180);
+            // Uniform runs as squares, the others as discs.
             chart
-                .draw_series(self.points.iter().map(|p| {
+                .draw_series(self.points.iter().filter(|p| p.uniform).map(|p| {
+                    EmptyElement::at((p.wall, p.error))
+                        + Rectangle::new([(-4, -4), (4, 4)], blue.filled())
+                        + Text::new(point_label(p), (7, -14), ("sans-serif", 13).into_font())
+                }))
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            chart
+                .draw_series(self.points.iter().filter(|p| !p.uniform).map(|p| {
                     EmptyElement::at((p.wall, p.error))
                         + Circle::new((0, 0), 4, blue.filled())
                         + Text::new(point_label(p), (7, -14), ("sans-serif", 13).into_font())

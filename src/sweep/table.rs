@@ -19,6 +19,9 @@ const LEADING: &[&str] = &[
     "name",
     "status",
     "stable",
+    "uniform",
+    "equal_error_speedup",
+    "equal_error_extrapolated",
     "diagnostic",
     "particles_mean",
     "particles_max",
@@ -53,7 +56,7 @@ impl Row {
     }
 
     /// Sets a cell; an empty text is no value (as an empty cell reads back).
-    fn set(&mut self, key: &str, value: impl ToString) {
+    pub fn set(&mut self, key: &str, value: impl ToString) {
         let v = value.to_string();
         if v.is_empty() {
             self.cells.remove(key);
@@ -108,27 +111,66 @@ impl Row {
         }
         for b in &s.bodies {
             let coefficients = [
-                ("cd_mean", b.cd_mean),
-                ("cd_rms", b.cd_rms),
-                ("cl_mean", b.cl_mean),
-                ("cl_amplitude", b.cl_amplitude),
-                ("cd_max", b.cd_max),
-                ("cl_max", b.cl_max),
-                ("strouhal", b.strouhal),
-                ("cd_max_fit", b.cd_max_fit),
-                ("cl_max_fit", b.cl_max_fit),
-                ("cl_amplitude_fit", b.cl_amplitude_fit),
+                b.cd_mean,
+                b.cd_rms,
+                b.cl_mean,
+                b.cl_amplitude,
+                b.cd_max,
+                b.cl_max,
+                b.strouhal,
+                b.cd_max_fit,
+                b.cl_max_fit,
+                b.cl_amplitude_fit,
             ];
-            for (k, v) in coefficients {
+            for (k, v) in BODY_COLUMNS.iter().zip(coefficients) {
                 r.set(&format!("body.{}.{k}", b.name), optional(v));
             }
         }
         for p in &s.probes {
-            r.set(&format!("probe.{}.lw_over_d", p.name), optional(p.lw_over_d));
-            r.set(&format!("probe.{}.reversed_min", p.name), optional(p.reversed_min));
+            for (k, v) in PROBE_COLUMNS.iter().zip([p.lw_over_d, p.reversed_min]) {
+                r.set(&format!("probe.{}.{k}", p.name), optional(v));
+            }
         }
         r
     }
+}
+
+/// Each body's columns, `body.NAME.KEY` (the summary's `bodies[]` coefficients).
+pub const BODY_COLUMNS: [&str; 10] = [
+    "cd_mean",
+    "cd_rms",
+    "cl_mean",
+    "cl_amplitude",
+    "cd_max",
+    "cl_max",
+    "strouhal",
+    "cd_max_fit",
+    "cl_max_fit",
+    "cl_amplitude_fit",
+];
+
+/// Each body-following probe's columns, `probe.NAME.KEY`.
+pub const PROBE_COLUMNS: [&str; 2] = ["lw_over_d", "reversed_min"];
+
+/// What a sweep's `error` key may name (the message of a refused one).
+pub const ERROR_COLUMNS_HELP: &str = "expected a summary `errors` key (velocity_l2_rel, decay_rel, pressure_l2_rel, ...), \
+     `body.NAME.KEY` with KEY one of cd_mean, cd_rms, cl_mean, cl_amplitude, cd_max, cl_max, strouhal, cd_max_fit, \
+     cl_max_fit, cl_amplitude_fit, `probe.NAME.lw_over_d` or `.reversed_min`, or a numeric column of sweep.csv \
+     (mass_rel_drift, wall_secs, ...)";
+
+/// Whether a sweep's `error` key can name a column of `sweep.csv`: an analytic error key, a
+/// body's or a probe's column, or one of the numeric leading columns.
+pub fn is_error_column(key: &str) -> bool {
+    let named = |prefix: &str, keys: &[&str]| {
+        key.strip_prefix(prefix)
+            .and_then(|rest| rest.rsplit_once('.'))
+            .is_some_and(|(name, k)| !name.is_empty() && keys.contains(&k))
+    };
+    crate::scene::analytic::Analytic::ERROR_KEYS.contains(&key)
+        || named("body.", &BODY_COLUMNS)
+        || named("probe.", &PROBE_COLUMNS)
+        || (LEADING.contains(&key)
+            && !matches!(key, "name" | "status" | "diagnostic" | "stable" | "uniform" | "equal_error_extrapolated"))
 }
 
 /// A cell of an optional number: empty when absent.
@@ -148,13 +190,21 @@ pub fn header(rows: &[Row]) -> Vec<String> {
     cols
 }
 
-/// Reads `sweep.csv` (none yet: no rows).
+/// Reads `sweep.csv` (none yet: no rows). Every error names the file.
 pub fn read(path: &Path) -> anyhow::Result<Vec<Row>> {
     if !path.exists() {
         return Ok(vec![]);
     }
+    if !path.is_file() {
+        anyhow::bail!("{}: not a file (a sweep table is a CSV file); use another --out", path.display());
+    }
     let mut rd = csv::Reader::from_path(path).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
-    let head: Vec<String> = rd.headers()?.iter().map(str::to_string).collect();
+    let head: Vec<String> = rd
+        .headers()
+        .map_err(|e| anyhow::anyhow!("{}: not a sweep table ({e}); use another --out", path.display()))?
+        .iter()
+        .map(str::to_string)
+        .collect();
     if !head.iter().any(|h| h == "name") || !head.iter().any(|h| h == "settings") {
         anyhow::bail!(
             "{}: not a sweep table (expected `name` and `settings` columns); use another --out",
@@ -171,11 +221,36 @@ pub fn read(path: &Path) -> anyhow::Result<Vec<Row>> {
     Ok(rows)
 }
 
-/// Writes the rows (to a temporary file renamed over the old one: an interrupted write never
-/// loses the rows already there).
+/// Puts rows into the table on disk as [`put`] does, all in one write.
+pub fn put_all(path: &Path, new: &[Row]) -> anyhow::Result<Vec<Row>> {
+    let mut rows = read(path)?;
+    let at: std::collections::HashMap<String, usize> =
+        rows.iter().enumerate().filter_map(|(i, r)| Some((r.get("name")?.to_string(), i))).collect();
+    for r in new {
+        match r.get("name").and_then(|n| at.get(n)) {
+            Some(&i) => rows[i] = r.clone(),
+            None => rows.push(r.clone()),
+        }
+    }
+    write(path, &rows)?;
+    Ok(rows)
+}
+
+/// Puts a row into the table on disk: reads it afresh (so that rows another process wrote since
+/// are kept), replaces the row of the same name, writes it back; returns the rows written.
+pub fn put(path: &Path, row: Row) -> anyhow::Result<Vec<Row>> {
+    let mut rows = read(path)?;
+    rows.retain(|r| r.get("name") != row.get("name"));
+    rows.push(row);
+    write(path, &rows)?;
+    Ok(rows)
+}
+
+/// Writes the rows (to a temporary file of this process renamed over the old one: an
+/// interrupted write never loses the rows already there).
 pub fn write(path: &Path, rows: &[Row]) -> anyhow::Result<()> {
     let cols = header(rows);
-    let tmp = path.with_extension("csv.tmp");
+    let tmp = path.with_extension(format!("csv.{}.tmp", std::process::id()));
     {
         let mut w = csv::Writer::from_path(&tmp).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", tmp.display()))?;
         w.write_record(&cols)?;
