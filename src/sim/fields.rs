@@ -101,7 +101,7 @@ impl Simulation {
                     return 0.0;
                 }
                 let mut s = p.m[i] * k.w0(p.h[i]);
-                for &j in self.nbrs.of(i) {
+                for &j in self.cache.nbrs.of(i) {
                     let j = j as usize;
                     let r = dom.delta(p.x[i], p.x[j]).length();
                     s += p.m[j] * k.w(r, 0.5 * (p.h[i] + p.h[j]));
@@ -119,7 +119,7 @@ impl Simulation {
             return 0.0;
         }
         let mut w = 0.0;
-        for &j in self.nbrs.of(i) {
+        for &j in self.cache.nbrs.of(i) {
             let j = j as usize;
             if p.kind[j] != Kind::Fluid {
                 continue;

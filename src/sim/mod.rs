@@ -6,8 +6,17 @@
 //! attached zones and runs the refinement pass (refine) when it is due. With per-level stepping
 //! (`SimParams::multi_step`) the first four repeat for each substep of a cycle, and the check,
 //! the zones and the refinement pass follow the cycle, when every particle is synchronised.
+//!
+//! A [`Simulation`] holds the particle store, the parameters, and three parts with their own
+//! state and policy: the neighbour cache (`cache.rs`: grids, Verlet lists, when they are
+//! stale, the re-sort), the stepper (`stepper.rs`: per-level bins, the evaluations a
+//! refinement pass leaves due, the collapse check's first step) and the refiner
+//! (`refiner.rs`: when a splitting and coalescing pass runs, the zones that follow a body).
+//! The counters (steps, cycles, evaluations, neighbour builds, refinement totals, stage
+//! times) are the run's, kept here.
 
 pub mod boundary;
+mod cache;
 pub mod continuity;
 pub mod diagnostics;
 pub mod domain;
@@ -23,19 +32,24 @@ pub mod open;
 pub mod particles;
 pub mod rates;
 pub mod refinement;
+mod refiner;
 pub mod shifting;
+mod stepper;
 
+use cache::NeighbourCache;
 use diagnostics::Diagnostics;
 use domain::Domain;
 use eos::Tait;
 use glam::DVec2;
 use integrate::DtLimits;
 use kernel::Kernel;
-use neighbors::{CellGrid, LevelGrids, NeighborList};
+use neighbors::NeighborList;
 use particles::{Kind, Particles};
 use rates::RateParams;
+use refiner::Refiner;
 use std::sync::Arc;
 use std::time::Instant;
+use stepper::LevelStepper;
 
 /// Everything the step needs besides the particles. Fields marked *live* may be changed between
 /// steps; the others fix the particle set and need a rebuild.
@@ -207,35 +221,18 @@ pub struct Simulation {
     pub last_refine: refinement::RefineCounts,
     /// Splits and merges since the start.
     pub total_refine: refinement::RefineCounts,
-    grid: CellGrid,
-    levels: LevelGrids,
-    nbrs: NeighborList,
-    /// Positions at the last neighbour build, and the margin used then (m).
-    x_built: Vec<DVec2>,
-    margin_built: f64,
-    /// The step whose neighbour rebuild last re-sorted the store.
-    last_resort_step: u64,
-    /// The first step's time step (s), against which a collapsing one is judged.
-    dt_first: Option<f64>,
-    /// The step of the last refinement pass (none yet: the first step runs one).
-    last_refine_step: Option<u64>,
-    /// The zones were edited since the last refinement pass (the next step runs one).
-    zones_edited: bool,
+    /// The cell grids and neighbour lists, and when they are stale.
+    cache: NeighbourCache,
+    /// Per-level stepping's bins, and the collapse check's first step.
+    stepper: LevelStepper,
+    /// When the next refinement pass runs.
+    refiner: Refiner,
     /// Neighbour builds since the start.
     pub neighbour_builds: u64,
     /// Cycles since the start: calls of [`Simulation::step`] that advanced (each one global
     /// step, or one coarsest step of `2^k` substeps with per-level stepping; `steps` counts
     /// the substeps).
     pub cycles: u64,
-    /// The bins in the store were assigned for these neighbour lists (their build count), this
-    /// particle count, fluid count and bin limit, and their largest bin: reused while all
-    /// four stay and every particle's own limit still allows its bin. `None`: every bin is 0.
-    bins_for: Option<((u64, usize, usize, u8), u8)>,
-    /// A refinement pass changed the particle set since the last rate pass: under per-level
-    /// stepping the next cycle evaluates the flagged particles (`Particles::stale`) again before
-    /// its opening kicks (the inherited rates of daughters and merged particles do not split by
-    /// bins).
-    rates_stale: bool,
     /// Per wall group: its reference point and rotation now.
     pub rigid: Vec<motion::RigidState>,
     /// Per body of `params.bodies`: the load of the last rate pass.
@@ -266,19 +263,11 @@ impl Simulation {
             evaluations: 0,
             last_refine: Default::default(),
             total_refine: Default::default(),
-            grid: CellGrid::default(),
-            levels: LevelGrids::default(),
-            nbrs: NeighborList::default(),
-            x_built: Vec::new(),
-            margin_built: 0.0,
-            last_resort_step: 0,
-            dt_first: None,
-            last_refine_step: None,
-            zones_edited: false,
+            cache: NeighbourCache::default(),
+            stepper: LevelStepper::default(),
+            refiner: Refiner::default(),
             neighbour_builds: 0,
             cycles: 0,
-            bins_for: None,
-            rates_stale: false,
             rigid: Vec::new(),
             loads: Vec::new(),
             open_state: open::OpenState::default(),
@@ -322,13 +311,13 @@ impl Simulation {
     /// The neighbour lists of the last evaluation. With a skin they also hold pairs up to
     /// `skin h_min` beyond the support; [`Simulation::neighbours_in_support`] filters them.
     pub fn neighbours(&self) -> &NeighborList {
-        &self.nbrs
+        &self.cache.nbrs
     }
 
     /// Neighbours of `i` within the support `2 max(h_i, h_j)`, in list order.
     pub fn neighbours_in_support(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
         let (x, h, d) = (&self.parts.x, &self.parts.h, &self.params.domain);
-        self.nbrs.of(i).iter().map(|&j| j as usize).filter(move |&j| {
+        self.cache.nbrs.of(i).iter().map(|&j| j as usize).filter(move |&j| {
             let rad = kernel::pair_radius(h[i], h[j]);
             d.delta(x[i], x[j]).length_squared() < rad * rad
         })
@@ -336,7 +325,7 @@ impl Simulation {
 
     /// Forces a neighbour rebuild at the next evaluation (after moving particles by hand).
     pub fn invalidate_neighbours(&mut self) {
-        self.x_built.clear();
+        self.cache.invalidate();
     }
 
     /// Whole-system diagnostics now.
@@ -348,7 +337,7 @@ impl Simulation {
     /// loads the solver keeps in [`Simulation::loads`] use the same function.
     pub fn loads_of(&self, groups: &[(u16, DVec2)]) -> Vec<forces::Load> {
         let rp = self.rate_params();
-        self.pool.install(|| forces::group_loads(&self.parts, &self.nbrs, &self.params.domain, &rp, groups))
+        self.pool.install(|| forces::group_loads(&self.parts, &self.cache.nbrs, &self.params.domain, &rp, groups))
     }
 
     fn rate_params(&self) -> RateParams {
@@ -363,27 +352,10 @@ impl Simulation {
     }
 
     /// Rebuilds the neighbour lists if they are stale (or `resort`), for the state at time `at`
-    /// (s): the open boundaries add and remove their particles first.
+    /// (s): the open boundaries add and remove their particles first ([`NeighbourCache`]).
     fn sort_and_find_neighbours(&mut self, resort: bool, t: &mut StageTimes, at: f64) {
         let mut sw = Stopwatch::start();
-        // Stale once some particle has moved half the skin (or the particle set changed).
-        let stale = resort || 4.0 * self.moved2_since_build() >= self.margin_built * self.margin_built;
-        if stale {
-            let rho0 = self.params.eos.rho0;
-            open::materialise(&mut self.parts, &self.params.open, &self.params.domain, rho0, at, &mut self.open_state);
-            let margin = self.params.skin * self.parts.h_min();
-            if resort {
-                // Cells of the coarsest support (the permutation's order; finer cells measured no
-                // better): spatial neighbours end up close in memory.
-                let width = kernel::SUPPORT * self.parts.h_max() + margin;
-                self.grid.build(&self.parts, &self.params.domain, width);
-                let perm = self.grid.cell_order().to_vec();
-                self.parts.permute(&perm);
-            }
-            self.levels.build(&self.parts, &self.params.domain, margin);
-            self.nbrs.build_levels(&self.levels, &self.parts, &self.params.domain, margin);
-            self.x_built.clone_from(&self.parts.x);
-            self.margin_built = margin;
+        if self.cache.refresh(&mut self.parts, &self.params, &mut self.open_state, resort, at) {
             self.neighbour_builds += 1;
         }
         sw.lap(&mut t.neighbours);
@@ -398,14 +370,14 @@ impl Simulation {
         if !self.params.open.is_empty() {
             open::extrapolate(
                 &mut self.parts,
-                &self.levels,
+                &self.cache.levels,
                 &self.params.domain,
                 &self.params.kernel,
                 &eos,
                 &self.params.open,
                 self.params.body_force.unwrap_or(DVec2::ZERO),
                 at,
-                self.margin_built,
+                self.cache.margin_built,
             );
         }
         // Each moving group's acceleration enters its pressure extrapolation (g - a_w): the law's
@@ -419,7 +391,7 @@ impl Simulation {
         };
         boundary::extrapolate_walls(
             &mut self.parts,
-            &self.nbrs,
+            &self.cache.nbrs,
             &self.params.domain,
             &self.params.kernel,
             &eos,
@@ -429,7 +401,7 @@ impl Simulation {
         );
         sw.lap(&mut t.boundary);
         let rp = self.rate_params();
-        rates::evaluate_ending(&mut self.parts, &self.nbrs, &self.params.domain, &rp, sub);
+        rates::evaluate_ending(&mut self.parts, &self.cache.nbrs, &self.params.domain, &rp, sub);
         if !self.params.bodies.is_empty() {
             let groups: Vec<(u16, DVec2)> = self
                 .params
@@ -437,7 +409,7 @@ impl Simulation {
                 .iter()
                 .map(|b| (b.group, self.rigid.get(b.group as usize).map_or(DVec2::ZERO, |r| r.center)))
                 .collect();
-            self.loads = forces::group_loads(&self.parts, &self.nbrs, &self.params.domain, &rp, &groups);
+            self.loads = forces::group_loads(&self.parts, &self.cache.nbrs, &self.params.domain, &rp, &groups);
         }
         sw.lap(&mut t.rates);
         let p = &self.parts;
@@ -449,7 +421,7 @@ impl Simulation {
     /// The particles a pass visits (those with `visits(slot)`) and their neighbour-list
     /// entries, for the `evaluations` and `interactions` counters.
     fn list_work(&self, visits: impl Fn(usize) -> bool) -> (u64, u64) {
-        (0..self.parts.len()).filter(|&i| visits(i)).fold((0, 0), |(n, e), i| (n + 1, e + self.nbrs.of(i).len() as u64))
+        self.cache.list_work(self.parts.len(), visits)
     }
 
     /// Moves every group with a prescribed motion from `t` to `t + dt`: positions by the exact
@@ -497,120 +469,9 @@ impl Simulation {
         out
     }
 
-    fn move_attached_zones(&mut self, moved: &[DVec2]) {
-        let Some(rp) = self.params.refine.as_mut() else { return };
-        for z in rp.zones.iter_mut() {
-            let Some(k) = z.attach else { continue };
-            if let Some(d) = moved.get(k).filter(|d| **d != DVec2::ZERO) {
-                z.shape.translate(*d);
-                // The group's particles wrap at a periodic edge; the zone goes with them.
-                z.shape.wrap(&self.params.domain);
-            }
-        }
-    }
-
-    /// The square of the largest displacement (m^2) of any particle since the neighbour lists
-    /// were built (infinite when they were built for another particle set).
-    fn moved2_since_build(&self) -> f64 {
-        use rayon::prelude::*;
-        if self.x_built.len() != self.parts.len() {
-            return f64::INFINITY;
-        }
-        let d = &self.params.domain;
-        self.parts
-            .x
-            .par_iter()
-            .zip(self.x_built.par_iter())
-            .with_min_len(4096)
-            .map(|(x, x0)| d.delta(*x, *x0).length_squared())
-            .reduce(|| 0.0, f64::max)
-    }
-
-    /// Whether the store is due for its re-sort by cell (every `resort_every` steps) at the
-    /// rebuild of the next step (or the one standing for it).
-    fn resort_due(&self) -> bool {
-        let every = self.params.resort_every;
-        every > 0 && self.steps + 1 >= self.last_resort_step + every
-    }
-
-    /// [`Simulation::resort_due`], counting the re-sort as made (the caller makes it).
+    /// [`NeighbourCache::take_resort`] at this step.
     fn take_resort(&mut self) -> bool {
-        let due = self.resort_due();
-        if due {
-            self.last_resort_step = self.steps + 1;
-        }
-        due
-    }
-
-    /// Whether the next step will rebuild the neighbour lists anyway: a re-sort is due, or a
-    /// particle moving at the fastest speed for one more step would leave half the skin. A
-    /// refinement pass runs only then, so that it adds no rebuild of its own. Under per-level
-    /// stepping this still looks one finest step ahead, although the next pass can come only a
-    /// cycle later, so passes are rarer there; looking a cycle ahead was measured (quick
-    /// cylinder tank: C_D -4.1% of uniform D/20 instead of -3.2%, 11% more rebuilds) and not
-    /// kept.
-    fn rebuild_imminent(&self) -> bool {
-        if self.resort_due() {
-            return true;
-        }
-        let v_max = integrate::fluid_speed_max(&self.parts);
-        let next = self.moved2_since_build().sqrt() + self.last_dt.dt() * v_max;
-        2.0 * next >= self.margin_built
-    }
-
-    /// Assigns the bins of the next cycle and returns the largest ([`integrate::assign_bins`]):
-    /// with per-level stepping and more than one level of fluid present, up to the levels'
-    /// spread (at most [`MAX_BIN`]); otherwise every bin is 0 (one global step).
-    fn assign_bins(&mut self, dt: f64, t: &mut StageTimes) -> u8 {
-        let spread = if self.params.multi_step {
-            let (lo, hi) = self
-                .parts
-                .level
-                .iter()
-                .zip(&self.parts.kind)
-                .filter(|(_, k)| **k == Kind::Fluid)
-                .fold((u8::MAX, 0u8), |(lo, hi), (l, _)| (lo.min(*l), hi.max(*l)));
-            hi.saturating_sub(lo).min(MAX_BIN)
-        } else {
-            0
-        };
-        let stale = std::mem::take(&mut self.rates_stale);
-        if spread == 0 {
-            if stale {
-                // One step: inherited rates keep momentum (each pair's kicks have one weight).
-                self.parts.stale.fill(false);
-            }
-            if self.bins_for.take().is_some() {
-                // Back to one step: the finer-bin shares rejoin the accelerations.
-                self.parts.bin.fill(0);
-                self.resplit(t);
-            }
-            return 0;
-        }
-        let p = &self.params;
-        let key = (self.neighbour_builds, self.parts.len(), self.parts.fluid_count(), spread);
-        let kept = match self.bins_for {
-            Some((k, top)) if k == key && integrate::bins_hold(&self.parts, dt, p.cfl, p.eos.c0, p.nu, spread) => {
-                Some(top)
-            }
-            _ => None,
-        };
-        let (top, changed) = match kept {
-            Some(top) => (top, false),
-            None => {
-                let before = self.parts.bin.clone();
-                let top = integrate::assign_bins(&mut self.parts, &self.nbrs, dt, p.cfl, p.eos.c0, p.nu, spread);
-                self.bins_for = Some((key, top));
-                (top, before != self.parts.bin)
-            }
-        };
-        if stale {
-            self.evaluate_stale(t);
-        }
-        if changed {
-            self.resplit(t);
-        }
-        top
+        self.cache.take_resort(self.steps, self.params.resort_every)
     }
 
     /// Every fluid particle's pressure from its evaluation density (the equation of state).
@@ -625,117 +486,10 @@ impl Simulation {
         });
     }
 
-    /// Per-level stepping after a refinement pass changed the particle set: evaluates again,
-    /// from the evaluation state in the store (inherited by daughters and merged particles),
-    /// the rates of the particles the pass flagged and of their neighbours in the new lists, so
-    /// that every pair's two halves are again equal and opposite; then clears the flags.
-    fn evaluate_stale(&mut self, t: &mut StageTimes) {
-        use rayon::prelude::*;
-        let mut sw = Stopwatch::start();
-        let p = &self.parts;
-        let only: Vec<bool> = (0..p.len())
-            .into_par_iter()
-            .with_min_len(1024)
-            .map(|i| p.kind[i] == Kind::Fluid && (p.stale[i] || self.nbrs.of(i).iter().any(|&j| p.stale[j as usize])))
-            .collect();
-        self.fluid_pressures();
-        let rp = self.rate_params();
-        rates::evaluate_only(&mut self.parts, &self.nbrs, &self.params.domain, &rp, &only);
-        let (n, e) = self.list_work(|i| only[i]);
-        self.evaluations += n;
-        self.interactions += e;
-        self.parts.stale.fill(false);
-        sw.lap(&mut t.rates);
-    }
-
-    /// Splits the last accelerations again by the bins in the store ([`rates::resplit`]).
-    fn resplit(&mut self, t: &mut StageTimes) {
-        let mut sw = Stopwatch::start();
-        let rp = self.rate_params();
-        rates::resplit(&mut self.parts, &self.nbrs, &self.params.domain, &rp);
-        let p = &self.parts;
-        self.interactions += self.list_work(|i| p.kind[i] == Kind::Fluid && p.bin[i] > 0).1;
-        sw.lap(&mut t.rates);
-    }
-
-    /// One refinement pass (tag, mutate), if refinement is on and due: the first step, the step
-    /// after the zones were edited ([`Simulation::zones_mut`]), and otherwise at least `every`
-    /// steps after the last pass at a step whose next neighbour rebuild is imminent. The pass is
-    /// folded into that rebuild: the lists are rebuilt for the new particle set at once (so the
-    /// next step does not rebuild again) and no rate pass is added. Daughters inherit their
-    /// mother's rates, a merged particle the mass-weighted rates of its pair, which is what the
-    /// next step's first kick needs.
-    fn refine_pass(&mut self, t: &mut StageTimes, force: bool) {
-        self.last_refine = refinement::RefineCounts::default();
-        let Some(rp) = self.params.refine.as_ref() else { return };
-        let due = force
-            || self.zones_edited
-            || match self.last_refine_step {
-                None => rp.every > 0,
-                Some(last) => rp.every > 0 && self.steps >= last + rp.every && self.rebuild_imminent(),
-            };
-        if !due {
-            return;
-        }
-        let mut sw = Stopwatch::start();
-        let c = refinement::refine(&mut self.parts, &self.nbrs, &self.params.domain, &self.params.kernel, rp);
-        self.last_refine_step = Some(self.steps);
-        self.zones_edited = false;
-        sw.lap(&mut t.refine);
-        if c.splits + c.merges > 0 {
-            self.rates_stale = true;
-            // This rebuild stands for the next step's: a re-sort due then is made now.
-            let resort = self.take_resort();
-            self.invalidate_neighbours();
-            self.sort_and_find_neighbours(resort, t, self.time);
-        }
-        self.last_refine = c;
-        self.total_refine.splits += c.splits;
-        self.total_refine.merges += c.merges;
-        self.total_refine.refused += c.refused;
-    }
-
-    /// Runs a refinement pass now, outside a step (for example after a zone was edited), and
-    /// returns what it did. The rates are evaluated again for the new particle set, so that
-    /// what is drawn is consistent.
-    pub fn refine_now(&mut self) -> refinement::RefineCounts {
-        let pool = self.pool.clone();
-        let mut t = StageTimes::default();
-        pool.install(|| {
-            self.refine_pass(&mut t, true);
-            if self.last_refine.splits + self.last_refine.merges > 0 {
-                self.evaluate_rates(&mut t, self.time, integrate::Substep::global(0.0));
-            }
-        });
-        self.total_times.add(&t);
-        self.last_refine
-    }
-
-    /// Sets the particle budget for refinement: splits that would take the particle count (all
-    /// kinds) above `max` are not made, and counted in `total_refine.refused`.
-    pub fn set_particle_budget(&mut self, max: usize) {
-        if let Some(r) = self.params.refine.as_mut() {
-            r.max_particles = max;
-        }
-    }
-
-    /// The refinement zones (empty when refinement is off).
-    pub fn zones(&self) -> &[refinement::zones::Zone] {
-        self.params.refine.as_ref().map_or(&[], |r| &r.zones)
-    }
-
-    /// Mutable access to the zones, to add, move, resize, enable or remove them between steps;
-    /// `None` when refinement is off. Taking them counts as an edit: the next step runs a
-    /// refinement pass.
-    pub fn zones_mut(&mut self) -> Option<&mut Vec<refinement::zones::Zone>> {
-        self.zones_edited = true;
-        self.params.refine.as_mut().map(|r| &mut r.zones)
-    }
-
     /// Fluid particles per time-step bin (index = bin: steps of `dt_0 2^bin`), of the last
     /// cycle; `None` when it took one global step.
     pub fn particles_per_bin(&self) -> Option<Vec<usize>> {
-        self.bins_for?;
+        self.stepper.bins_for?;
         Some(self.fluid_per_class(&self.parts.bin))
     }
 
@@ -769,70 +523,23 @@ impl Simulation {
         pool.install(|| self.step_inner())
     }
 
+    /// The step as its list of stages: the time step and its collapse check, the bins of the
+    /// cycle, the substeps (drift, rigid motion, open boundaries; neighbours; boundary and
+    /// rates; final kick), the stability check, then the zones that follow their groups and the
+    /// refinement pass.
     fn step_inner(&mut self) -> Result<(), SimError> {
         let mut t = StageTimes::default();
         let mut sw = Stopwatch::start();
         let lim = integrate::dt_limits(&self.parts, self.params.cfl, self.params.eos.c0, self.params.nu);
         let dt = lim.dt();
-        // A collapsing step is an instability, not a run that never ends: stop, before moving
-        // anything, at the particle whose acceleration or speed sets it.
-        let first = *self.dt_first.get_or_insert(dt);
-        if dt.is_nan() || dt < DT_COLLAPSE * first {
-            use rayon::prelude::*;
-            let (i, _) = (0..self.parts.len())
-                .into_par_iter()
-                .filter(|&i| self.parts.kind[i] == Kind::Fluid)
-                .map(|i| (i, self.parts.a[i].length() + self.parts.v[i].length() / first.max(f64::MIN_POSITIVE)))
-                .reduce(|| (0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a });
-            return Err(SimError::Unstable {
-                step: self.steps + 1,
-                time: self.time,
-                id: self.parts.id.get(i).copied().unwrap_or(0),
-                x: self.parts.x.get(i).map_or(f64::NAN, |x| x.x),
-                y: self.parts.x.get(i).map_or(f64::NAN, |x| x.y),
-                quantity: "time step",
-                value: dt,
-                limit: format!(
-                    "at least {DT_COLLAPSE:e} of the first step's {first:.6e} s (limits: CFL {:.3e}, viscous {:.3e}, force {:.3e} s)",
-                    lim.cfl, lim.viscous, lim.force
-                ),
-            });
-        }
+        self.check_dt(&lim)?;
         // Per-level stepping: the cycle has 2^top substeps of dt; one global step: one.
         let top = self.assign_bins(dt, &mut t);
         sw.lap(&mut t.integrate);
-        let mut moved: Vec<DVec2> = Vec::new();
-        let correct = self.params.shift.is_some_and(|s| s.correction == shifting::ShiftCorrection::Velocity);
-        for s in 0..(1u32 << top) {
-            let sub = integrate::Substep { dt0: dt, s };
-            let mut sw = Stopwatch::start();
-            integrate::kick_drift_predict(&mut self.parts, sub, &self.params.domain, correct);
-            let d = self.move_rigid(self.time, dt);
-            moved.resize(d.len(), DVec2::ZERO);
-            moved.iter_mut().zip(&d).for_each(|(m, d)| *m += *d);
-            open::exchange(
-                &mut self.parts,
-                &self.params.open,
-                &self.params.domain,
-                self.time + dt,
-                &mut self.open_state,
-            );
-            sw.lap(&mut t.integrate);
-
-            let resort = self.take_resort();
-            self.sort_and_find_neighbours(resort, &mut t, self.time + dt);
-            self.evaluate_rates(&mut t, self.time + dt, sub);
-
-            let mut sw = Stopwatch::start();
-            integrate::final_kick(&mut self.parts, sub);
-            sw.lap(&mut t.integrate);
-            self.time += dt;
-            self.steps += 1;
-        }
+        let moved = self.substeps(dt, top, &mut t);
         self.cycles += 1;
         self.last_dt = lim;
         let mut sw = Stopwatch::start();
-
         let margin = 4.0 * kernel::SUPPORT * self.parts.h_max();
         let bad = diagnostics::check_stability(
             &self.parts,
@@ -861,5 +568,68 @@ impl Simulation {
                 limit: v.limit,
             }),
         }
+    }
+
+    /// A collapsing step is an instability, not a run that never ends: stops, before anything
+    /// moves, at the particle whose acceleration or speed sets it (a step below
+    /// [`DT_COLLAPSE`] of the first step's).
+    fn check_dt(&mut self, lim: &DtLimits) -> Result<(), SimError> {
+        use rayon::prelude::*;
+        let dt = lim.dt();
+        let first = *self.stepper.dt_first.get_or_insert(dt);
+        if !(dt.is_nan() || dt < DT_COLLAPSE * first) {
+            return Ok(());
+        }
+        let (i, _) = (0..self.parts.len())
+            .into_par_iter()
+            .filter(|&i| self.parts.kind[i] == Kind::Fluid)
+            .map(|i| (i, self.parts.a[i].length() + self.parts.v[i].length() / first.max(f64::MIN_POSITIVE)))
+            .reduce(|| (0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a });
+        Err(SimError::Unstable {
+            step: self.steps + 1,
+            time: self.time,
+            id: self.parts.id.get(i).copied().unwrap_or(0),
+            x: self.parts.x.get(i).map_or(f64::NAN, |x| x.x),
+            y: self.parts.x.get(i).map_or(f64::NAN, |x| x.y),
+            quantity: "time step",
+            value: dt,
+            limit: format!(
+                "at least {DT_COLLAPSE:e} of the first step's {first:.6e} s (limits: CFL {:.3e}, viscous {:.3e}, force {:.3e} s)",
+                lim.cfl, lim.viscous, lim.force
+            ),
+        })
+    }
+
+    /// The `2^top` substeps of `dt` of a cycle; returns each wall group's displacement over it.
+    fn substeps(&mut self, dt: f64, top: u8, t: &mut StageTimes) -> Vec<DVec2> {
+        let mut moved: Vec<DVec2> = Vec::new();
+        let correct = self.params.shift.is_some_and(|s| s.correction == shifting::ShiftCorrection::Velocity);
+        for s in 0..(1u32 << top) {
+            let sub = integrate::Substep { dt0: dt, s };
+            let mut sw = Stopwatch::start();
+            integrate::kick_drift_predict(&mut self.parts, sub, &self.params.domain, correct);
+            let d = self.move_rigid(self.time, dt);
+            moved.resize(d.len(), DVec2::ZERO);
+            moved.iter_mut().zip(&d).for_each(|(m, d)| *m += *d);
+            open::exchange(
+                &mut self.parts,
+                &self.params.open,
+                &self.params.domain,
+                self.time + dt,
+                &mut self.open_state,
+            );
+            sw.lap(&mut t.integrate);
+
+            let resort = self.take_resort();
+            self.sort_and_find_neighbours(resort, t, self.time + dt);
+            self.evaluate_rates(t, self.time + dt, sub);
+
+            let mut sw = Stopwatch::start();
+            integrate::final_kick(&mut self.parts, sub);
+            sw.lap(&mut t.integrate);
+            self.time += dt;
+            self.steps += 1;
+        }
+        moved
     }
 }

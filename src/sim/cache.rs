@@ -1,0 +1,120 @@
+//! The neighbour cache: the cell grids and the Verlet neighbour lists of the particle store, and
+//! the policy that decides when they are stale. Lists hold the pairs within
+//! `2 max(h_i, h_j) + margin` (the margin a skin of `SimParams::skin h_min`) and are rebuilt
+//! only once some particle has moved half the margin since the last build, when the particle set
+//! changed, or at a re-sort of the store into cell order (every `SimParams::resort_every`
+//! steps). The open boundaries add and remove their particles just before a rebuild, when the
+//! lists are remade anyway.
+
+use super::domain::Domain;
+use super::neighbors::{CellGrid, LevelGrids, NeighborList};
+use super::particles::Particles;
+use super::{SimParams, integrate, kernel, open};
+use glam::DVec2;
+
+/// The grids and lists, with the positions they were built for.
+#[derive(Default)]
+pub(crate) struct NeighbourCache {
+    /// The grid of the coarsest support, used for the re-sort's permutation.
+    grid: CellGrid,
+    /// One grid per refinement level (the lists' and the open boundaries' searches).
+    pub(crate) levels: LevelGrids,
+    /// The neighbour lists.
+    pub(crate) nbrs: NeighborList,
+    /// Positions at the last build (empty: stale).
+    x_built: Vec<DVec2>,
+    /// The margin beyond the support the lists were built with (m).
+    pub(crate) margin_built: f64,
+    /// The step whose rebuild last re-sorted the store.
+    last_resort_step: u64,
+}
+
+impl NeighbourCache {
+    /// Forces a rebuild at the next refresh (after particles were moved by hand).
+    pub(crate) fn invalidate(&mut self) {
+        self.x_built.clear();
+    }
+
+    /// The square of the largest displacement (m^2) of any particle since the lists were built
+    /// (infinite when they were built for another particle set).
+    pub(crate) fn moved2_since_build(&self, parts: &Particles, d: &Domain) -> f64 {
+        use rayon::prelude::*;
+        if self.x_built.len() != parts.len() {
+            return f64::INFINITY;
+        }
+        parts
+            .x
+            .par_iter()
+            .zip(self.x_built.par_iter())
+            .with_min_len(4096)
+            .map(|(x, x0)| d.delta(*x, *x0).length_squared())
+            .reduce(|| 0.0, f64::max)
+    }
+
+    /// Whether the store is due for its re-sort by cell (every `every` steps) at the rebuild of
+    /// the step after `steps` (or the one standing for it).
+    pub(crate) fn resort_due(&self, steps: u64, every: u64) -> bool {
+        every > 0 && steps + 1 >= self.last_resort_step + every
+    }
+
+    /// [`NeighbourCache::resort_due`], counting the re-sort as made (the caller makes it).
+    pub(crate) fn take_resort(&mut self, steps: u64, every: u64) -> bool {
+        let due = self.resort_due(steps, every);
+        if due {
+            self.last_resort_step = steps + 1;
+        }
+        due
+    }
+
+    /// Whether the next step will rebuild the lists anyway: a re-sort is due, or a particle
+    /// moving at the fastest speed for one more step of `dt` would leave half the margin.
+    pub(crate) fn rebuild_imminent(&self, parts: &Particles, d: &Domain, steps: u64, every: u64, dt: f64) -> bool {
+        if self.resort_due(steps, every) {
+            return true;
+        }
+        let v_max = integrate::fluid_speed_max(parts);
+        let next = self.moved2_since_build(parts, d).sqrt() + dt * v_max;
+        2.0 * next >= self.margin_built
+    }
+
+    /// Rebuilds the grids and lists if they are stale (or `resort`, which first re-sorts the
+    /// store into cell order), for the state at time `at` (s): the open boundaries add and
+    /// remove their particles first. Returns whether it rebuilt.
+    pub(crate) fn refresh(
+        &mut self,
+        parts: &mut Particles,
+        params: &SimParams,
+        open_state: &mut open::OpenState,
+        resort: bool,
+        at: f64,
+    ) -> bool {
+        // Stale once some particle has moved half the skin (or the particle set changed).
+        let stale =
+            resort || 4.0 * self.moved2_since_build(parts, &params.domain) >= self.margin_built * self.margin_built;
+        if !stale {
+            return false;
+        }
+        let rho0 = params.eos.rho0;
+        open::materialise(parts, &params.open, &params.domain, rho0, at, open_state);
+        let margin = params.skin * parts.h_min();
+        if resort {
+            // Cells of the coarsest support (the permutation's order; finer cells measured no
+            // better): spatial neighbours end up close in memory.
+            let width = kernel::SUPPORT * parts.h_max() + margin;
+            self.grid.build(parts, &params.domain, width);
+            let perm = self.grid.cell_order().to_vec();
+            parts.permute(&perm);
+        }
+        self.levels.build(parts, &params.domain, margin);
+        self.nbrs.build_levels(&self.levels, parts, &params.domain, margin);
+        self.x_built.clone_from(&parts.x);
+        self.margin_built = margin;
+        true
+    }
+
+    /// The particles of `0..n` a pass visits (those with `visits(slot)`) and their list
+    /// entries, for the `evaluations` and `interactions` counters.
+    pub(crate) fn list_work(&self, n: usize, visits: impl Fn(usize) -> bool) -> (u64, u64) {
+        (0..n).filter(|&i| visits(i)).fold((0, 0), |(c, e), i| (c + 1, e + self.nbrs.of(i).len() as u64))
+    }
+}
