@@ -28,15 +28,25 @@ fn run_writes_summary_and_metrics() {
         "2",
         "--quiet",
     ]);
-    // Every key the README documents is there, and nothing undocumented (the refinement,
-    // bodies and probes blocks only in scenes that refine, have bodies or probes that follow
+    // Every key the README documents is there, and nothing undocumented (the refinement
+    // block and the ideal evaluations only in scenes that refine, the bodies and probes blocks have bodies or probes that follow
     // them, checked below; the frame counts only with --rerun or --vtk).
     let doc = documented_summary();
     let top: Vec<&str> = doc.iter().flat_map(|(names, _)| names.iter().map(String::as_str)).collect();
     let obj = s.as_object().unwrap();
     for k in &top {
         assert!(
-            ["refinement", "bodies", "probes", "multi_step", "rerun_frames", "vtk_frames"].contains(k)
+            [
+                "refinement",
+                "bodies",
+                "probes",
+                "multi_step",
+                "rerun_frames",
+                "vtk_frames",
+                "evaluations_ideal",
+                "per_level_ceiling"
+            ]
+            .contains(k)
                 || obj.contains_key(*k),
             "summary lacks the documented `{k}`: {s}"
         );
@@ -99,6 +109,9 @@ fn refined_run_reports_the_documented_refinement_block() {
     let (s, _) = run_with_summary_and_metrics(&["cases/poiseuille_refined.toml", "--steps", "2", "--quiet"]);
     let rf = documented_block(&s, "refinement", &["splits", "merges", "particles_per_level"]);
     assert!(rf["splits"].as_u64().unwrap() > 0);
+    // A refined run reports the cost model's ideal, which one global step does not beat.
+    let (ideal, evals) = (s["evaluations_ideal"].as_u64().unwrap(), s["evaluations"].as_u64().unwrap());
+    assert!(ideal > 0 && ideal <= evals && s["per_level_ceiling"].as_f64().unwrap() >= 1.0, "{s}");
     // `refinement.every = 0` (the parameter's documented "no passes") keeps the zones but splits
     // nothing: the refined case's uniform base, particle for particle.
     let (u, _) = run_with_summary_and_metrics(&[

@@ -196,3 +196,40 @@ fn the_refined_taylor_green_with_per_level_steps_follows_the_global_step() {
     assert!(multi.evaluations < global.evaluations);
     assert!(global.steps.abs_diff(multi.steps) <= 4, "steps {} and {}", global.steps, multi.steps);
 }
+
+#[test]
+fn the_summary_reports_the_cost_models_ideal_and_no_run_beats_it() {
+    // The ideal (a fluid particle k levels coarser than the finest evaluated once every 2^k
+    // finest steps) counted here by hand, step by step from the particle store, against the
+    // summary's; the global step costs particles x steps, per-level stepping less, and neither
+    // fewer than the ideal (a particle can only take a finer step than its level's).
+    let by_hand = |sets: &[&str], cycles: usize| {
+        let mut sim = refined_tg(sets).scene.build(1);
+        let mut ideal = 0.0;
+        for _ in 0..cycles {
+            let p = &sim.parts;
+            let fluid: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).collect();
+            let finest = fluid.iter().map(|&i| p.level[i]).max().unwrap();
+            let w: f64 = fluid.iter().map(|&i| 0.5f64.powi(i32::from((finest - p.level[i]).min(3)))).sum();
+            let before = sim.steps;
+            sim.step().unwrap();
+            ideal += w * (sim.steps - before) as f64;
+        }
+        (ideal, sim.steps)
+    };
+    for sets in [&[][..], &["time.multi_step=levels"][..]] {
+        let (ideal, steps) = by_hand(sets, 12);
+        let opts = RunOptions { steps: Some(steps), threads: 1, ..Default::default() };
+        let s = run(&refined_tg(sets), &opts).unwrap().summary;
+        assert_eq!(s.steps, steps, "{sets:?}");
+        assert_eq!(s.evaluations_ideal, Some(ideal.round() as u64), "{sets:?}");
+        let global = s.particles_mean * s.steps as f64;
+        assert!((s.per_level_ceiling.unwrap() - global / ideal).abs() < 1e-9 * global, "{sets:?}");
+        assert!(s.evaluations >= s.evaluations_ideal.unwrap(), "{sets:?}: {} < {ideal}", s.evaluations);
+        // Two levels, about a quarter of the area fine: the ceiling lies between 1 and 2.
+        assert!((1.0..2.0).contains(&s.per_level_ceiling.unwrap()), "{sets:?}: {:?}", s.per_level_ceiling);
+    }
+    // Without refinement there is no ideal to report.
+    let s = run(&case("taylor_green.toml", &[]), &RunOptions { steps: Some(2), ..Default::default() }).unwrap().summary;
+    assert_eq!((s.evaluations_ideal, s.per_level_ceiling), (None, None));
+}

@@ -81,6 +81,16 @@ pub struct Summary {
     /// step; with `time.multi_step = "levels"` a particle of bin k is evaluated once every
     /// 2^k steps.
     pub evaluations: u64,
+    /// With refinement: the rate evaluations the cost model allows per-level stepping on the
+    /// run's layouts (each fluid particle `k` levels coarser than the finest present evaluated
+    /// once every `2^k` finest steps, `k` at most 3), summed over the steps; `evaluations`
+    /// over this is how far a run is from that ceiling (1: at it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub evaluations_ideal: Option<u64>,
+    /// With refinement: `particles_mean * steps / evaluations_ideal`, the most per-level
+    /// stepping could save in evaluations over one global step on this run's layouts.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub per_level_ceiling: Option<f64>,
     /// With per-level stepping: the solver's calls (`cycles`, each one coarsest step of several
     /// substeps) and the fluid particles per bin at the end (`bins[k]` step with `dt 2^k`).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -277,6 +287,8 @@ pub fn run_with(
         wall_secs: wall,
         particle_steps_per_sec: 0.0,
         evaluations: sim.evaluations,
+        evaluations_ideal: None,
+        per_level_ceiling: None,
         multi_step: sim
             .params
             .multi_step

@@ -154,6 +154,27 @@ pub struct Tally {
     /// Mass in and out through the open boundaries, at the start and at the end.
     flux: [(f64, f64); 2],
     momentum: [DVec2; 2],
+    /// With refinement: the cost model's ideal evaluations so far ([`ideal_weight`] per step),
+    /// and the current layout's weight.
+    ideal: f64,
+    ideal_now: Option<f64>,
+}
+
+/// The rate evaluations one finest step ideally costs with per-level stepping on the current
+/// layout: a fluid particle `k` levels coarser than the finest present steps with `2^k` times
+/// the finest step (at most [`crate::sim::MAX_BIN`] levels apart), so counts `2^-k`. `None`
+/// without refinement.
+pub fn ideal_weight(sim: &crate::sim::Simulation) -> Option<f64> {
+    sim.params.refine.as_ref()?;
+    let per_level = sim.particles_per_level();
+    let finest = per_level.iter().rposition(|&n| n > 0)?;
+    Some(
+        per_level
+            .iter()
+            .enumerate()
+            .map(|(l, &n)| n as f64 / f64::from(1u32 << (finest - l).min(crate::sim::MAX_BIN as usize)))
+            .sum(),
+    )
 }
 
 impl Tally {
@@ -168,6 +189,8 @@ impl Tally {
             mass: [0.0; 2],
             flux: [(0.0, 0.0); 2],
             momentum: [DVec2::ZERO; 2],
+            ideal: 0.0,
+            ideal_now: None,
         }
     }
 }
@@ -188,6 +211,7 @@ impl Observer for Tally {
         let o = &f.sim.open_state;
         self.flux = [(o.mass_in, o.mass_out); 2];
         self.momentum = [DVec2::from(d.momentum); 2];
+        self.ideal_now = ideal_weight(f.sim);
         Ok(())
     }
 
@@ -198,6 +222,10 @@ impl Observer for Tally {
         self.sim_steps = f.sim.steps;
         self.fluid_steps += self.current as u64 * taken;
         self.steps += taken;
+        if let Some(w) = self.ideal_now {
+            self.ideal += w * taken as f64;
+            self.ideal_now = ideal_weight(f.sim);
+        }
         self.current = f.sim.parts.fluid_count();
         self.max = self.max.max(self.current);
         Ok(())
@@ -222,5 +250,9 @@ impl Observer for Tally {
         s.mass_out = mass_out;
         s.mass_rel_drift = (self.mass[1] - self.mass[0] - mass_in + mass_out) / self.mass[0];
         s.momentum_abs_drift = (self.momentum[1] - self.momentum[0]).length();
+        if self.ideal_now.is_some() && self.ideal > 0.0 {
+            s.evaluations_ideal = Some(self.ideal.round() as u64);
+            s.per_level_ceiling = Some(self.fluid_steps as f64 / self.ideal);
+        }
     }
 }

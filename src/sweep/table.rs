@@ -31,6 +31,8 @@ const LEADING: &[&str] = &[
     "wall_secs",
     "particle_steps_per_sec",
     "evaluations",
+    "evaluations_ideal",
+    "per_level_ceiling",
     "splits",
     "merges",
     "mass_rel_drift",
@@ -101,6 +103,8 @@ impl Row {
         r.set("wall_secs", format!("{:.4}", s.wall_secs));
         r.set("particle_steps_per_sec", format!("{:.6e}", s.particle_steps_per_sec));
         r.set("evaluations", s.evaluations);
+        r.set("evaluations_ideal", s.evaluations_ideal.map_or(String::new(), |e| e.to_string()));
+        r.set("per_level_ceiling", optional(s.per_level_ceiling));
         r.set("mass_rel_drift", format!("{:.3e}", s.mass_rel_drift));
         if let Some(f) = &s.refinement {
             r.set("splits", f.splits);
