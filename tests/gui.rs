@@ -225,6 +225,23 @@ fn compare_mode_runs_the_uniform_twin_beside_the_refined_run() {
     let (left, right) = (half(345, 605), half(615, 875));
     assert!(left > 1000 && right > 1000, "particles drawn left {left}, right {right}");
     img.save(std::env::temp_dir().join("vrsph_compare.png")).unwrap();
+    // The twin at the base spacing (25 x 25), at a spacing of the user's (40 x 40), and a
+    // spacing the domain does not divide refused with the scene's reason, the twin kept.
+    use vrsph::app::TwinDx;
+    let app = h.state_mut();
+    app.set_twin_dx(TwinDx::Base).unwrap();
+    app.step_inline(2);
+    assert_eq!(app.compare_snapshot().unwrap().diag.fluid_particles, 625);
+    assert_eq!(app.snapshot().unwrap().steps, 2, "both restarted");
+    app.set_twin_dx(TwinDx::Other(0.025)).unwrap();
+    app.step_inline(1);
+    assert_eq!(app.compare_snapshot().unwrap().diag.fluid_particles, 1600);
+    let e = app.set_twin_dx(TwinDx::Other(0.03)).unwrap_err();
+    assert!(e.contains("whole number of dx"), "{e}");
+    assert_eq!(app.twin_dx(), TwinDx::Other(0.025));
+    assert_eq!(app.compare_snapshot().unwrap().diag.fluid_particles, 1600);
+    h.run();
+    h.render().expect("render").save(std::env::temp_dir().join("vrsph_compare_any_dx.png")).unwrap();
     // Off again: one canvas.
     assert!(h.state_mut().set_compare(false).is_ok());
     assert!(h.state().compare_snapshot().is_none());

@@ -97,8 +97,42 @@ struct History {
     coeffs: Vec<Vec<[f64; 2]>>,
 }
 
-/// The compare mode: the same scene, uniform at its finest zone's spacing, in a second solver
-/// that follows the first one's play, pause, step, reset and live parameters.
+/// The spacing of the compare mode's uniform twin.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TwinDx {
+    /// The finest enabled zone's spacing: the refined run's best resolution everywhere (what
+    /// refinement saves against).
+    Finest,
+    /// The scene's base `resolution.dx`: the coarse run the zones improve on.
+    Base,
+    /// Any spacing (m), checked as the scene's `resolution.dx` is.
+    Other(f64),
+}
+
+impl TwinDx {
+    /// The spacing (m) for a scene whose base spacing is `base` and whose finest enabled zone
+    /// has `finest`.
+    pub fn dx(self, base: f64, finest: f64) -> f64 {
+        match self {
+            TwinDx::Finest => finest.min(base),
+            TwinDx::Base => base,
+            TwinDx::Other(dx) => dx,
+        }
+    }
+
+    /// Its name in the top bar's choice.
+    pub fn label(self) -> &'static str {
+        match self {
+            TwinDx::Finest => "finest zone's dx",
+            TwinDx::Base => "base dx",
+            TwinDx::Other(_) => "dx of my choice",
+        }
+    }
+}
+
+/// The compare mode: the same scene, uniform at a spacing of the user's choice ([`TwinDx`]; by
+/// default its finest zone's), in a second solver that follows the first one's play, pause,
+/// step, reset and live parameters.
 struct Compare {
     driver: Driver,
     snap: Option<Snapshot>,
@@ -107,18 +141,20 @@ struct Compare {
 }
 
 /// The uniform twin of a scene for the compare mode: its zones and `[refinement]` removed and
-/// `resolution.dx` set to the finest enabled zone's spacing, so it holds everywhere the
-/// resolution the refined run has only in its zones. `zones` are the zones in force (edited
-/// ones included). Errors say why there is no twin (no zone, or the validation's message).
-pub fn uniform_twin(src: &SceneSource, zones: &[Zone]) -> Result<(SceneSource, f64), String> {
-    let dx = zones.iter().filter(|z| z.enabled).map(|z| z.dx).fold(f64::INFINITY, f64::min);
-    if !dx.is_finite() {
+/// `resolution.dx` set by `at`: by default the finest enabled zone's spacing, so it holds
+/// everywhere the resolution the refined run has only in its zones; or the base spacing (the
+/// run the zones improve on), or any spacing. `zones` are the zones in force (edited ones
+/// included). Errors say why there is no twin (no zone, or the validation's message).
+pub fn uniform_twin(src: &SceneSource, zones: &[Zone], at: TwinDx) -> Result<(SceneSource, f64), String> {
+    let finest = zones.iter().filter(|z| z.enabled).map(|z| z.dx).fold(f64::INFINITY, f64::min);
+    if !finest.is_finite() {
         return Err("compare: the scene has no enabled zone, so nothing is refined to compare against".into());
     }
+    let dx = at.dx(src.scene.resolution.dx, finest);
     let mut twin = src.clone();
     twin.scene.zones.clear();
     twin.scene.refinement = None;
-    twin.scene.resolution.dx = dx.min(twin.scene.resolution.dx);
+    twin.scene.resolution.dx = dx;
     twin.scene.name = format!("{} (uniform dx {dx:.3e})", twin.scene.name);
     twin.validate().map_err(|e| format!("compare: the uniform twin is not valid: {e}"))?;
     Ok((twin, dx))
@@ -128,6 +164,9 @@ pub fn uniform_twin(src: &SceneSource, zones: &[Zone]) -> Result<(SceneSource, f
 pub struct ExplorerApp {
     driver: Driver,
     compare: Option<Compare>,
+    /// The spacing the compare mode's twin runs at, and the value of its "any dx" field (m).
+    twin_dx: TwinDx,
+    twin_dx_edit: f64,
     snap: Option<Snapshot>,
     view: View,
     fit_pending: bool,
@@ -192,6 +231,8 @@ impl ExplorerApp {
         let mut app = ExplorerApp {
             driver,
             compare: None,
+            twin_dx: TwinDx::Finest,
+            twin_dx_edit: src.scene.resolution.dx,
             snap: None,
             view: View::default(),
             fit_pending: true,
@@ -252,7 +293,7 @@ impl ExplorerApp {
             return Ok(());
         }
         let Some(s) = &self.snap else { return Err("compare: no scene loaded".into()) };
-        let (twin, dx) = uniform_twin(&s.scene, &s.zones)?;
+        let (twin, dx) = uniform_twin(&s.scene, &s.zones, self.twin_dx)?;
         let running = s.running;
         let driver = match &self.driver {
             Driver::Thread(_) => Driver::Thread(SolverThread::spawn(twin, 1, || {})),
@@ -269,6 +310,32 @@ impl ExplorerApp {
         self.send(Command::SetStepsPerSnapshot(self.steps_per_snapshot));
         self.send(Command::SetRunning(running));
         Ok(())
+    }
+
+    /// Sets the compare mode's twin spacing ([`TwinDx`]); with the mode on, the twin restarts at
+    /// it (and the refined run with it). On an invalid spacing the mode stays as it was and the
+    /// reason is returned.
+    pub fn set_twin_dx(&mut self, at: TwinDx) -> Result<(), String> {
+        let before = self.twin_dx;
+        self.twin_dx = at;
+        if self.compare.is_some()
+            && let Err(e) = self.set_compare(true)
+        {
+            self.twin_dx = before;
+            if let TwinDx::Other(d) = before {
+                self.twin_dx_edit = d;
+            }
+            return Err(e);
+        }
+        if let TwinDx::Other(d) = at {
+            self.twin_dx_edit = d;
+        }
+        Ok(())
+    }
+
+    /// The compare mode's twin spacing choice.
+    pub fn twin_dx(&self) -> TwinDx {
+        self.twin_dx
     }
 
     /// The split lab's window (its settings and solved split).

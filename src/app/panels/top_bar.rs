@@ -27,7 +27,7 @@ impl ExplorerApp {
     }
 
     pub(in crate::app) fn top_bar(&mut self, ui: &mut egui::Ui) {
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.strong("vrsph");
             let current = self.snap.as_ref().map(|s| s.scene.scene.name.clone()).unwrap_or_default();
             let mut pick: Option<PathBuf> = None;
@@ -92,10 +92,45 @@ impl ExplorerApp {
             if toggled && let Err(e) = self.set_compare(on) {
                 self.message = Some(e);
             }
+            self.twin_dx_choice(ui);
             if let Some(m) = &self.message {
                 ui.separator();
                 ui.colored_label(Color32::from_rgb(220, 160, 60), m);
             }
         });
+    }
+
+    /// The compare twin's spacing: the finest zone's, the base, or any dx (applied when its
+    /// field's edit ends, not at every keystroke: each change restarts both runs; an invalid
+    /// spacing is refused with the scene's message).
+    fn twin_dx_choice(&mut self, ui: &mut egui::Ui) {
+        use crate::app::TwinDx;
+        let now = self.twin_dx();
+        let mut pick = now;
+        let other = TwinDx::Other(self.twin_dx_edit);
+        egui::ComboBox::from_id_salt("twin_dx")
+            .selected_text(format!("at {}", now.label()))
+            .show_ui(ui, |ui| {
+                for c in [TwinDx::Finest, TwinDx::Base, other] {
+                    ui.selectable_value(&mut pick, c, c.label());
+                }
+            })
+            .response
+            .on_hover_text(
+                "The uniform twin's spacing: the finest zone's (what refinement saves against), \
+                 the base (what the zones improve on), or any",
+            );
+        if matches!(pick, TwinDx::Other(_)) {
+            let step = self.twin_dx_edit * 0.01;
+            let r = ui.add(egui::DragValue::new(&mut self.twin_dx_edit).speed(step).range(1e-6..=1e3).suffix(" m"));
+            if r.lost_focus() || r.drag_stopped() {
+                pick = TwinDx::Other(self.twin_dx_edit);
+            }
+        }
+        if pick != now
+            && let Err(e) = self.set_twin_dx(pick)
+        {
+            self.message = Some(e);
+        }
     }
 }
