@@ -22,15 +22,25 @@ pub struct Cost {
 /// increasing wall time (so decreasing error). Points with a non-positive or non-finite wall
 /// time or error are left out.
 pub fn front(points: &[Cost]) -> Vec<Cost> {
-    let mut p: Vec<Cost> = points
+    let p: Vec<Cost> = points
         .iter()
         .copied()
         .filter(|c| c.wall.is_finite() && c.wall > 0.0 && c.error.is_finite() && c.error > 0.0)
         .collect();
-    p.sort_by(|a, b| a.wall.total_cmp(&b.wall).then(a.error.total_cmp(&b.error)));
-    let mut out: Vec<Cost> = Vec::new();
+    pareto(&p, |c| *c)
+}
+
+/// The items no other item beats in both wall time and error (`cost` of each), by increasing
+/// wall time; of equal wall times the lower error first.
+pub fn pareto<T: Clone>(items: &[T], cost: impl Fn(&T) -> Cost) -> Vec<T> {
+    let mut p: Vec<T> = items.to_vec();
+    p.sort_by(|a, b| {
+        let (a, b) = (cost(a), cost(b));
+        a.wall.total_cmp(&b.wall).then(a.error.total_cmp(&b.error))
+    });
+    let mut out: Vec<T> = Vec::new();
     for q in p {
-        if out.last().is_none_or(|l| q.error < l.error) {
+        if out.last().is_none_or(|l| cost(&q).error < cost(l).error) {
             out.push(q);
         }
     }

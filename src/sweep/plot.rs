@@ -140,15 +140,7 @@ impl PlotData {
     /// The Pareto front: the points no other point beats in both wall time and error, by
     /// increasing wall time.
     pub fn pareto(&self) -> Vec<Point> {
-        let mut p = self.points.clone();
-        p.sort_by(|a, b| a.wall.total_cmp(&b.wall).then(a.error.total_cmp(&b.error)));
-        let mut front: Vec<Point> = Vec::new();
-        for q in p {
-            if front.last().is_none_or(|l| q.error < l.error) {
-                front.push(q);
-            }
-        }
-        front
+        super::front::pareto(&self.points, |p| super::front::Cost { wall: p.wall, error: p.error })
     }
 
     /// The plot as SVG text.
