@@ -26,6 +26,7 @@
 pub mod app;
 pub mod colormap;
 pub mod log;
+pub mod reference;
 #[cfg(feature = "gui")]
 pub mod render;
 pub mod run;

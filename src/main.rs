@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
+use vrsph::reference::{EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_SYSTEM, EXIT_UNSTABLE};
 use vrsph::run::observe::{Frame, Observer};
 use vrsph::run::{RunOptions, run_with};
 use vrsph::scene::SceneSource;
@@ -34,7 +35,7 @@ fn open_scene(case: &std::path::Path, sets: &[String], max: u64) -> Result<Scene
         .and_then(|s| s.check_budget(max).and_then(|()| s.check_fluid_left()).map(|()| s))
         .map_err(|e| {
             eprintln!("error: {e}");
-            ExitCode::from(2)
+            ExitCode::from(EXIT_BAD_INPUT)
         })
 }
 
@@ -144,6 +145,8 @@ enum Command {
     Params,
     /// List the per-particle fields that can colour particles.
     Fields,
+    /// Print the reference page (parameters, fields, exit codes) that docs/reference.md holds.
+    Doc,
     /// Open the explorer (the same as no arguments).
     Explore {
         /// The scene file to open.
@@ -200,6 +203,10 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
+        Some(Command::Doc) => {
+            print!("{}", vrsph::reference::markdown());
+            ExitCode::SUCCESS
+        }
         Some(Command::Fields) => {
             for f in FIELDS {
                 println!("{:<14} {:<8} {}", f.name, f.unit, f.help);
@@ -233,7 +240,7 @@ fn main() -> ExitCode {
         }) => {
             if rerun.target().is_some() && !cfg!(feature = "rerun") {
                 eprintln!("error: {}", vrsph::log::NOT_BUILT);
-                return ExitCode::from(2);
+                return ExitCode::from(EXIT_BAD_INPUT);
             }
             run_case(
                 RunArgs { case, until, steps, sets, threads, summary, metrics, probes, vtk, vtk_every, quiet, rerun },
@@ -257,13 +264,13 @@ fn explore(case: Option<PathBuf>, field: Option<String>, max_particles: u64) -> 
         && vrsph::sim::fields::field(field).is_none()
     {
         eprintln!("error: unknown field `{field}`; see `vrsph fields`");
-        return ExitCode::from(2);
+        return ExitCode::from(EXIT_BAD_INPUT);
     }
     match vrsph::app::run_explorer(src, threads, field.as_deref()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::from(1)
+            ExitCode::from(EXIT_SYSTEM)
         }
     }
 }
@@ -271,7 +278,7 @@ fn explore(case: Option<PathBuf>, field: Option<String>, max_particles: u64) -> 
 #[cfg(not(feature = "gui"))]
 fn explore(_case: Option<PathBuf>, _field: Option<String>, _max_particles: u64) -> ExitCode {
     eprintln!("this vrsph was built without the explorer (feature `gui`); use `vrsph run CASE`");
-    ExitCode::from(2)
+    ExitCode::from(EXIT_BAD_INPUT)
 }
 
 /// The arguments of `vrsph run`.
@@ -366,7 +373,7 @@ fn run_case(a: RunArgs, budget: u64) -> ExitCode {
     // written (run_with checks the same).
     if let Err(e) = vrsph::run::check_outputs(&src, &opts) {
         eprintln!("error: {e}");
-        return ExitCode::from(2);
+        return ExitCode::from(EXIT_BAD_INPUT);
     }
     let mut extra: Vec<Box<dyn Observer + Send>> = Vec::new();
     if !quiet && std::io::stderr().is_terminal() {
@@ -387,17 +394,17 @@ fn run_case(a: RunArgs, budget: u64) -> ExitCode {
             }
             if let Some(e) = &s.error {
                 eprintln!("error: {e}");
-                ExitCode::from(3)
+                ExitCode::from(EXIT_UNSTABLE)
             } else if s.interrupted {
                 eprintln!("interrupted at t = {:.6e} s (step {}); summary and metrics written", s.sim_time, s.steps);
-                ExitCode::from(130)
+                ExitCode::from(EXIT_INTERRUPTED)
             } else {
                 ExitCode::SUCCESS
             }
         }
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::from(1)
+            ExitCode::from(EXIT_SYSTEM)
         }
     }
 }
@@ -411,7 +418,7 @@ fn run_sweep(path: &std::path::Path, out: PathBuf, threads: usize, quick: bool, 
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
-            return ExitCode::from(2);
+            return ExitCode::from(EXIT_BAD_INPUT);
         }
     };
     let stop = Arc::new(AtomicBool::new(false));
@@ -472,17 +479,17 @@ fn run_sweep(path: &std::path::Path, out: PathBuf, threads: usize, quick: bool, 
             let refused = |r: &vrsph::sweep::Row| r.get("status") == Some(vrsph::sweep::table::STATUS_REFUSED);
             if o.interrupted {
                 eprintln!("interrupted: the rows so far are in {}; run the same command to resume", o.csv.display());
-                ExitCode::from(130)
+                ExitCode::from(EXIT_INTERRUPTED)
             } else if !o.rows.is_empty() && o.rows.iter().all(refused) {
                 eprintln!("error: every configuration was refused (see the diagnostic column)");
-                ExitCode::from(2)
+                ExitCode::from(EXIT_BAD_INPUT)
             } else {
                 ExitCode::SUCCESS
             }
         }
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::from(1)
+            ExitCode::from(EXIT_SYSTEM)
         }
     }
 }

@@ -568,3 +568,24 @@ fn every_lesson_is_a_scene_vrsph_runs() {
     }
     assert!(n >= 5);
 }
+
+#[test]
+fn the_reference_page_is_what_the_code_says() {
+    // docs/reference.md is generated (`vrsph doc > docs/reference.md`): the parameters, fields and
+    // exit codes as the code declares them. A change to a declaration must regenerate it.
+    let out = vrsph().arg("doc").output().unwrap();
+    assert!(out.status.success());
+    let made = String::from_utf8(out.stdout).unwrap();
+    let file = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/reference.md")).unwrap();
+    assert!(made == file, "docs/reference.md is stale: run `vrsph doc > docs/reference.md`");
+    // Every declared key and field is in it, and every exit code the command returns.
+    for p in vrsph::scene::params::PARAMS {
+        assert!(file.contains(&format!("| `{}` |", p.key)), "{}", p.key);
+    }
+    for f in vrsph::sim::fields::FIELDS {
+        assert!(file.contains(&format!("| `{}` |", f.name)), "{}", f.name);
+    }
+    for code in [0, 1, 2, 3, 130] {
+        assert!(file.contains(&format!("| {code} |")), "exit code {code}");
+    }
+}
