@@ -161,7 +161,7 @@ enum Command {
 /// `--until`: a finite simulated time above zero (s).
 fn parse_until(text: &str) -> Result<f64, String> {
     match text.trim().parse::<f64>() {
-        Ok(t) if t.is_finite() && t > 0.0 => Ok(t),
+        Ok(t) if vrsph::run::is_end_time(t) => Ok(t),
         Ok(t) => Err(format!("expected a finite time above 0 s, found {t}")),
         Err(_) => Err(format!("expected a time in seconds, found `{text}`")),
     }

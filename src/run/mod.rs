@@ -186,6 +186,12 @@ pub struct RunOutcome {
     pub sim: Simulation,
 }
 
+/// Whether `t` (s) is a time a run can end at: finite and above 0. The one check behind
+/// `--until`, a sweep file's `until` and [`run_with`].
+pub fn is_end_time(t: f64) -> bool {
+    t.is_finite() && t > 0.0
+}
+
 /// Runs a validated scene (see [`run_with`]).
 pub fn run(src: &SceneSource, opts: &RunOptions) -> anyhow::Result<RunOutcome> {
     run_with(src, opts, Vec::new())
@@ -203,7 +209,7 @@ pub fn run_with(
     check_outputs(src, opts).map_err(anyhow::Error::msg)?;
     let scene = &src.scene;
     let end = opts.until.unwrap_or(scene.time.end);
-    if opts.steps.is_none() && !(end.is_finite() && end > 0.0) {
+    if opts.steps.is_none() && !is_end_time(end) {
         anyhow::bail!("the end time {end} s is not a finite time above 0 s: nothing to run to");
     }
     if opts.steps == Some(0) {

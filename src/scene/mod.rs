@@ -81,10 +81,30 @@ pub(crate) fn read_text(path: &Path, what: &str) -> Result<String, SceneError> {
 
 /// The 1-based line and column of a byte offset in `text`.
 pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rfind('\n').map_or(before.len(), |k| before.len() - k - 1) + 1;
-    (line, col)
+    LineIndex::new(text).at(offset)
+}
+
+/// The byte offsets where the lines of a text start, for turning many offsets into lines and
+/// columns with one pass over the text (a sweep's `[[config]]` tables: a scan from the start
+/// for each was quadratic).
+pub(crate) struct LineIndex {
+    starts: Vec<usize>,
+    len: usize,
+}
+
+impl LineIndex {
+    /// The index of `text`.
+    pub(crate) fn new(text: &str) -> Self {
+        let starts = std::iter::once(0).chain(text.match_indices('\n').map(|(i, _)| i + 1)).collect();
+        LineIndex { starts, len: text.len() }
+    }
+
+    /// The 1-based line and column (in bytes) of byte `offset` (clamped to the text).
+    pub(crate) fn at(&self, offset: usize) -> (usize, usize) {
+        let offset = offset.min(self.len);
+        let line = self.starts.partition_point(|&s| s <= offset);
+        (line, offset - self.starts[line - 1] + 1)
+    }
 }
 
 /// Finds the byte span of the value at a dotted path such as `resolution.dx` or `block[1].max`.
@@ -1080,5 +1100,23 @@ impl Scene {
     /// The scene as TOML text that `vrsph run` accepts.
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_else(|e| format!("# could not serialise the scene: {e}\n"))
+    }
+}
+
+#[cfg(test)]
+mod line_tests {
+    use super::LineIndex;
+
+    #[test]
+    fn the_line_index_gives_the_line_and_byte_column_of_every_offset() {
+        let text = "a = 1\n\n[b]\nc = \"é\"\nlast";
+        let index = LineIndex::new(text);
+        for offset in 0..=text.len() + 3 {
+            // Counted directly: the newlines before the offset, and the bytes since the last one.
+            let before = &text.as_bytes()[..offset.min(text.len())];
+            let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+            let col = before.len() - before.iter().rposition(|&b| b == b'\n').map_or(0, |k| k + 1) + 1;
+            assert_eq!(index.at(offset), (line, col), "offset {offset}");
+        }
     }
 }

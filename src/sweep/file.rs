@@ -3,7 +3,7 @@
 //! `docs/sweeps.md`.
 
 use super::table;
-use crate::scene::{SceneError, SceneSource, locate, params, read_text};
+use crate::scene::{LineIndex, SceneError, SceneSource, locate, params, read_text};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -156,7 +156,7 @@ fn check_length(until: Option<f64>, steps: Option<u64>) -> Result<(), String> {
         return Err("`until` and `steps` together: give one (an end time or a number of steps)".into());
     }
     if let Some(t) = until
-        && !(t.is_finite() && t > 0.0)
+        && !crate::run::is_end_time(t)
     {
         return Err(format!("`until` = {t}: expected a finite time above 0 s"));
     }
@@ -243,22 +243,6 @@ fn short_key(key: &str) -> &str {
     key.rsplit('.').next().unwrap_or(key)
 }
 
-/// Byte offsets of the starts of lines, for turning many offsets into lines and columns in
-/// one pass over the text (a `[[config]]` table each: the scan per offset was quadratic).
-struct Lines(Vec<usize>);
-
-impl Lines {
-    fn new(text: &str) -> Self {
-        Lines(std::iter::once(0).chain(text.match_indices('\n').map(|(i, _)| i + 1)).collect())
-    }
-
-    /// The 1-based line and column of `offset` (the column in bytes, as the scene's errors count it).
-    fn at(&self, offset: usize) -> (usize, usize) {
-        let line = self.0.partition_point(|&s| s <= offset);
-        (line, offset - self.0[line - 1] + 1)
-    }
-}
-
 impl Sweep {
     /// Reads a sweep file; `quick` applies its `[quick]` table. Errors name the file, line and
     /// column and what was expected.
@@ -269,7 +253,7 @@ impl Sweep {
     /// Parses a sweep file's text (`path` locates the cases and names the file in messages).
     pub fn parse(text: &str, path: &Path, quick: bool) -> Result<Sweep, SceneError> {
         let file = path.display().to_string();
-        let lines = Lines::new(text);
+        let lines = LineIndex::new(text);
         let at = |offset: Option<usize>, key: Option<&str>, message: String| SceneError {
             file: file.clone(),
             position: offset.map(|o| lines.at(o)),
@@ -362,7 +346,7 @@ fn expand(
     cfg: &SweepCfg,
     quick: Option<&QuickCfg>,
     path: &Path,
-    lines: &Lines,
+    lines: &LineIndex,
     key_at: &dyn Fn(&str) -> Option<usize>,
     at: &ErrorAt,
 ) -> Result<Vec<Config>, SceneError> {
