@@ -203,7 +203,7 @@ impl SceneSource {
             segment(&key, o.a, o.b, o.layers)?;
             self.check_outlet(&key, o)?;
         }
-        self.check_open_overlaps()?;
+        self.check_open_overlaps(self.open_edges())?;
         self.check_buffers_clear_of_walls()
     }
 
@@ -240,8 +240,7 @@ impl SceneSource {
     /// No two open boundaries share a stretch of an edge (an inlet and an outlet on one segment,
     /// or two inlets that would double the inflow); touching at an end is allowed. Sorted along
     /// each edge, so linear after the sort.
-    fn check_open_overlaps(&self) -> Result<(), SceneError> {
-        let mut edges = self.open_edges();
+    fn check_open_overlaps(&self, mut edges: Vec<(String, Edge)>) -> Result<(), SceneError> {
         edges.sort_by(|(_, p), (_, q)| (p.axis, p.upper).cmp(&(q.axis, q.upper)).then(p.lo.total_cmp(&q.lo)));
         let tol = 1e-3 * self.scene.resolution.dx;
         for w in edges.windows(2) {
@@ -269,15 +268,16 @@ impl SceneSource {
     /// along a very long edge.
     fn check_buffers_clear_of_walls(&self) -> Result<(), SceneError> {
         let s = &self.scene;
-        let keys = self.open_edges();
-        for ((key, _), ob) in keys.iter().zip(s.open_boundaries()) {
-            let (t, n) = (ob.tangent(), ob.normal);
-            let cols = ob.columns();
-            let layers = (ob.depth / ob.dx).round().max(1.0) as usize;
+        // The keys in the order of `open_boundaries`: inlets, then outlets.
+        let keys = (0..s.inlets.len())
+            .map(|k| format!("inlet[{k}]"))
+            .chain((0..s.outlets.len()).map(|k| format!("outlet[{k}]")));
+        for (key, ob) in keys.zip(s.open_boundaries()) {
+            let (cols, layers) = (ob.columns(), ob.layers().max(1));
             let stride = (cols * layers / 4000).max(1);
             for c in (0..cols).step_by(stride) {
                 for l in 0..layers {
-                    let x = ob.a + (c as f64 + 0.5) * ob.dx * t - (l as f64 + 0.5) * ob.dx * n;
+                    let x = ob.buffer_site(c, l);
                     let hit = s.walls.iter().enumerate().find(|(_, w)| {
                         super::geometry::in_wall_band(w, x, s.resolution.dx, w.layers_for(s.resolution.h_over_dx))
                     });

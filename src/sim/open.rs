@@ -184,15 +184,24 @@ impl OpenBoundary {
     /// The buffer's lattice at `t = 0`: `depth / dx` columns behind the segment, centred on the
     /// lattice `a + (k + 1/2) dx t - (l + 1/2) dx n`.
     pub fn buffer_sites(&self) -> Vec<DVec2> {
-        let (t, n) = (self.tangent(), self.normal);
-        let (cols, layers) = (self.columns(), (self.depth / self.dx).round() as usize);
+        let (cols, layers) = (self.columns(), self.layers());
         let mut out = Vec::with_capacity(cols * layers);
         for l in 0..layers {
             for k in 0..cols {
-                out.push(self.a + (k as f64 + 0.5) * self.dx * t - (l as f64 + 0.5) * self.dx * n);
+                out.push(self.buffer_site(k, l));
             }
         }
         out
+    }
+
+    /// Buffer columns behind the segment, `depth / dx`.
+    pub fn layers(&self) -> usize {
+        (self.depth / self.dx).round() as usize
+    }
+
+    /// The buffer's lattice site of column `k` along the segment and layer `l` behind it.
+    pub fn buffer_site(&self, k: usize, l: usize) -> DVec2 {
+        self.a + (k as f64 + 0.5) * self.dx * self.tangent() - (l as f64 + 0.5) * self.dx * self.normal
     }
 }
 
