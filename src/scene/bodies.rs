@@ -162,18 +162,19 @@ impl SceneSource {
     /// [`MIN_BODY_SPACINGS`] particle spacings across its narrowest width.
     fn validate_body_shape(&self, key: &str, b: &BodyCfg) -> Result<(), SceneError> {
         let err = |field: &str, msg: String| Err(self.error_at(&format!("{key}.{field}"), msg));
-        let field = match &b.geom {
+        // Each shape's key for the messages, and its narrowest width (m).
+        let (field, width) = match &b.geom {
             BodyGeom::Circle { radius: r, .. } => {
                 if *r <= 0.0 {
                     return err("radius", format!("`{key}.radius` = {r}: expected a positive radius in m"));
                 }
-                "radius"
+                ("radius", 2.0 * r)
             }
             BodyGeom::Box { min: a, max: c } => {
                 if !(c[0] > a[0] && c[1] > a[1]) {
                     return err("max", format!("`{key}.max` must exceed `{key}.min` on both axes"));
                 }
-                "max"
+                ("max", (c[0] - a[0]).min(c[1] - a[1]))
             }
             BodyGeom::Polygon { points: pts } => {
                 let area: f64 =
@@ -211,14 +212,8 @@ impl SceneSource {
                         ),
                     );
                 }
-                "points"
+                ("points", geometry::min_width(&v))
             }
-        };
-        let width = match &b.geom {
-            BodyGeom::Polygon { points } => {
-                geometry::min_width(&points.iter().map(|p| DVec2::from(*p)).collect::<Vec<_>>())
-            }
-            _ => geometry::body_extent(b, DVec2::X).min(geometry::body_extent(b, DVec2::Y)),
         };
         let dx = self.scene.body_dx(b);
         if width < MIN_BODY_SPACINGS * dx {
