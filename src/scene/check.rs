@@ -2,6 +2,7 @@
 //! table, the analytic solution, wall layers, and the particle budget.
 
 use super::*;
+use crate::sim::jump::JumpTreatment;
 
 /// Memory per particle (bytes) the particle budget assumes: a Taylor-Green run peaks at 291 B
 /// per particle (resident memory of 40 000 and 160 000 particles, 3 steps: state, neighbour lists
@@ -239,6 +240,17 @@ impl SceneSource {
                 if rs * rule.lambda_min() < r.r_merge {
                     return Err(self.error_at("refinement.r_split", format!("`refinement.r_split` = {rs} lets the lightest daughter (mass fraction {:.4}) fall below `r_merge` = {}: daughters would merge straight back; use r_split >= {:.3}", rule.lambda_min(), r.r_merge, r.r_merge / rule.lambda_min())));
                 }
+            }
+            // Xu shifting pushes the band's particles across the jump, and the corrected
+            // difference forms do not push back as the symmetric ones do: the moving square
+            // and the refined tank blow up (docs/results/2026-12-22-corrected-jump.md).
+            let xu_only =
+                s.physics.shifting.as_ref().is_some_and(|c| c.model == ShiftModel::Xu && c.coefficient() > 0.0);
+            if r.jump == JumpTreatment::Corrected && xu_only {
+                return Err(self.error_at(
+                    "refinement.jump",
+                    "`refinement.jump` = \"corrected\" with `physics.shifting.model` = \"xu\" is unstable at the jump (Xu shifting pushes the particles there across it and the corrected terms do not resist); use model = \"xu_fickian\" (Fickian next to the jump) or \"fickian\", or jump = \"symmetric\"".into(),
+                ));
             }
         }
         Ok(())

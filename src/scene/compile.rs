@@ -23,6 +23,7 @@ impl Scene {
         p.open = fresh.open;
         p.multi_step = fresh.multi_step;
         p.wall_p_floor = fresh.wall_p_floor;
+        p.jump = fresh.jump;
     }
 
     /// The solver parameters of this scene.
@@ -61,6 +62,7 @@ impl Scene {
             refine: self.refine_params(),
             open: self.open_boundaries(),
             multi_step: !self.time.multi_step.is_off(),
+            jump: self.refinement.as_ref().map_or_else(Default::default, |r| r.jump),
         }
     }
 

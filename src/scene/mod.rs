@@ -19,6 +19,7 @@ mod generate;
 pub mod geometry;
 pub mod lesson;
 pub mod open;
+mod param_decl;
 pub mod params;
 pub mod probe;
 mod source;

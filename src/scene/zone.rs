@@ -4,6 +4,7 @@
 use super::*;
 
 use super::types::default_true;
+use crate::sim::jump::JumpTreatment;
 use crate::sim::refinement::merge::{MergeDensity, MergeH};
 use crate::sim::refinement::split::{Orient, Pattern, SplitH};
 use serde::{Deserialize, Serialize};
@@ -50,6 +51,9 @@ pub struct RefinementCfg {
     /// editable, but nothing is split or merged: the scene's uniform base).
     #[serde(default = "default_every")]
     pub every: u64,
+    /// The pair terms at the resolution jump: "symmetric" (the paper's) or "corrected".
+    #[serde(default)]
+    pub jump: JumpTreatment,
 }
 
 fn default_alpha() -> f64 {
@@ -87,6 +91,7 @@ impl Default for RefinementCfg {
             r_merge_max: default_r_merge_max(),
             band: None,
             every: default_every(),
+            jump: JumpTreatment::default(),
         }
     }
 }

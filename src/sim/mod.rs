@@ -25,6 +25,7 @@ pub mod eos;
 pub mod fields;
 pub mod forces;
 pub mod integrate;
+pub mod jump;
 pub mod kernel;
 pub mod momentum;
 pub mod motion;
@@ -241,6 +242,8 @@ impl Simulation {
             c0: self.params.eos.c0,
             g: self.params.body_force.unwrap_or(DVec2::ZERO),
             shift: self.params.shift,
+            // Only refinement makes smoothing lengths differ: without it there is no band to find.
+            jump: if self.params.refine.is_some() { self.params.jump } else { jump::JumpTreatment::Symmetric },
         }
     }
 

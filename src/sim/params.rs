@@ -46,6 +46,9 @@ pub struct SimParams {
     /// `dt_0 2^k` in power-of-two bins synchronised at the coarsest step
     /// ([`integrate::assign_bins`]); `false`: every particle takes the finest step.
     pub multi_step: bool,
+    /// The pair terms at a resolution jump (live; [`jump::JumpTreatment`]). A scene that does
+    /// not refine has no jump and pays nothing for the choice.
+    pub jump: jump::JumpTreatment,
 }
 
 /// The most bins of per-level stepping: steps up to `dt_0 2^MAX_BIN` (three levels below the

@@ -17,11 +17,12 @@
 use super::continuity::{diffusion_term, divergence_term};
 use super::domain::Domain;
 use super::integrate::Substep;
+use super::jump::{BandSums, JumpTreatment, band_matrix, pressure_difference};
 use super::kernel::{Kernel, pair_radius};
 use super::momentum::{pressure_coeff, viscous_coeff};
 use super::neighbors::NeighborList;
 use super::particles::{Kind, Particles};
-use super::shifting::{self, ShiftCorrection, ShiftModel, ShiftParams, ShiftSums, ShiftSurface};
+use super::shifting::{self, ShiftCorrection, ShiftParams, ShiftSums, ShiftSurface};
 use glam::{DMat2, DVec2};
 use rayon::prelude::*;
 
@@ -40,6 +41,8 @@ pub struct RateParams {
     pub g: DVec2,
     /// Particle shifting, `None` when off.
     pub shift: Option<ShiftParams>,
+    /// The pair terms at a resolution jump (`jump.rs`).
+    pub jump: JumpTreatment,
 }
 
 /// Computes `a` and `drho` of every fluid particle from `x`, `v_eval`, `rho_eval`, `p` (walls:
@@ -99,27 +102,17 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
     let nu = rp.nu.unwrap_or(0.0);
     let xi = rp.xi.unwrap_or(0.0);
     let (c0, g) = (rp.c0, rp.g);
-    let sp = rp.shift.unwrap_or(ShiftParams {
-        model: ShiftModel::Fickian,
-        a: 0.0,
-        beta: 0.0,
-        u_ref: 0.0,
-        surface_c: 0.0,
-        surface: ShiftSurface::Fill,
-        correction: ShiftCorrection::None,
-    });
+    let sp = rp.shift.unwrap_or(ShiftParams::OFF);
     // Only the surface treatment reads the normals and flags.
     let tangential = SHIFT && sp.surface == ShiftSurface::Tangential;
     // Only the velocity correction reads the velocity gradient.
     let correct = SHIFT && sp.correction == ShiftCorrection::Velocity;
+    let corrected = rp.jump == JumpTreatment::Corrected;
     let out = a.par_iter_mut().zip(a_x.par_iter_mut()).zip(drho.par_iter_mut()).zip(shift.par_iter_mut());
     let out = out.zip(shift_n.par_iter_mut()).zip(surface.par_iter_mut()).zip(grad_v.par_iter_mut());
     out.enumerate().with_min_len(128).for_each(|(i, ((((((ai, axi), di), si), ni), surf_i), gvi))| {
         if kind[i] != Kind::Fluid {
-            *ai = DVec2::ZERO;
-            *axi = DVec2::ZERO;
-            *di = 0.0;
-            *si = DVec2::ZERO;
+            (*ai, *axi, *di, *si) = (DVec2::ZERO, DVec2::ZERO, 0.0, DVec2::ZERO);
             return;
         }
         let bi = bin[i];
@@ -129,18 +122,18 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
                 // Between its own step's ends a particle next to the finer bin takes, at that
                 // bin's step ends, the reactions of its finer neighbours.
                 if bi > 0 && sub.ends(bi - 1) {
-                    *axi = finer_accel::<VISC>(i, x, v_eval, rho_eval, p, m, h, kind, bin, nbrs, domain, &kernel, nu);
+                    *axi = finer_accel::<VISC>(
+                        i, x, v_eval, rho_eval, p, m, h, kind, bin, nbrs, domain, &kernel, nu, rp.jump,
+                    );
                 }
                 return;
             }
             _ => {}
         }
         let (xi_, vi, rhoi, pi, hi) = (x[i], v_eval[i], rho_eval[i], p[i], h[i]);
-        let mut acc_p = DVec2::ZERO;
-        let mut acc_v = DVec2::ZERO;
-        let mut acc_x = DVec2::ZERO;
-        let mut d_div = 0.0;
-        let mut d_dif = 0.0;
+        let (mut acc_p, mut acc_v, mut acc_x) = (DVec2::ZERO, DVec2::ZERO, DVec2::ZERO);
+        let (mut d_div, mut d_dif) = (0.0, 0.0);
+        let mut jump = BandSums::default();
         let (mut gvx, mut gvy) = (DVec2::ZERO, DVec2::ZERO);
         let mut sums = ShiftSums::new(if SHIFT { m[i] / rhoi * kernel.w0(hi) } else { 0.0 }, tangential);
         for &j in nbrs.of(i) {
@@ -166,7 +159,8 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
             }
             let (ap, av) = momentum_pair::<VISC>(m[j], rhoi, rhoj, pi, p[j], hi, hj, vi - v_eval[j], nu, d, r2, f);
             // A finer-bin fluid neighbour's pair share is kicked with its step (`a_x`).
-            if bi > 0 && bin[j] < bi && kind[j] == Kind::Fluid {
+            let finer = bi > 0 && bin[j] < bi && kind[j] == Kind::Fluid;
+            if finer {
                 acc_x += ap + av;
             } else {
                 acc_p += ap;
@@ -174,10 +168,19 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
                     acc_v += av;
                 }
             }
+            if corrected {
+                jump.add_matrix(hi, hj, kind[j], vol_j, f, d);
+                jump.add_divergence(vol_j, f, vi - vj_cont, d);
+                jump.add_pressure(pressure_difference(m[j], rhoi, rhoj, pi, p[j], d, f), finer, av);
+            }
         }
-        *di = d_div + if DIFF { xi * hi * c0 * d_dif } else { 0.0 };
-        *ai = acc_p + acc_v + g;
-        *axi = acc_x;
+        let diffusion = if DIFF { xi * hi * c0 * d_dif } else { 0.0 };
+        // In the jump band (`jump.rs`) the corrected pressure and divergence replace the
+        // symmetric ones.
+        (*di, *ai, *axi) = match corrected.then(|| jump.matrix()).flatten() {
+            Some(l) => (jump.divergence(rhoi, l) + diffusion, l * jump.dp + acc_v + g, l * jump.dp_x + jump.visc_x),
+            None => (d_div + diffusion, acc_p + acc_v + g, acc_x),
+        };
         *si = if SHIFT { shifting::shift_velocity(&sp, &sums, hi) } else { DVec2::ZERO };
         // Without the correction a shifting scene stores zero, so that switching it on during
         // a run does not apply a gradient left from an earlier spell at the next drift.
@@ -279,7 +282,8 @@ fn momentum_pair<const VISC: bool>(
 }
 
 /// Particle `i`'s pressure and viscous accelerations (m/s^2) from its fluid neighbours in finer
-/// bins (per-level stepping), with the same pair terms as the full evaluation.
+/// bins (per-level stepping), with the same pair terms as the full evaluation (in the jump band
+/// with `jump` corrected, the corrected pressure terms).
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn finer_accel<const VISC: bool>(
@@ -296,9 +300,16 @@ fn finer_accel<const VISC: bool>(
     domain: &Domain,
     kernel: &Kernel,
     nu: f64,
+    jump: JumpTreatment,
 ) -> DVec2 {
     let (xi_, vi, rhoi, pi, hi, bi) = (x[i], v_eval[i], rho_eval[i], p[i], h[i], bin[i]);
+    // In the jump band, the corrected pressure terms (`jump.rs`).
+    let corr = match jump {
+        JumpTreatment::Corrected => band_matrix(i, x, rho_eval, m, h, kind, nbrs, domain, kernel),
+        JumpTreatment::Symmetric => None,
+    };
     let mut acc = DVec2::ZERO;
+    let (mut dp, mut visc) = (DVec2::ZERO, DVec2::ZERO);
     for &j in nbrs.of(i) {
         let j = j as usize;
         if bin[j] >= bi || kind[j] != Kind::Fluid {
@@ -308,8 +319,13 @@ fn finer_accel<const VISC: bool>(
         let Some(Pair { d, r2, f, .. }) = pair(kernel, domain, xi_, x[j], hi, hj) else { continue };
         let (ap, av) = momentum_pair::<VISC>(m[j], rhoi, rho_eval[j], pi, p[j], hi, hj, vi - v_eval[j], nu, d, r2, f);
         acc += ap + av;
+        if corr.is_some() {
+            dp += pressure_difference(m[j], rhoi, rho_eval[j], pi, p[j], d, f);
+            visc += av;
+        }
     }
-    acc
+    // The rate pass's corrected share, summed the same way (`jump::BandSums`).
+    corr.map_or(acc, |l| l * dp + visc)
 }
 
 /// Per-level stepping, at a cycle's start when the bins changed: splits every fluid particle's
@@ -333,7 +349,7 @@ fn resplit_impl<const VISC: bool>(parts: &mut Particles, nbrs: &NeighborList, do
             return;
         }
         let new = if bin[i] > 0 {
-            finer_accel::<VISC>(i, x, v_eval, rho_eval, p, m, h, kind, bin, nbrs, domain, &kernel, nu)
+            finer_accel::<VISC>(i, x, v_eval, rho_eval, p, m, h, kind, bin, nbrs, domain, &kernel, nu, rp.jump)
         } else {
             DVec2::ZERO
         };

@@ -202,6 +202,20 @@ pub struct ShiftParams {
     pub correction: ShiftCorrection,
 }
 
+impl ShiftParams {
+    /// No shifting: what the rate pass reads when a scene shifts nothing (every coefficient
+    /// zero).
+    pub const OFF: ShiftParams = ShiftParams {
+        model: ShiftModel::Fickian,
+        a: 0.0,
+        beta: 0.0,
+        u_ref: 0.0,
+        surface_c: 0.0,
+        surface: ShiftSurface::Fill,
+        correction: ShiftCorrection::None,
+    };
+}
+
 /// Default Fickian coefficient `A`.
 pub const A_DEFAULT: f64 = 2.0;
 /// Default Xu coefficient `beta`.

@@ -311,6 +311,17 @@ fn a_zone_no_particle_would_split_for_is_refused() {
 }
 
 #[test]
+fn a_corrected_jump_with_xu_shifting_alone_is_refused() {
+    // The corrected jump terms with Xu shifting blow up at the jump (the moving square at
+    // t = 1.3 s, the refined tank at t = 0.05 s): refused where `jump` is written, with the
+    // models that work; Xu-Fickian (Fickian next to the jump) and Fickian are accepted.
+    let z = "[physics.shifting]\nmodel = \"xu\"\nbeta = 1.0\n[refinement]\njump = \"corrected\"\n[[zone]]\nshape = \"box\"\nmin = [0.2, 0.2]\nmax = [0.4, 0.4]\ndx = 0.025\n[[block]]";
+    expect(("[[block]]", z), &["bad.toml:20:8", "refinement.jump", "xu_fickian"]);
+    check(&GOOD.replacen("[[block]]", &z.replace("\"xu\"", "\"xu_fickian\""), 1)).unwrap();
+    check(&GOOD.replacen("[[block]]", &z.replace("\"corrected\"", "\"symmetric\""), 1)).unwrap();
+}
+
+#[test]
 fn bad_lessons_are_refused_at_the_step() {
     // A lesson step's changes are checked when the scene is read, each error located at the
     // step (line 23, the step's key) and naming what was expected.

@@ -9,7 +9,7 @@ use vrsph::sim::particles::Particles;
 use vrsph::sim::rates::{RateParams, evaluate};
 
 fn params(kind: KernelKind, nu: Option<f64>, xi: Option<f64>) -> RateParams {
-    RateParams { kernel: Kernel::new(kind), nu, xi, c0: 10.0, g: DVec2::ZERO, shift: None }
+    RateParams { kernel: Kernel::new(kind), nu, xi, c0: 10.0, g: DVec2::ZERO, shift: None, jump: Default::default() }
 }
 
 fn momentum_rate(p: &Particles) -> (DVec2, f64) {

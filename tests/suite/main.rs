@@ -13,6 +13,7 @@ mod corpus;
 mod determinism;
 mod fuzz_scenes;
 mod gui;
+mod jump;
 mod kernel;
 mod multi_step;
 mod neighbors;

@@ -66,6 +66,7 @@ fn a_pair_in_two_bins_exchanges_equal_and_opposite_impulses() {
         c0: 10.0,
         g: DVec2::ZERO,
         shift: None,
+        jump: Default::default(),
     };
     let rates = |p: &mut Particles, sub: Substep| {
         let nl = neighbour_lists(p, &d);

@@ -34,6 +34,12 @@ fn every_live_key_reaches_the_running_simulation() {
             let mut changed = src.scene.clone();
             let v = another_value(d, (d.get)(&src.scene));
             (d.set)(&mut changed, &v);
+            // A live refinement key set on a scene without a [refinement] table adds the table,
+            // and that switches refinement on: a restart (the explorer offers refinement keys
+            // only where the table is; `taylor_green_refined.toml` covers them live).
+            if src.scene.refinement.is_none() && changed.refinement.is_some() {
+                continue;
+            }
             let mut running = src.scene.sim_params();
             changed.apply_live(&mut running);
             assert_eq!(

@@ -50,6 +50,7 @@ fn rate_params(shift: Option<(ShiftModel, ShiftCorrection)>) -> RateParams {
             surface: ShiftSurface::Fill,
             correction,
         }),
+        jump: Default::default(),
     }
 }
 
