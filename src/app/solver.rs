@@ -298,10 +298,17 @@ impl SolverCore {
 
     fn set_param(&mut self, key: &str, v: ParamValue) {
         let Some(decl) = params::param(key) else { return };
+        let before = Arc::clone(&self.src);
         let src = Arc::make_mut(&mut self.src);
-        if src.apply(&crate::scene::SceneEdit::Param { key: key.to_string(), value: v }).is_err() {
+        let edit = crate::scene::SceneEdit::Param { key: key.to_string(), value: v };
+        if let Err(e) = src.apply(&edit).and_then(|()| src.validate()) {
+            // Refused (the value's range or the scene's checks, the ones a file gets): the run
+            // goes on with the scene as it was, and the user is told why.
+            self.src = before;
+            self.notice = Some(format!("`{key}` not changed: {e}"));
             return;
         }
+        let src = &self.src;
         if decl.live {
             src.scene.apply_live(&mut self.sim.params);
         } else {

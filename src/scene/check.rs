@@ -246,6 +246,15 @@ impl SceneSource {
             // and the refined tank blow up (docs/results/2026-12-22-corrected-jump.md).
             let xu_only =
                 s.physics.shifting.as_ref().is_some_and(|c| c.model == ShiftModel::Xu && c.coefficient() > 0.0);
+            // Without shifting the corrected terms let the band's particles cluster (the refined
+            // tank with the default split: a density error of -51% at t = 0.79 s, same report).
+            let shifted = s.physics.shifting.as_ref().is_some_and(|c| c.coefficient() > 0.0);
+            if r.jump == JumpTreatment::Corrected && !shifted {
+                return Err(self.error_at(
+                    "refinement.jump",
+                    "`refinement.jump` = \"corrected\" needs particle shifting (the corrected terms do not keep the particles at the jump ordered as the symmetric ones do): add [physics.shifting] with model = \"fickian\" or \"xu_fickian\" and a positive coefficient, or use jump = \"symmetric\"".into(),
+                ));
+            }
             if r.jump == JumpTreatment::Corrected && xu_only {
                 return Err(self.error_at(
                     "refinement.jump",

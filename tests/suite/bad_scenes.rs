@@ -319,6 +319,12 @@ fn a_corrected_jump_with_xu_shifting_alone_is_refused() {
     expect(("[[block]]", z), &["bad.toml:20:8", "refinement.jump", "xu_fickian"]);
     check(&GOOD.replacen("[[block]]", &z.replace("\"xu\"", "\"xu_fickian\""), 1)).unwrap();
     check(&GOOD.replacen("[[block]]", &z.replace("\"corrected\"", "\"symmetric\""), 1)).unwrap();
+    // Without shifting (no table, or its coefficient 0) the band's particles cluster (the
+    // refined tank: -51% density at t = 0.79 s): refused too, naming what to add.
+    let unshifted = z.replace("[physics.shifting]\nmodel = \"xu\"\nbeta = 1.0\n", "");
+    expect(("[[block]]", &unshifted), &["refinement.jump", "needs particle shifting", "fickian"]);
+    let zero = z.replace("model = \"xu\"\nbeta = 1.0", "model = \"fickian\"\na = 0.0");
+    expect(("[[block]]", &zero), &["refinement.jump", "needs particle shifting"]);
 }
 
 #[test]

@@ -145,6 +145,31 @@ fn a_blow_up_is_shown_and_reset_recovers() {
 }
 
 #[test]
+fn a_refused_parameter_change_is_said_and_the_run_goes_on() {
+    // The corrected jump terms (live) on the refined Taylor-Green, then Xu shifting alone, which
+    // the scene's checks refuse with them: the change is dropped, the controls say why, and the
+    // run keeps its Xu-Fickian shifting and steps on.
+    let src = common::case("taylor_green_refined.toml", &["resolution.dx=0.04"]);
+    let mut app = ExplorerApp::inline(src);
+    app.send(Command::SetParam("refinement.jump".into(), ParamValue::Choice("corrected".into())));
+    app.send(Command::SetParam("physics.shifting.model".into(), ParamValue::Choice("xu".into())));
+    app.step_inline(3);
+    let mut h = harness(app);
+    h.run();
+    let snap = h.state().snapshot().unwrap();
+    assert!(snap.error.is_none() && snap.steps == 3, "{:?} after {} steps", snap.error, snap.steps);
+    let notice = snap.notice.clone().unwrap_or_default();
+    assert!(notice.contains("not changed") && notice.contains("xu_fickian"), "{notice}");
+    let shifting = snap.scene.scene.physics.shifting.as_ref().expect("shifting");
+    assert_eq!(shifting.model, vrsph::sim::shifting::ShiftModel::XuFickian);
+    let jump = snap.scene.scene.refinement.as_ref().map(|r| r.jump);
+    assert_eq!(jump, Some(vrsph::sim::jump::JumpTreatment::Corrected));
+    h.get_by_label_contains("not changed");
+    let img = h.render().expect("render");
+    img.save(std::env::temp_dir().join("vrsph_refused_change.png")).unwrap();
+}
+
+#[test]
 fn a_panic_in_the_solver_is_shown_and_reset_recovers() {
     // A panic inside a step (injected through the test hook) is caught where the step runs,
     // the run stops with the step named, the UI keeps drawing, and a reset brings it back.
