@@ -140,3 +140,27 @@ fn a_corrected_jump_keeps_the_tank_at_rest_with_the_default_split() {
     assert!(p_c < 1.5 * p_u, "pressure L2 {p_c} against the uniform tank's {p_u}");
     assert!(v_c < 1.5 * v_u, "largest speed {v_c} against the uniform tank's {v_u}");
 }
+
+#[test]
+fn momentum_is_exact_with_the_symmetric_terms_and_drifts_boundedly_with_the_corrected() {
+    // What each treatment conserves, on the refined Taylor-Green case (a periodic box, no wall,
+    // no body force: the fluid's momentum must stay at zero) to t = 0.1: mass exactly with both;
+    // momentum to round-off with the symmetric terms, whose band pairs are antisymmetric; with
+    // the corrected terms it drifts (their band pairs are not). Bound on the drift: 1e-4 of the
+    // scale M U (1000 kg/m x 1 m/s), the drift measured to t = 0.5 being 1.3e-4 of it
+    // (docs/results/2026-12-22-corrected-jump.md); a drift below 1e-9 would mean the correction
+    // did not act.
+    let mut drift = Vec::new();
+    for jump in ["symmetric", "corrected"] {
+        let set = format!("refinement.jump={jump}");
+        let src = case("taylor_green_refined.toml", &[set.as_str()]);
+        let opts = RunOptions { until: Some(0.1), threads: 2, ..Default::default() };
+        let out = run(&src, &opts).expect("run");
+        assert!(out.summary.stable, "{:?}", out.summary.error);
+        assert!(out.summary.mass_rel_drift.abs() < 1e-12, "{jump}: mass {}", out.summary.mass_rel_drift);
+        drift.push(out.summary.momentum_abs_drift);
+    }
+    eprintln!("momentum drift to t = 0.1: symmetric {:.2e}, corrected {:.2e} kg m/s per m", drift[0], drift[1]);
+    assert!(drift[0] < 1e-10, "symmetric terms: momentum drift {}", drift[0]);
+    assert!(drift[1] > 1e-9 && drift[1] < 0.1, "corrected terms: momentum drift {}", drift[1]);
+}
