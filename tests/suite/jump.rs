@@ -62,7 +62,8 @@ fn corrected_terms_are_exact_for_linear_fields_across_a_jump() {
     // 0.025 of the jump at x = 0.5 and 0.15 of the periodic seams at y = 0, 1 (where the
     // fields jump), all of which have a neighbour across the jump: the
     // corrected terms to 1e-9 relative, while the symmetric terms are off by more than 5%
-    // (measured: tens of per cent), so the check fails if the correction stops acting.
+    // (measured: by about 140 times the gradient, on this jittered arrangement under the
+    // 2000 Pa mean pressure), so the check fails if the correction stops acting.
     // Particles more than 2 coarse supports (0.17) from any jump have no neighbour of another
     // h and must get the symmetric terms bit for bit.
     let mut rng = Rng(11);
