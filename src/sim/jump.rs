@@ -162,6 +162,15 @@ pub fn pressure_difference(m_j: f64, rho_i: f64, rho_j: f64, p_i: f64, p_j: f64,
     (-m_j * (p_j - p_i) * f / (rho_i * rho_j)) * d
 }
 
+/// Whether a neighbour list (of a particle of smoothing length `hi`) holds a fluid particle of
+/// another smoothing length, within the support or in the lists' skin: only such a particle
+/// can be in the jump band. Most particles are far from any jump, and this scan of the
+/// smoothing lengths spares them the band's sums (whose [`BandSums::matrix`] would be `None`).
+#[inline]
+pub fn near_jump(hi: f64, h: &[f64], kind: &[Kind], list: &[u32]) -> bool {
+    list.iter().any(|&j| kind[j as usize] == Kind::Fluid && (h[j as usize] - hi).abs() > H_TOL * hi)
+}
+
 /// The correction matrix `L_i` of fluid particle `i` if it is in the jump band (a fluid
 /// neighbour of another smoothing length within its support, no wall particle in it) and its
 /// neighbourhood is full enough to invert; `None` otherwise (the symmetric terms apply). The same sums, in the same
@@ -180,8 +189,7 @@ pub fn band_matrix(
 ) -> Option<DMat2> {
     let hi = h[i];
     let list = nbrs.of(i);
-    // Most particles are far from any jump: a scan of the smoothing lengths finds them.
-    if !list.iter().any(|&j| kind[j as usize] == Kind::Fluid && (h[j as usize] - hi).abs() > H_TOL * hi) {
+    if !near_jump(hi, h, kind, list) {
         return None;
     }
     let mut sums = BandSums::default();

@@ -17,7 +17,7 @@
 use super::continuity::{diffusion_term, divergence_term};
 use super::domain::Domain;
 use super::integrate::Substep;
-use super::jump::{BandSums, JumpTreatment, band_matrix, pressure_difference};
+use super::jump::{BandSums, JumpTreatment, band_matrix, near_jump, pressure_difference};
 use super::kernel::{Kernel, pair_radius};
 use super::momentum::{pressure_coeff, viscous_coeff};
 use super::neighbors::NeighborList;
@@ -133,6 +133,7 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         let (xi_, vi, rhoi, pi, hi) = (x[i], v_eval[i], rho_eval[i], p[i], h[i]);
         let (mut acc_p, mut acc_v, mut acc_x) = (DVec2::ZERO, DVec2::ZERO, DVec2::ZERO);
         let (mut d_div, mut d_dif) = (0.0, 0.0);
+        let band = corrected && near_jump(hi, h, kind, nbrs.of(i));
         let mut jump = BandSums::default();
         let (mut gvx, mut gvy) = (DVec2::ZERO, DVec2::ZERO);
         let mut sums = ShiftSums::new(if SHIFT { m[i] / rhoi * kernel.w0(hi) } else { 0.0 }, tangential);
@@ -168,16 +169,15 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
                     acc_v += av;
                 }
             }
-            if corrected {
+            if band {
                 jump.add_matrix(hi, hj, kind[j], vol_j, f, d);
                 jump.add_divergence(vol_j, f, vi - vj_cont, d);
                 jump.add_pressure(pressure_difference(m[j], rhoi, rhoj, pi, p[j], d, f), finer, av);
             }
         }
         let diffusion = if DIFF { xi * hi * c0 * d_dif } else { 0.0 };
-        // In the jump band (`jump.rs`) the corrected pressure and divergence replace the
-        // symmetric ones.
-        (*di, *ai, *axi) = match corrected.then(|| jump.matrix()).flatten() {
+        // In the jump band (near a neighbour of another h) the corrected terms apply (`jump.rs`).
+        (*di, *ai, *axi) = match band.then(|| jump.matrix()).flatten() {
             Some(l) => (jump.divergence(rhoi, l) + diffusion, l * jump.dp + acc_v + g, l * jump.dp_x + jump.visc_x),
             None => (d_div + diffusion, acc_p + acc_v + g, acc_x),
         };
