@@ -9,6 +9,7 @@ use super::types::{
 };
 use crate::sim::jump::JumpTreatment;
 use crate::sim::kernel::KernelKind;
+use crate::sim::refinement::gradient::SplitField;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
@@ -466,6 +467,22 @@ pub const PARAMS: &[ParamDecl] = &[
                 && let Some(j) = JumpTreatment::from_name(name)
             {
                 refinement(s).jump = j;
+            }
+        },
+    },
+    ParamDecl {
+        key: "refinement.split_field",
+        unit: "1",
+        kind: ParamKind::Choice(SplitField::NAMES),
+        help: "what a split's daughters start from: copy (the mother's velocity and density, the paper) or gradient (the mother's values extrapolated to each daughter along their kernel-gradient-corrected gradients; momentum kept; a mother next to a wall copies)",
+        live: false,
+        on: None,
+        get: |s| s.refinement.as_ref().map(|r| ParamValue::Choice(r.split_field.name().into())),
+        set: |s, v| {
+            if let ParamValue::Choice(name) = v
+                && let Some(f) = SplitField::from_name(name)
+            {
+                refinement(s).split_field = f;
             }
         },
     },

@@ -5,6 +5,7 @@ use super::*;
 
 use super::types::default_true;
 use crate::sim::jump::JumpTreatment;
+use crate::sim::refinement::gradient::SplitField;
 use crate::sim::refinement::merge::{MergeDensity, MergeH};
 use crate::sim::refinement::split::{Orient, Pattern, SplitH};
 use serde::{Deserialize, Serialize};
@@ -54,6 +55,10 @@ pub struct RefinementCfg {
     /// The pair terms at the resolution jump: "symmetric" (the paper's) or "corrected".
     #[serde(default)]
     pub jump: JumpTreatment,
+    /// What a split's daughters start from: "copy" (the mother's velocity and density, the
+    /// paper) or "gradient" (extrapolated along their corrected gradients).
+    #[serde(default)]
+    pub split_field: SplitField,
 }
 
 fn default_alpha() -> f64 {
@@ -92,6 +97,7 @@ impl Default for RefinementCfg {
             band: None,
             every: default_every(),
             jump: JumpTreatment::default(),
+            split_field: SplitField::default(),
         }
     }
 }
@@ -369,6 +375,7 @@ impl Scene {
             rule,
             split_h: c.split_h,
             orient: c.orient,
+            split_field: c.split_field,
             merge_h: c.merge_h,
             merge_density: c.merge_density,
             r_merge: c.r_merge,

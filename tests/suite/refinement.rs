@@ -57,26 +57,40 @@ fn split_conserves_mass_and_centroid() {
 fn refinement_pass_conserves_mass_and_momentum() {
     // A whole refinement pass in a running simulation (the refined Taylor-Green: the zone splits
     // about a quarter of the particles): the fluid's mass and momentum are unchanged to
-    // round-off, which also checks that every daughter takes her mother's velocity. Round-off
-    // here is that of summing ~4000 terms in another order: bound 1e-12 relative (measured
-    // 1.6e-14 for the mass).
-    let mut sim = case("taylor_green_refined.toml", &[]).scene.build(2);
-    let totals = |sim: &vrsph::sim::Simulation| {
-        let p = &sim.parts;
-        let (mut m, mut mv, mut scale) = (0.0, DVec2::ZERO, 0.0);
-        for i in (0..p.len()).filter(|&i| p.kind[i] == vrsph::sim::particles::Kind::Fluid) {
-            m += p.m[i];
-            mv += p.m[i] * p.v[i];
-            scale += p.m[i] * p.v[i].length();
-        }
-        (m, mv, scale, p.len())
-    };
-    let (m0, p0, scale, n0) = totals(&sim);
-    let c = sim.refine_now();
-    let (m1, p1, _, n1) = totals(&sim);
-    assert!(c.splits > 500 && n1 > n0 + 1500, "{} splits, {n0} -> {n1} particles", c.splits);
-    assert!((m1 - m0).abs() < 1e-12 * m0, "mass {m0} -> {m1}");
-    assert!((p1 - p0).length() < 1e-12 * scale, "momentum {p0} -> {p1} (scale {scale})");
+    // round-off, with the daughters copying their mother's velocity (the paper) and with
+    // `refinement.split_field = "gradient"` (each daughter the mother's velocity extrapolated
+    // along its corrected gradient: momentum is kept because the square pattern's equal
+    // daughters sit symmetrically about her). Round-off here is that of summing ~4000 terms in
+    // another order: bound 1e-12 relative (measured 1.6e-14 for the mass). The gradient's
+    // daughters must differ from the copies (the vortex's velocity varies across a mother), by
+    // at least a hundredth of the speed scale in the largest difference.
+    let mut velocities = Vec::new();
+    for field in ["copy", "gradient"] {
+        let set = format!("refinement.split_field={field}");
+        let mut sim = case("taylor_green_refined.toml", &[&set]).scene.build(2);
+        let totals = |sim: &vrsph::sim::Simulation| {
+            let p = &sim.parts;
+            let (mut m, mut mv, mut scale) = (0.0, DVec2::ZERO, 0.0);
+            for i in (0..p.len()).filter(|&i| p.kind[i] == vrsph::sim::particles::Kind::Fluid) {
+                m += p.m[i];
+                mv += p.m[i] * p.v[i];
+                scale += p.m[i] * p.v[i].length();
+            }
+            (m, mv, scale, p.len())
+        };
+        let (m0, p0, scale, n0) = totals(&sim);
+        let c = sim.refine_now();
+        let (m1, p1, _, n1) = totals(&sim);
+        assert!(c.splits > 500 && n1 > n0 + 1500, "{field}: {} splits, {n0} -> {n1} particles", c.splits);
+        assert!((m1 - m0).abs() < 1e-12 * m0, "{field}: mass {m0} -> {m1}");
+        assert!((p1 - p0).length() < 1e-12 * scale, "{field}: momentum {p0} -> {p1} (scale {scale})");
+        velocities.push(sim.parts.v.clone());
+    }
+    let (copy, grad) = (&velocities[0], &velocities[1]);
+    assert_eq!(copy.len(), grad.len());
+    let largest = copy.iter().zip(grad).map(|(a, b)| (*a - *b).length()).fold(0.0, f64::max);
+    let speed = copy.iter().map(|v| v.length()).fold(0.0, f64::max);
+    assert!(largest > 0.01 * speed, "gradient daughters differ from copies by at most {largest} (speed {speed})");
 }
 
 #[test]

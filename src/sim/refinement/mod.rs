@@ -21,6 +21,7 @@
 //! paper's hexagon, `lambda_min` 0.114, the band is 8.9 wide and the scene must set
 //! `r_merge = 0.4`, `r_merge_max = 1.0` for a zone at dx/2 to split.)
 
+pub mod gradient;
 pub mod lab;
 pub mod merge;
 pub mod split;
@@ -46,6 +47,8 @@ pub struct RefineParams {
     pub split_h: SplitH,
     /// How the split pattern is turned.
     pub orient: split::Orient,
+    /// What the daughters start from ([`gradient::SplitField`]).
+    pub split_field: gradient::SplitField,
     /// Merged smoothing length.
     pub merge_h: MergeH,
     /// Merged density.
@@ -131,7 +134,18 @@ pub fn refine(
             parts.stale[j as usize] = true;
         }
     }
-    apply(parts, domain, rp, &tags, &pairs, &merged)
+    let grads: Vec<Option<gradient::FieldGradient>> = if rp.split_field == gradient::SplitField::Gradient {
+        (0..parts.len())
+            .into_par_iter()
+            .with_min_len(1024)
+            .map(|i| {
+                (tags[i] == Tag::Split).then(|| gradient::field_gradient(parts, nbrs, domain, kernel, i)).flatten()
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    apply(parts, domain, rp, &tags, &pairs, &merged, &grads)
 }
 
 /// Tags every fluid particle (parallel, pure): with `R = m / m_target` of its position, split
@@ -257,12 +271,13 @@ fn apply(
     tags: &[Tag],
     pairs: &[(usize, usize)],
     merged: &[merge::Merged],
+    grads: &[Option<gradient::FieldGradient>],
 ) -> RefineCounts {
     let n = parts.len();
     let mut remove = vec![false; n];
     let mut counts = RefineCounts::default();
     apply_merges(parts, domain, rp, pairs, merged, &mut remove, &mut counts);
-    apply_splits(parts, domain, rp, tags, n - pairs.len(), &mut remove, &mut counts);
+    apply_splits(parts, domain, rp, tags, grads, n - pairs.len(), &mut remove, &mut counts);
     if counts.splits + counts.merges > 0 {
         parts.remove_marked(&remove);
     }
@@ -307,12 +322,16 @@ fn apply_merges(
 }
 
 /// Appends each split's daughters (in slot order, while the budget allows `live` more) with
-/// the mother's rates, and marks the mother for removal.
+/// the mother's rates, and marks the mother for removal. With `grads` (one entry per slot,
+/// [`gradient::SplitField::Gradient`]) a daughter takes its mother's velocity and density
+/// extrapolated to its position; otherwise (or a `None` entry) copies of them.
+#[allow(clippy::too_many_arguments)]
 fn apply_splits(
     parts: &mut Particles,
     domain: &Domain,
     rp: &RefineParams,
     tags: &[Tag],
+    grads: &[Option<gradient::FieldGradient>],
     mut live: usize,
     remove: &mut Vec<bool>,
     counts: &mut RefineCounts,
@@ -340,10 +359,12 @@ fn apply_splits(
         }
         live += ds.len() - 1;
         let (a, drho, shift, rho) = (parts.a[i] + parts.a_x[i], parts.drho[i], parts.shift[i], parts.rho[i]);
+        let (x0, v0, grad) = (parts.x[i], parts.v[i], grads.get(i).copied().flatten());
         for d in ds {
+            let (v, rho) = grad.map_or((v0, rho), |g| g.at(v0, rho, d.x - x0));
             let k = parts.push(NewParticle {
                 x: domain.wrap(d.x),
-                v: parts.v[i],
+                v,
                 rho,
                 m: d.m,
                 h: d.h,
@@ -400,6 +421,7 @@ mod tests {
             rule,
             split_h: SplitH::Spacing,
             orient: Orient::Axes,
+            split_field: gradient::SplitField::Copy,
             merge_h: MergeH::Spacing,
             merge_density: MergeDensity::Volume,
             r_split: 2.45,
