@@ -18,22 +18,8 @@ import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 CASE = ROOT / "studies/cases/cylinder_re20_small.toml"
-ZONES = """
-[[zone]]
-shape = "box"
-min = [-6.0, 2.0]
-max = [10.0, 8.0]
-dx = 0.1
-body = "cylinder"
-
-[[zone]]
-shape = "box"
-min = [1.5, 3.5]
-max = [5.5, 6.5]
-dx = 0.05
-body = "cylinder"
-"""
-FICKIAN = ["physics.shifting.model=fickian", "physics.shifting.a=10"]
+# The three-level layout (cylinder_zone_front.toml's `moving`, the quick study's `refined`).
+from profile_step import CYLINDER_ZONES as ZONES, FICKIAN  # noqa: E402
 WINDOW = (8.0, 10.0)
 
 
