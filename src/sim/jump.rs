@@ -142,10 +142,7 @@ impl BandSums {
     /// support, and its neighbourhood is full enough to invert (determinant at least
     /// [`DET_MIN`]); `None`: the symmetric terms apply.
     pub fn matrix(&self) -> Option<DMat2> {
-        let [xx, xy, yy] = self.m;
-        let det = xx * yy - xy * xy;
-        (self.mixed && !self.wall && det >= DET_MIN)
-            .then(|| DMat2::from_cols(DVec2::new(yy, -xy), DVec2::new(-xy, xx)) / det)
+        if self.mixed && !self.wall { correction_inverse(self.m) } else { None }
     }
 
     /// The corrected density rate's divergence part, `rho_i sum_j V_j v_ij . L_i gradW_ij`.
@@ -153,6 +150,16 @@ impl BandSums {
         let [t_xx, t_xy, t_yx, t_yy] = self.t;
         rho_i * (t_xx * l.x_axis.x + t_xy * l.y_axis.x + t_yx * l.x_axis.y + t_yy * l.y_axis.y)
     }
+}
+
+/// The correction matrix `L_i` from the sums `[xx, xy, yy]` of `L_i^-1 = sum_j V_j (x_j - x_i)
+/// (x) gradW_ij` (symmetric), or `None` where the neighbourhood is too truncated to invert
+/// (determinant below [`DET_MIN`]). Also the split's gradient correction
+/// ([`crate::sim::refinement::gradient`]).
+pub fn correction_inverse(m: [f64; 3]) -> Option<DMat2> {
+    let [xx, xy, yy] = m;
+    let det = xx * yy - xy * xy;
+    (det >= DET_MIN).then(|| DMat2::from_cols(DVec2::new(yy, -xy), DVec2::new(-xy, xx)) / det)
 }
 
 /// The corrected pressure pair term before the correction matrix: `-m_j (p_j - p_i) F x_ij /

@@ -16,7 +16,7 @@
 //! the copy.
 
 use crate::sim::domain::Domain;
-use crate::sim::jump::DET_MIN;
+use crate::sim::jump::correction_inverse;
 use crate::sim::kernel::Kernel;
 use crate::sim::neighbors::NeighborList;
 use crate::sim::particles::{Kind, Particles};
@@ -103,12 +103,7 @@ pub fn field_gradient(
         t += DMat2::from_cols(w * d.x * dv, w * d.y * dv);
         s += (w * (parts.rho[j] - ri)) * d;
     }
-    let [xx, xy, yy] = l;
-    let det = xx * yy - xy * xy;
-    if det < DET_MIN {
-        return None;
-    }
-    let l_inv = DMat2::from_cols(DVec2::new(yy, -xy), DVec2::new(-xy, xx)) / det;
+    let l_inv = correction_inverse(l)?;
     Some(FieldGradient { grad_v: t * l_inv, grad_rho: l_inv * s })
 }
 
