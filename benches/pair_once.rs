@@ -1,18 +1,24 @@
-//! What evaluating each pair once would save (issue 41), measured before building it: the
-//! symmetric terms of the rate pass (the continuity divergence, pressure and viscosity, with
-//! the solver's own pair formulas and kernel) over the solver's own neighbour lists of the
-//! default Taylor-Green case, evaluated two ways on one thread:
+//! What evaluating each pair once saves (issue 41), measured before the solver's pass was built
+//! and kept as its ceiling: the symmetric terms of the rate pass (the continuity divergence,
+//! pressure and viscosity, with the solver's own pair formulas and kernel) over the solver's
+//! own neighbour lists of the default Taylor-Green case, evaluated three ways on one thread:
 //!
-//! - **gather**: as the solver does, every particle sums over its whole list (each pair twice);
+//! - **gather**: every particle sums over its whole list (each pair twice);
 //! - **pair once**: every pair `i < j` is evaluated once and its terms added to both ends
-//!   (`m_i a_ij = -m_j a_ji` for momentum; the divergence term with each side's volume).
+//!   (`m_i a_ij = -m_j a_ji` for momentum; the divergence term with each side's volume), one
+//!   thread writing anywhere: the ceiling of the arithmetic saving;
+//! - **two-pass** (printed as a comment line): a thread-count-independent scheme that was
+//!   tried and not taken: each pair `i < j` evaluated once into a buffer beside `i`'s list, then
+//!   every particle gathering its sums from the buffer through a mirror index. The buffer's
+//!   traffic eats the saving as N grows (and the mirror index costs a list build's time).
+//!
+//! The solver's pass (`src/sim/pair_once.rs`) colours the cells instead, so that threads
+//! write disjoint particles; `cargo bench --bench throughput` measures it in the step.
 //!
 //! Reports the median time of each over the repetitions, their ratio, and the largest
-//! difference between the two results, relative to the largest acceleration and to the largest
+//! difference between the results, relative to the largest acceleration and to the largest
 //! sum of a particle's divergence terms' magnitudes (the divergence of the Taylor-Green field
-//! nearly cancels): round-off, the sums being added in another order. One thread only: the parallel pair-once scheme that keeps results
-//! bitwise identical for any thread count is the part not built yet, so this is the ceiling of
-//! what the arithmetic saving can give, not a measured speed-up of the solver.
+//! nearly cancels): round-off, the sums being added in another order.
 //!
 //! `cargo bench --bench pair_once` (`-- --quick` for 3 repetitions instead of 7).
 
@@ -98,6 +104,93 @@ fn pair_once(s: &Inputs, a: &mut [DVec2], drho: &mut [f64]) {
     }
 }
 
+/// Flat copy of the lists with, for every entry `(i, j)` with `j < i`, the index of the entry
+/// `(j, i)` in `j`'s list (`u32::MAX` for `j > i`).
+struct Flat {
+    start: Vec<usize>,
+    idx: Vec<u32>,
+    mirror: Vec<u32>,
+}
+
+fn flat(s: &Inputs) -> Flat {
+    let n = s.x.len();
+    let mut start = vec![0usize; n + 1];
+    let mut idx = Vec::new();
+    for i in 0..n {
+        idx.extend_from_slice(s.nbrs.of(i));
+        start[i + 1] = idx.len();
+    }
+    let mirror = (0..n)
+        .flat_map(|i| {
+            let (idx, start) = (&idx, &start);
+            (start[i]..start[i + 1]).map(move |k| {
+                let j = idx[k] as usize;
+                if j > i {
+                    return u32::MAX;
+                }
+                let pos = idx[start[j]..start[j + 1]].iter().position(|&q| q as usize == i).expect("symmetric");
+                (start[j] + pos) as u32
+            })
+        })
+        .collect();
+    Flat { start, idx, mirror }
+}
+
+/// One pair's cached terms: `d`, `F`, and the symmetric pressure and viscous coefficients
+/// without the neighbour's mass.
+#[derive(Clone, Copy, Default)]
+struct Cached {
+    d: DVec2,
+    f: f64,
+    cp: f64,
+    cv: f64,
+}
+
+/// Deterministic pair once: pass A evaluates each pair `i < j` once into its entry of `i`'s
+/// list (any thread count: each entry written by its owner alone); pass B gathers every
+/// particle's sum in its list's order, reading `j < i` pairs through the mirror index.
+#[allow(clippy::needless_range_loop)]
+fn two_pass(s: &Inputs, fl: &Flat, buf: &mut [Cached], a: &mut [DVec2], drho: &mut [f64]) {
+    let n = s.x.len();
+    for i in 0..n {
+        for k in fl.start[i]..fl.start[i + 1] {
+            let j = fl.idx[k] as usize;
+            if j <= i {
+                continue;
+            }
+            buf[k] = match pair(s, i, j) {
+                Some((d, r2, f)) => Cached {
+                    d,
+                    f,
+                    cp: pressure_coeff(1.0, s.rho[i], s.rho[j], s.p[i], s.p[j], f),
+                    cv: viscous_coeff(1.0, s.nu, r2, f, s.rho[i], s.rho[j], s.h[i], s.h[j]),
+                },
+                None => Cached::default(),
+            };
+        }
+    }
+    for i in 0..n {
+        let (mut acc, mut div) = (DVec2::ZERO, 0.0);
+        for k in fl.start[i]..fl.start[i + 1] {
+            let j = fl.idx[k] as usize;
+            let c = if j > i {
+                buf[k]
+            } else {
+                let c = buf[fl.mirror[k] as usize];
+                Cached { d: -c.d, ..c }
+            };
+            if c.f == 0.0 {
+                continue;
+            }
+            let vij = s.v[i] - s.v[j];
+            div += divergence_term(s.rho[i], s.m[j] / s.rho[j], vij.dot(c.d), c.f);
+            acc += s.m[j] * (c.cp * c.d + c.cv * vij);
+        }
+        a[i] = acc;
+        drho[i] = div;
+    }
+}
+
 /// The largest sum over a particle's pairs of the divergence terms' magnitudes.
 fn term_scale(s: &Inputs) -> f64 {
     (0..s.x.len())
@@ -163,6 +256,20 @@ fn main() {
         let (mut a2, mut d2) = (vec![DVec2::ZERO; n], vec![0.0; n]);
         let tg = time(reps, || gather(&s, &mut a1, &mut d1));
         let to = time(reps, || pair_once(&s, &mut a2, &mut d2));
+        let fl = flat(&s);
+        let t_flat = time(reps, || {
+            std::hint::black_box(flat(&s));
+        });
+        let mut buf = vec![Cached::default(); fl.idx.len()];
+        let (mut a3, mut d3) = (vec![DVec2::ZERO; n], vec![0.0; n]);
+        let t2 = time(reps, || two_pass(&s, &fl, &mut buf, &mut a3, &mut d3));
+        println!(
+            "# two-pass {n}: {:.2} ms (gather/two-pass {:.2}), mirror build {:.2} ms, a rel diff {:.2e}",
+            t2 * 1e3,
+            tg / t2,
+            t_flat * 1e3,
+            max_rel_diff(&a1, &a3)
+        );
         // The divergence of the Taylor-Green field nearly cancels in each sum: compare with the
         // size of the sum's terms, not of the sum.
         let dscale = term_scale(&s);

@@ -1,7 +1,8 @@
 //! Throughput benchmark: the default case, Taylor-Green (its kernel and h/dx unless `--set`),
 //! at about 10k, 40k and 160k particles with 1 and 2 threads. Reports particle-steps and pair
 //! interactions per second (median of repeated runs measured in one process) and the 1 -> 2
-//! thread speed-up.
+//! thread speed-up (of the pair-once pass, the solver's default), and the pair-once pass against
+//! the gather, paired (each repetition runs both, the gather first).
 //!
 //! `cargo bench --bench throughput` (add `-- --quick` for fewer repetitions, `-- --skin X` to
 //! set the neighbour lists' Verlet skin in units of h_min; the scene default is 0.3, 0 rebuilds
@@ -33,8 +34,8 @@ fn main() {
         skin.map_or("0.3 (default)".to_string(), |s| s.to_string())
     );
     println!(
-        "{:>8} {:>7} {:>6} {:>14} {:>16} {:>10} {:>12}",
-        "N", "threads", "steps", "Mpart-steps/s", "Minteractions/s", "us/step", "nbr share"
+        "{:>8} {:>7} {:>10} {:>6} {:>14} {:>16} {:>10} {:>12}",
+        "N", "threads", "pass", "steps", "Mpart-steps/s", "Minteractions/s", "us/step", "nbr share"
     );
     let mut per_n = Vec::new();
     for (dx, steps) in [(0.01, 60), (0.005, 30), (0.0025, 12)] {
@@ -43,40 +44,49 @@ fn main() {
         let src = SceneSource::open(&path, &all).expect("scene");
         let mut rates = [0.0; 2];
         for (k, threads) in [1usize, 2].into_iter().enumerate() {
-            let mut ps = Vec::new();
-            let mut ip = Vec::new();
-            let mut share = Vec::new();
+            // Paired: each repetition runs the gather, then the pair-once pass (`pair_once.rs`).
+            let mut ps = [Vec::new(), Vec::new()];
+            let mut ip = [Vec::new(), Vec::new()];
+            let mut share = [Vec::new(), Vec::new()];
             let mut n = 0;
             for _ in 0..reps {
-                let mut sim = src.scene.build(threads);
-                if let Some(s) = skin {
-                    sim.params.skin = s;
+                for (mode, once) in [false, true].into_iter().enumerate() {
+                    let mut sim = src.scene.build(threads);
+                    if let Some(s) = skin {
+                        sim.params.skin = s;
+                    }
+                    sim.set_pair_once(once);
+                    sim.step().expect("warm-up step");
+                    n = sim.parts.fluid_count();
+                    let i0 = sim.interactions;
+                    let t0 = sim.total_times;
+                    let start = Instant::now();
+                    for _ in 0..steps {
+                        sim.step().expect("stable");
+                    }
+                    let secs = start.elapsed().as_secs_f64();
+                    ps[mode].push((n * steps) as f64 / secs);
+                    ip[mode].push((sim.interactions - i0) as f64 / secs);
+                    share[mode].push((sim.total_times.neighbours - t0.neighbours) / secs);
                 }
-                sim.step().expect("warm-up step");
-                n = sim.parts.fluid_count();
-                let i0 = sim.interactions;
-                let t0 = sim.total_times;
-                let start = Instant::now();
-                for _ in 0..steps {
-                    sim.step().expect("stable");
-                }
-                let secs = start.elapsed().as_secs_f64();
-                ps.push((n * steps) as f64 / secs);
-                ip.push((sim.interactions - i0) as f64 / secs);
-                share.push((sim.total_times.neighbours - t0.neighbours) / secs);
             }
-            let m = median(ps);
-            rates[k] = m;
-            println!(
-                "{:>8} {:>7} {:>6} {:>14.3} {:>16.1} {:>10.0} {:>11.0}%",
-                n,
-                threads,
-                steps,
-                m / 1e6,
-                median(ip) / 1e6,
-                n as f64 / m * 1e6,
-                100.0 * median(share)
-            );
+            let m = [median(ps[0].clone()), median(ps[1].clone())];
+            rates[k] = m[1];
+            for (mode, name) in ["gather", "pair once"].into_iter().enumerate() {
+                println!(
+                    "{:>8} {:>7} {:>10} {:>6} {:>14.3} {:>16.1} {:>10.0} {:>11.0}%",
+                    n,
+                    threads,
+                    name,
+                    steps,
+                    m[mode] / 1e6,
+                    median(ip[mode].clone()) / 1e6,
+                    n as f64 / m[mode] * 1e6,
+                    100.0 * median(share[mode].clone())
+                );
+            }
+            let ratio: Vec<f64> = ps[1].iter().zip(&ps[0]).map(|(o, g)| o / g).collect();
+            println!("{:>8} pair once / gather, {threads} thread(s): {:.2}x (median of the pairs)", "", median(ratio));
         }
         per_n.push((src.scene.particles().fluid_count(), rates));
         println!("{:>8} speed-up 1 -> 2 threads: {:.2}x", "", rates[1] / rates[0]);

@@ -14,7 +14,7 @@ const FN_LINES: usize = 80;
 const LONGER: &[(&str, &str, usize)] = &[
     // The pair loop of the rate pass, kept whole until the pass is rewritten as a pure
     // function of plain arrays (issue 41).
-    ("sim/rates.rs", "evaluate_impl", 108),
+    ("sim/rates.rs", "gather", 105),
 ];
 
 fn sources(dir: &Path, out: &mut Vec<PathBuf>) {

@@ -31,6 +31,7 @@ pub mod momentum;
 pub mod motion;
 pub mod neighbors;
 pub mod open;
+pub mod pair_once;
 mod params;
 pub mod particles;
 pub mod rates;
@@ -200,6 +201,14 @@ impl Simulation {
     /// Number of threads in the solver's pool.
     pub fn threads(&self) -> usize {
         self.pool.current_num_threads()
+    }
+
+    /// Whether the rate pass evaluates each fluid pair once where it can (`pair_once.rs`, the
+    /// default) or gathers every pair from both ends; the two agree to round-off (for
+    /// comparisons: `cargo bench --bench throughput`). Takes effect at the next list build.
+    pub fn set_pair_once(&mut self, on: bool) {
+        self.cache.nbrs.set_pair_once(on);
+        self.cache.invalidate();
     }
 
     /// The neighbour lists of the last evaluation. With a skin they also hold pairs up to

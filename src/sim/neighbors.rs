@@ -21,6 +21,7 @@
 
 use super::domain::Domain;
 use super::kernel::pair_radius;
+use super::pair_once::Colouring;
 use super::particles::{Kind, Particles};
 use glam::DVec2;
 use rayon::prelude::*;
@@ -163,6 +164,28 @@ impl CellGrid {
     /// other in memory (used to re-sort the store).
     pub fn cell_order(&self) -> &[u32] {
         &self.order
+    }
+
+    /// Cells along each axis.
+    pub fn dims(&self) -> [usize; 2] {
+        self.n
+    }
+
+    /// Whether each axis wraps.
+    pub fn periodic(&self) -> [bool; 2] {
+        self.periodic
+    }
+
+    /// The cell of slot `i` (a grid built over all particles).
+    #[inline]
+    pub fn cell_of(&self, i: usize) -> usize {
+        self.cell_of[i] as usize
+    }
+
+    /// The particle slots in cell `c` (row-major, x fastest), in slot order.
+    #[inline]
+    pub fn cell(&self, c: usize) -> &[u32] {
+        &self.order[self.start[c] as usize..self.start[c + 1] as usize]
     }
 
     /// Cells to visit along one axis around cell `c` (at most 3, each once).
@@ -345,6 +368,11 @@ struct ListChunk {
 pub struct NeighborList {
     chunks: Vec<ListChunk>,
     len: usize,
+    /// The cells coloured for the pass that evaluates each pair once (`pair_once.rs`), for the
+    /// positions the lists were built from; `None` for lists given from outside.
+    colouring: Option<Box<Colouring>>,
+    /// Builds make no colouring (the gather serves every pass; [`NeighborList::set_pair_once`]).
+    gather_only: bool,
 }
 
 impl NeighborList {
@@ -376,6 +404,11 @@ impl NeighborList {
     fn build_from(&mut self, search: &(impl Search + Sync), parts: &Particles, domain: &Domain, margin: f64) {
         let n = parts.len();
         self.len = n;
+        if self.gather_only {
+            self.colouring = None;
+        } else {
+            self.colouring.get_or_insert_with(Box::default).build(parts, domain, margin);
+        }
         let n_chunks = n.div_ceil(CHUNK);
         self.chunks.resize_with(n_chunks, ListChunk::default);
         let (x, h, kind) = (&parts.x, &parts.h, &parts.kind);
@@ -406,7 +439,7 @@ impl NeighborList {
     /// skipped by every pass): another neighbour search, such as [`brute_force`]'s or a GPU's,
     /// feeding the same rate pass.
     pub fn from_lists(lists: &[Vec<u32>]) -> Self {
-        let mut out = NeighborList { chunks: Vec::new(), len: lists.len() };
+        let mut out = NeighborList { chunks: Vec::new(), len: lists.len(), colouring: None, gather_only: true };
         for part in lists.chunks(CHUNK) {
             let mut chunk = ListChunk { offsets: vec![0], idx: Vec::new() };
             for l in part {
@@ -424,6 +457,21 @@ impl NeighborList {
         let c = &self.chunks[i / CHUNK];
         let k = i % CHUNK;
         &c.idx[c.offsets[k] as usize..c.offsets[k + 1] as usize]
+    }
+
+    /// The cells coloured for the pair-once rate pass, if these lists carry them.
+    pub fn colouring(&self) -> Option<&Colouring> {
+        self.colouring.as_deref()
+    }
+
+    /// With `false`, drops the colouring and builds none after: the rate pass gathers every
+    /// pair from both ends, as for lists given from outside (a comparison of the two passes;
+    /// `true`, the default, colours again from the next build).
+    pub fn set_pair_once(&mut self, on: bool) {
+        self.gather_only = !on;
+        if !on {
+            self.colouring = None;
+        }
     }
 
     /// Number of particles the lists were built for.

@@ -1,7 +1,11 @@
 //! The fused rate evaluation: density rate (continuity, eq. 5 and 8) and acceleration
-//! (pressure eq. 6, viscosity eq. 7, body force) of every fluid particle in one gather over its
-//! neighbour list. Each particle writes only its own slot, so the pass is lock-free and gives the
-//! same bits with any number of threads.
+//! (pressure eq. 6, viscosity eq. 7, body force) of every fluid particle in one pass over its
+//! neighbour list. Two passes give the same terms: the gather here, where every particle sums
+//! over its whole list and writes only its own slot (each pair evaluated from both ends), and
+//! `pair_once.rs`, where each fluid pair is evaluated once and added to both ends over coloured
+//! cells. Both give the same bits with any number of threads and agree with each other to
+//! round-off; the pair-once pass serves every evaluation but the corrected jump band's
+//! (`jump.rs`) and lists given from outside ([`NeighborList::from_lists`]).
 //!
 //! The same gather computes the shifting velocity (`shifting.rs`) when shifting is on.
 //!
@@ -21,6 +25,7 @@ use super::jump::{BandSums, JumpTreatment, band_matrix, near_jump, pressure_diff
 use super::kernel::{Kernel, pair_radius};
 use super::momentum::{pressure_coeff, viscous_coeff};
 use super::neighbors::NeighborList;
+use super::pair_once;
 use super::particles::{Kind, Particles};
 use super::shifting::{self, ShiftCorrection, ShiftParams, ShiftSums, ShiftSurface};
 use glam::{DMat2, DVec2};
@@ -67,7 +72,7 @@ pub fn evaluate_ending(parts: &mut Particles, nbrs: &NeighborList, domain: &Doma
 
 /// Which fluid particles a rate pass evaluates.
 #[derive(Clone, Copy)]
-enum Select<'a> {
+pub(crate) enum Select<'a> {
     /// Those whose step ends with the substep (in full) and those next to a finer bin whose
     /// step ends (their `a_x`).
     Ending(Substep),
@@ -88,7 +93,28 @@ fn select(parts: &mut Particles, nbrs: &NeighborList, domain: &Domain, rp: &Rate
     }
 }
 
+/// One rate pass: each fluid pair once where the lists carry a colouring and the jump terms are
+/// the symmetric ones (`pair_once.rs`), else the gather; then the surface band.
 fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
+    parts: &mut Particles,
+    nbrs: &NeighborList,
+    domain: &Domain,
+    rp: &RateParams,
+    sel: Select,
+) {
+    if pair_once::serves(nbrs, rp) {
+        pair_once::evaluate::<VISC, DIFF, SHIFT>(parts, nbrs, domain, rp, sel);
+    } else {
+        gather::<VISC, DIFF, SHIFT>(parts, nbrs, domain, rp, sel);
+    }
+    if SHIFT && rp.shift.is_some_and(|sp| sp.surface == ShiftSurface::Tangential) {
+        surface_band(parts, nbrs, domain, sel);
+    }
+}
+
+/// The gather: every fluid particle evaluated (as `sel` says) sums over its whole list, each
+/// writing only its own slot.
+fn gather<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
     parts: &mut Particles,
     nbrs: &NeighborList,
     domain: &Domain,
@@ -192,9 +218,6 @@ fn evaluate_impl<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
             *surf_i = sums.c < sp.surface_c && !sums.jump;
         }
     });
-    if tangential {
-        surface_band(parts, nbrs, domain, sel);
-    }
 }
 
 /// Shifting next to a free surface ([`ShiftSurface::Tangential`]): the shifting velocity of a
@@ -286,7 +309,7 @@ fn momentum_pair<const VISC: bool>(
 /// with `jump` corrected, the corrected pressure terms).
 #[inline]
 #[allow(clippy::too_many_arguments)]
-fn finer_accel<const VISC: bool>(
+pub(crate) fn finer_accel<const VISC: bool>(
     i: usize,
     x: &[DVec2],
     v_eval: &[DVec2],

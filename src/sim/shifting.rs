@@ -252,6 +252,10 @@ pub struct ShiftSums {
 }
 
 impl ShiftSums {
+    /// Nothing summed.
+    pub const ZERO: ShiftSums =
+        ShiftSums { c: 0.0, grad: DVec2::ZERO, grad_f: DVec2::ZERO, jump: false, surface: false };
+
     /// The sums with particle i's self term `V_i W(0, h_i)` in `C`; `surface`: the surface
     /// treatment will read the normal and the jump flag.
     pub fn new(self_c: f64, surface: bool) -> Self {
@@ -284,22 +288,32 @@ impl ShiftSums {
     ) {
         // Mean-h pair kernel; the same as h_i for equal sizes.
         let hb = 0.5 * (hi + hj);
-        self.c += vol_j * kernel.w(r, hb);
+        let jump = fluid_j && (hj - hi).abs() > JUMP_H_TOL * hi.max(hj);
+        self.add_pair(model, vol_j, d, r2 * r, kernel.w(r, hb), f, jump);
+    }
+
+    /// [`ShiftSums::add`] from the pair's shared terms (the pass that evaluates each pair once
+    /// adds them to both ends): `r3 = r^2 r`, `w = W(r, hbar_ij)`, `f = F(r, hbar_ij)`;
+    /// `jump`: j is a fluid neighbour of another smoothing length.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_pair(&mut self, model: ShiftModel, vol_j: f64, d: DVec2, r3: f64, w: f64, f: f64, jump: bool) {
+        self.c += vol_j * w;
         match model {
             ShiftModel::Xu => {
-                self.grad += vol_j / (r2 * r) * d;
+                self.grad += vol_j / r3 * d;
                 if self.surface {
                     self.grad_f += vol_j * f * d;
                 }
             }
             ShiftModel::Fickian => self.grad += vol_j * f * d,
             ShiftModel::XuFickian => {
-                self.grad += vol_j / (r2 * r) * d;
+                self.grad += vol_j / r3 * d;
                 self.grad_f += vol_j * f * d;
             }
         }
         if self.surface || model == ShiftModel::XuFickian {
-            self.jump |= fluid_j && (hj - hi).abs() > JUMP_H_TOL * hi.max(hj);
+            self.jump |= jump;
         }
     }
 }

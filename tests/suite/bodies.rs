@@ -289,12 +289,23 @@ fn small_tank_cd(src: &vrsph::scene::SceneSource) -> f64 {
 /// constriction (docs/results/2026-12-15-bodies.md; at D/5 and D/10, +8.4% against +1.3%). Bounds: Fickian within
 /// 3% of uniform (the quick study's goal for equal drag); Xu more than 6% above, so that the
 /// comparison is shown to see the effect it guards against.
+///
+/// The three runs start from their lattices jittered by 1e-6 dx. From the exact lattice, an
+/// unstable equilibrium whose break-up amplifies round-off, the drag moved with the order in
+/// which the rate pass sums its terms: Fickian -2.4% of uniform with the gather, -3.1% with the
+/// pass that evaluates each pair once, the uniform run 1.2% above its own jittered starts;
+/// from jitters of 1e-6 and 2e-6 dx both passes gave the same four digits (-1.5% and -1.7%).
 #[test]
 fn a_zone_edge_along_the_flow_adds_no_drag() {
-    let uniform = small_tank_cd(&small_tank_cylinder(&[], 0.2, None));
-    let fickian = small_tank_cd(&small_tank_cylinder(&[], 0.4, Some(0.2)));
-    let xu =
-        small_tank_cd(&small_tank_cylinder(&["physics.shifting.model=xu", "physics.shifting.beta=1"], 0.4, Some(0.2)));
+    let tank = |sets: &[&str], dx: f64, zone: Option<f64>| {
+        edited(small_tank_cylinder(sets, dx, zone), |s| {
+            assert_eq!(s.blocks.len(), 1);
+            s.blocks[0].jitter = 1e-6;
+        })
+    };
+    let uniform = small_tank_cd(&tank(&[], 0.2, None));
+    let fickian = small_tank_cd(&tank(&[], 0.4, Some(0.2)));
+    let xu = small_tank_cd(&tank(&["physics.shifting.model=xu", "physics.shifting.beta=1"], 0.4, Some(0.2)));
     eprintln!("C_D uniform D/5 {uniform:.3}, half-height D/5 zone: Fickian {fickian:.3}, Xu {xu:.3}");
     assert!((fickian - uniform).abs() < 0.03 * uniform, "Fickian: {fickian} against uniform {uniform}");
     assert!(xu > 1.06 * uniform, "Xu's constriction: {xu} against uniform {uniform}");

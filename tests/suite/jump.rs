@@ -39,7 +39,11 @@ fn two_lattices(n: usize, jitter: f64, rng: &mut Rng) -> Particles {
 
 fn rates(p: &mut Particles, jump: JumpTreatment) -> (Vec<DVec2>, Vec<f64>) {
     let d = periodic_box(1.0);
-    let nl = neighbour_lists(p, &d);
+    let mut nl = neighbour_lists(p, &d);
+    // The gather for both treatments (the corrected terms live there alone), so that the
+    // particles away from the jump compare bit for bit; the pass that evaluates each pair once
+    // agrees with the gather to round-off (tests/suite/pair_once.rs).
+    nl.set_pair_once(false);
     let rp = RateParams {
         kernel: Kernel::new(KernelKind::CubicSpline),
         nu: None,

@@ -18,6 +18,7 @@ mod kernel;
 mod multi_step;
 mod neighbors;
 mod open;
+mod pair_once;
 mod params;
 mod precision;
 mod refinement;

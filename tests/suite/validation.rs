@@ -205,7 +205,12 @@ fn taylor_green_with_a_refinement_zone() {
     // it adds nothing measurable. (At half this resolution, base 25 x 25, it does: refined
     // 3.68% against uniform 25^2 2.83% and 50^2 1.35%, docs/results/2026-12-20-refined-taylor-green-shifting.md; with Fickian A 10
     // everywhere, the settings before, the refined 25^2 run gave 3.46% against its own
-    // uniform 5.25%.) Tolerances: refined below 0.85 x the coarse error and below 1.75 x the
+    // uniform 5.25%.) How well one run knows its error: starts jittered by 0.05 dx (1 +- 1e-6)
+    // gave refined 1.104%, 1.173% and 1.139% with the gather and 1.162%, 1.173% and 1.089%
+    // with the pass that evaluates each pair once (the splits and merges turn round-off into
+    // a different particle set), a spread of +-4% about 1.14%, so ratios to the coarse run of
+    // 0.81 to 0.87. Tolerances: refined below 0.9 x the coarse error (below the 0.915 an
+    // interface that cost nothing would give, with the spread as margin) and below 1.75 x the
     // fine one. (The cost side is in docs/results/2026-12-13-refinement-study.md.)
     let refined = jittered(case("taylor_green_refined.toml", &[]), 0.05);
     let r = {
@@ -222,7 +227,7 @@ fn taylor_green_with_a_refinement_zone() {
     let coarse = uniform("resolution.dx=0.02");
     let fine = uniform("resolution.dx=0.01");
     eprintln!("Taylor-Green t = 0.5, L2: refined {r:.4}, uniform 50^2 {coarse:.4}, uniform 100^2 {fine:.4}");
-    assert!(r < 0.85 * coarse, "refined {r} vs uniform coarse {coarse}");
+    assert!(r < 0.9 * coarse, "refined {r} vs uniform coarse {coarse}");
     assert!(r < 1.75 * fine, "refined {r} vs uniform fine {fine}");
 }
 

@@ -1,0 +1,373 @@
+//! The rate pass that evaluates each fluid pair once (issue 41): the pair's shared terms (its
+//! separation, the kernel's `F` and `W` at `hbar_ij`, the symmetric pressure and viscous
+//! coefficients) are computed once and added to both ends, instead of once from each end as
+//! the gather in `rates.rs` does.
+//!
+//! Both ends of a pair are written, so two threads must never hold pairs that share a particle.
+//! The cells of a grid at least as wide as the lists' largest pair radius are coloured so that
+//! two cells of one colour are at least three cells apart along some axis (cyclically along a
+//! periodic one): a cell's pairs reach only the 3 x 3 cells around it, so the cells of one
+//! colour touch disjoint particles and run in parallel, and the colours run one after another.
+//! A pair is taken by the cell of its lower slot. The colouring depends on the positions the
+//! lists were built for and not on the thread count, so every particle receives its terms in the
+//! same order with 1 or N threads: the results are the same bits (tests/suite/determinism.rs).
+//! The order differs from the gather's, so the two passes agree to round-off
+//! (tests/suite/pair_once.rs).
+//!
+//! It serves every pass the gather serves but the corrected jump terms (their band sums stay in
+//! the gather) and lists given from outside: a global step, a per-level substep and a partial
+//! re-evaluation alike. Only the particles the pass evaluates (those whose step ends, or the
+//! flagged ones) take terms: a pair is taken by the cell of its lower slot when both ends are
+//! evaluated, else by its evaluated end; a pair with a wall or buffer particle by its fluid end
+//! alone, as the gather does. Under per-level stepping each end puts the pair's pressure and
+//! viscous terms in `a_x` where the other end is a fluid particle in a finer bin, and a particle
+//! that is not evaluated but sits next to a finer bin whose step ends takes its finer share
+//! (`rates::finer_accel`), as in the gather.
+
+use super::continuity::{diffusion_term, divergence_term};
+use super::domain::Domain;
+use super::kernel::SUPPORT;
+use super::momentum::{pressure_coeff, viscous_coeff};
+use super::neighbors::{CellGrid, NeighborList};
+use super::particles::{Kind, Particles};
+use super::rates::{Pair, RateParams, Select, finer_accel, pair};
+use super::shifting::{self, JUMP_H_TOL, ShiftCorrection, ShiftParams, ShiftSums, ShiftSurface};
+use glam::{DMat2, DVec2};
+use rayon::prelude::*;
+
+/// A grid's cells grouped into colours of cells at least three apart (see the module docs).
+#[derive(Clone, Debug, Default)]
+pub struct Colouring {
+    grid: CellGrid,
+    /// The cells of each colour, in increasing index; colours in order.
+    colours: Vec<Vec<u32>>,
+}
+
+/// The class of cell `c` of `n` along one axis and the number of classes: `c mod 3`, and on a
+/// periodic axis whose cell count is not a multiple of 3 the last one or two cells in classes
+/// of their own (so that the first and last cells, neighbours across the wrap, differ).
+fn axis_class(c: usize, n: usize, periodic: bool) -> (usize, usize) {
+    let full = 3 * (n / 3);
+    if periodic && !n.is_multiple_of(3) { (if c < full { c % 3 } else { 3 + c - full }, 3 + n % 3) } else { (c % 3, 3) }
+}
+
+impl Colouring {
+    /// The colouring of a grid over `parts` with cells at least `SUPPORT h_max + margin` wide
+    /// (the lists' largest pair radius), for the positions the lists are built from.
+    pub fn build(&mut self, parts: &Particles, domain: &Domain, margin: f64) {
+        self.grid.build(parts, domain, SUPPORT * parts.h_max() + margin);
+        let [nx, ny] = self.grid.dims();
+        let [px, py] = self.grid.periodic();
+        let (_, kx) = axis_class(0, nx, px);
+        let (_, ky) = axis_class(0, ny, py);
+        self.colours.iter_mut().for_each(Vec::clear);
+        self.colours.resize_with(kx * ky, Vec::new);
+        for c in 0..nx * ny {
+            if self.grid.cell(c).is_empty() {
+                continue;
+            }
+            let (cx, _) = axis_class(c % nx, nx, px);
+            let (cy, _) = axis_class(c / nx, ny, py);
+            self.colours[cy * kx + cx].push(c as u32);
+        }
+    }
+
+    /// Whether every pair of `lists` joins two cells at most one apart along each axis
+    /// (cyclically along a periodic one), the condition under which the cells of one colour
+    /// touch disjoint particles. True by construction (the cells are as wide as the largest pair
+    /// radius); the tests check it.
+    pub fn covers(&self, lists: &NeighborList) -> bool {
+        let [nx, ny] = self.grid.dims();
+        let [px, py] = self.grid.periodic();
+        let near = |a: usize, b: usize, n: usize, periodic: bool| {
+            let d = a.abs_diff(b);
+            d <= 1 || (periodic && d + 1 == n)
+        };
+        (0..lists.len()).all(|i| {
+            let ci = self.grid.cell_of(i);
+            lists.of(i).iter().all(|&j| {
+                let cj = self.grid.cell_of(j as usize);
+                near(ci % nx, cj % nx, nx, px) && near(ci / nx, cj / nx, ny, py)
+            })
+        })
+    }
+}
+
+/// A shared output array that the colouring lets several threads write, each to its own
+/// particles.
+#[derive(Clone, Copy)]
+struct Shared<T>(*mut T);
+
+// SAFETY: the colouring gives every slot one writer at a time (module docs).
+unsafe impl<T> Sync for Shared<T> {}
+unsafe impl<T> Send for Shared<T> {}
+
+impl<T> Shared<T> {
+    fn new(v: &mut [T]) -> Self {
+        Shared(v.as_mut_ptr())
+    }
+
+    /// The slot `i`.
+    ///
+    /// # Safety
+    /// No other reference to slot `i` may live while the returned one does, and `i` must be in
+    /// bounds.
+    #[inline(always)]
+    #[allow(clippy::mut_from_ref)]
+    unsafe fn at(&self, i: usize) -> &mut T {
+        // SAFETY: the caller's contract.
+        unsafe { &mut *self.0.add(i) }
+    }
+}
+
+/// One end's running sums.
+#[derive(Clone, Copy)]
+struct Sums {
+    /// Pressure and viscous acceleration (m/s^2).
+    a: DVec2,
+    /// Their share from fluid neighbours in finer bins (per-level stepping, m/s^2).
+    ax: DVec2,
+    /// Continuity's divergence sum (kg/m^3/s).
+    div: f64,
+    /// The diffusion sum without its `xi h c0` prefactor.
+    dif: f64,
+    /// The shifting sums.
+    shift: ShiftSums,
+    /// The velocity gradient's columns (1/s).
+    gv: DMat2,
+}
+
+impl Sums {
+    /// Nothing summed (glam's default matrix is the identity, not zero).
+    const ZERO: Sums =
+        Sums { a: DVec2::ZERO, ax: DVec2::ZERO, div: 0.0, dif: 0.0, shift: ShiftSums::ZERO, gv: DMat2::ZERO };
+}
+
+/// Whether the pair-once pass serves an evaluation with these lists and terms: the lists carry
+/// a colouring and the jump terms are the symmetric ones.
+pub(crate) fn serves(nbrs: &NeighborList, rp: &RateParams) -> bool {
+    nbrs.colouring().is_some() && rp.jump == super::jump::JumpTreatment::Symmetric
+}
+
+/// The rate pass of the fluid particles `sel` evaluates, each fluid pair evaluated once: the
+/// same terms as the gather (continuity eq. 5 and 8, pressure eq. 6, viscosity eq. 7,
+/// diffusion, the shifting sums and the velocity gradient, the finer-bin share in `a_x`), to
+/// round-off.
+pub(crate) fn evaluate<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
+    parts: &mut Particles,
+    nbrs: &NeighborList,
+    domain: &Domain,
+    rp: &RateParams,
+    sel: Select,
+) {
+    let col = nbrs.colouring().expect("serves() checked the colouring");
+    let n = parts.len();
+    let sp = rp.shift.unwrap_or(ShiftParams::OFF);
+    let tangential = SHIFT && sp.surface == ShiftSurface::Tangential;
+    let correct = SHIFT && sp.correction == ShiftCorrection::Velocity;
+    let mut sums = vec![Sums::ZERO; n];
+    let mut active = vec![false; n];
+    {
+        let Particles { m, rho_eval, h, kind, bin, .. } = &*parts;
+        let each = sums.par_iter_mut().zip(active.par_iter_mut()).enumerate().with_min_len(1024);
+        each.for_each(|(i, (s, act))| {
+            *act = kind[i] == Kind::Fluid
+                && match sel {
+                    Select::Ending(sub) => sub.ends(bin[i]),
+                    Select::Only(only) => only[i],
+                };
+            if SHIFT && *act {
+                s.shift = ShiftSums::new(m[i] / rho_eval[i] * rp.kernel.w0(h[i]), tangential);
+            }
+        });
+    }
+    let active = &active;
+    let out = Shared::new(&mut sums);
+    for colour in &col.colours {
+        colour.par_iter().for_each(|&c| {
+            for &i in col.grid.cell(c as usize) {
+                // SAFETY: the cells of one colour touch disjoint particles (module docs).
+                unsafe {
+                    cell_pairs::<VISC, DIFF, SHIFT>(i as usize, parts, active, nbrs, domain, rp, &sp, correct, out)
+                };
+            }
+        });
+    }
+    finish::<VISC, DIFF, SHIFT>(parts, &sums, active, nbrs, domain, rp, sel, tangential, correct);
+}
+
+/// A pair's terms that its two ends share: `d = x_i - x_j` (m), `r^2`, `r^3`, the kernel's
+/// `F` and `W` at `hbar_ij`, `vd = v_ij . x_ij` (continuity's, walls with their own velocity),
+/// `t = c_p x_ij + c_nu v_ij` (the momentum pair term without the other end's mass) and
+/// whether the ends differ in smoothing length (shifting's jump flag).
+struct PairTerms {
+    d: DVec2,
+    r2: f64,
+    r3: f64,
+    f: f64,
+    w: f64,
+    vd: f64,
+    t: DVec2,
+    jump: bool,
+}
+
+/// One end's share of a pair, as the gather sums it: `sign` +1 for the end `i` of `d = x_i -
+/// x_j`, -1 for `j`; `other` the other end's mass, volume and density, `own` this end's
+/// density and smoothing length; `dv` the other end's velocity minus this end's; `finer`: the
+/// other end is a fluid particle in a finer bin (its share to `a_x`).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn add_end<const DIFF: bool, const SHIFT: bool>(
+    s: &mut Sums,
+    pt: &PairTerms,
+    sign: f64,
+    (m_o, vol_o, rho_o): (f64, f64, f64),
+    (rho, h): (f64, f64),
+    dv: DVec2,
+    finer: bool,
+    sp: &ShiftParams,
+    correct: bool,
+) {
+    let acc = m_o * pt.t * sign;
+    if finer {
+        s.ax += acc;
+    } else {
+        s.a += acc;
+    }
+    s.div += divergence_term(rho, vol_o, pt.vd, pt.f);
+    if DIFF {
+        s.dif += diffusion_term(vol_o, rho, rho_o, pt.r2, pt.f, h);
+    }
+    if SHIFT {
+        let d = sign * pt.d;
+        s.shift.add_pair(sp.model, vol_o, d, pt.r3, pt.w, pt.f, pt.jump);
+        if correct {
+            let dvf = vol_o * pt.f * dv;
+            s.gv.x_axis += dvf * d.x;
+            s.gv.y_axis += dvf * d.y;
+        }
+    }
+}
+
+/// Particle `i`'s pairs, if it is evaluated: with an evaluated fluid neighbour of a higher slot
+/// both ends, with one that is not evaluated, a wall or a buffer particle its own end.
+///
+/// # Safety
+/// No other thread may write `i`, or a fluid neighbour of it, while this runs.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn cell_pairs<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
+    i: usize,
+    parts: &Particles,
+    active: &[bool],
+    nbrs: &NeighborList,
+    domain: &Domain,
+    rp: &RateParams,
+    sp: &ShiftParams,
+    correct: bool,
+    out: Shared<Sums>,
+) {
+    let Particles { x, v, v_eval, rho_eval, p, m, h, kind, bin, .. } = parts;
+    if !active[i] {
+        return;
+    }
+    let bi = bin[i];
+    let kernel = rp.kernel;
+    let nu = rp.nu.unwrap_or(0.0);
+    let (xi, vi, rhoi, pi, hi, mi) = (x[i], v_eval[i], rho_eval[i], p[i], h[i], m[i]);
+    let vol_i = mi / rhoi;
+    for &j in nbrs.of(i) {
+        let j = j as usize;
+        let fluid_j = kind[j] == Kind::Fluid;
+        let both = active[j];
+        if both && j < i {
+            continue;
+        }
+        let hj = h[j];
+        let Some(Pair { d, r2, r, f }) = pair(&kernel, domain, xi, x[j], hi, hj) else { continue };
+        let (rhoj, mj) = (rho_eval[j], m[j]);
+        let vol_j = mj / rhoj;
+        let wall_j = kind[j] == Kind::Wall;
+        let vj_cont = if wall_j { v[j] } else { v_eval[j] };
+        let vd = (vi - vj_cont).dot(d);
+        let vij = vi - v_eval[j];
+        // Both coefficients are symmetric in (i, j); each end multiplies by the other's mass.
+        let cp = pressure_coeff(1.0, rhoi, rhoj, pi, p[j], f);
+        let t = if VISC { cp * d + viscous_coeff(1.0, nu, r2, f, rhoi, rhoj, hi, hj) * vij } else { cp * d };
+        let (w, jump) = if SHIFT {
+            let w = kernel.w(r, 0.5 * (hi + hj));
+            (w, !wall_j && (hj - hi).abs() > JUMP_H_TOL * hi.max(hj))
+        } else {
+            (0.0, false)
+        };
+        let pt = PairTerms { d, r2, r3: r2 * r, f, w, vd, t, jump };
+        // SAFETY: the caller's contract; the reference ends before j's is taken.
+        let si = unsafe { out.at(i) };
+        // A finer-bin fluid neighbour's pair share is kicked with its step (`a_x`).
+        let ends = |s: &mut Sums, sign, (m_o, vol_o, rho_o), (rho, h), dv, finer| {
+            add_end::<DIFF, SHIFT>(s, &pt, sign, (m_o, vol_o, rho_o), (rho, h), dv, finer, sp, correct)
+        };
+        ends(si, 1.0, (mj, vol_j, rhoj), (rhoi, hi), v_eval[j] - vi, fluid_j && bin[j] < bi);
+        if both {
+            // SAFETY: the caller's contract (j != i: a list holds no self pair).
+            let sj = unsafe { out.at(j) };
+            ends(sj, -1.0, (mi, vol_i, rhoi), (rhoj, hj), vi - v_eval[j], bi < bin[j]);
+        }
+    }
+}
+
+/// Writes the evaluated particles' rates from their sums, as the gather's end of loop does,
+/// and the finer share of those next to a finer bin whose step ends; zero rates for the others
+/// that are not fluid.
+#[allow(clippy::too_many_arguments)]
+fn finish<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
+    parts: &mut Particles,
+    sums: &[Sums],
+    active: &[bool],
+    nbrs: &NeighborList,
+    domain: &Domain,
+    rp: &RateParams,
+    sel: Select,
+    tangential: bool,
+    correct: bool,
+) {
+    let Particles { x, v_eval, rho_eval, p, m, h, kind, bin, a, a_x, drho, shift, shift_n, surface, grad_v, .. } =
+        parts;
+    let (x, v_eval, rho_eval, p, m, h, kind, bin) = (&*x, &*v_eval, &*rho_eval, &*p, &*m, &*h, &*kind, &*bin);
+    let sp = rp.shift.unwrap_or(ShiftParams::OFF);
+    let (xi, c0, g, nu) = (rp.xi.unwrap_or(0.0), rp.c0, rp.g, rp.nu.unwrap_or(0.0));
+    let out = a.par_iter_mut().zip(a_x.par_iter_mut()).zip(drho.par_iter_mut()).zip(shift.par_iter_mut());
+    let out = out.zip(shift_n.par_iter_mut()).zip(surface.par_iter_mut()).zip(grad_v.par_iter_mut());
+    out.enumerate().with_min_len(512).for_each(|(i, ((((((ai, axi), di), si), ni), surf_i), gvi))| {
+        if kind[i] != Kind::Fluid {
+            (*ai, *axi, *di, *si) = (DVec2::ZERO, DVec2::ZERO, 0.0, DVec2::ZERO);
+            return;
+        }
+        if !active[i] {
+            // Between its own step's ends a particle next to the finer bin takes, at that
+            // bin's step ends, the reactions of its finer neighbours.
+            let bi = bin[i];
+            if let Select::Ending(sub) = sel
+                && bi > 0
+                && sub.ends(bi - 1)
+            {
+                *axi = finer_accel::<VISC>(
+                    i, x, v_eval, rho_eval, p, m, h, kind, bin, nbrs, domain, &rp.kernel, nu, rp.jump,
+                );
+            }
+            return;
+        }
+        let s = &sums[i];
+        let hi = h[i];
+        (*ai, *axi) = (s.a + g, s.ax);
+        *di = if DIFF { s.div + xi * hi * c0 * s.dif } else { s.div };
+        *si = if SHIFT { shifting::shift_velocity(&sp, &s.shift, hi) } else { DVec2::ZERO };
+        if SHIFT {
+            *gvi = if correct { s.gv } else { DMat2::ZERO };
+        }
+        if tangential {
+            *ni = s.shift.fickian_grad(sp.model);
+            *surf_i = s.shift.c < sp.surface_c && !s.shift.jump;
+        }
+    });
+}
