@@ -4,13 +4,15 @@
 //! the gather in `rates.rs` does.
 //!
 //! Both ends of a pair are written, so two threads must never hold pairs that share a particle.
-//! The cells of a grid at least as wide as the lists' largest pair radius are coloured so that
-//! two cells of one colour are at least three cells apart along some axis (cyclically along a
-//! periodic one): a cell's pairs reach only the 3 x 3 cells around it, so the cells of one
-//! colour touch disjoint particles and run in parallel, and the colours run one after another.
-//! A pair is taken by the cell of its lower slot. The colouring depends on the positions the
-//! lists were built for and not on the thread count, so every particle receives its terms in the
-//! same order with 1 or N threads: the results are the same bits (tests/suite/determinism.rs).
+//! A grid with cells at least as wide as the lists' largest pair radius is cut into tiles of
+//! about 8 x 8 cells, and the tiles coloured so that two tiles of one colour have a whole tile
+//! (at least two cells) between them along some axis (also across a periodic wrap): a tile's
+//! pairs reach at most one cell beyond it, so the tiles of one colour touch disjoint particles
+//! and run in parallel, and the four (up to nine) colours run one after another. A tile visits
+//! its cells in order and each cell's particles in slot order. The tiling depends on the
+//! positions the lists were built for and not on the thread count, so every particle receives
+//! its terms in the same order with 1 or N threads: the results are the same bits
+//! (tests/suite/determinism.rs, tests/suite/pair_once.rs).
 //! The order differs from the gather's, so the two passes agree to round-off
 //! (tests/suite/pair_once.rs).
 //!
@@ -35,20 +37,41 @@ use super::shifting::{self, JUMP_H_TOL, ShiftCorrection, ShiftParams, ShiftSums,
 use glam::{DMat2, DVec2};
 use rayon::prelude::*;
 
-/// A grid's cells grouped into colours of cells at least three apart (see the module docs).
-#[derive(Clone, Debug, Default)]
+/// A grid's cells cut into tiles and the tiles grouped into colours whose tiles touch disjoint
+/// particles (see the module docs).
+#[derive(Debug, Default)]
 pub struct Colouring {
     grid: CellGrid,
-    /// The cells of each colour, in increasing index; colours in order.
-    colours: Vec<Vec<u32>>,
+    /// The tiles of each colour (`[x0, x1, y0, y1]`: cells `x0..x1` by `y0..y1`), colours in
+    /// order.
+    colours: Vec<Vec<[u32; 4]>>,
+    /// The passes' running sums, kept between passes so that a pass does not allocate (and
+    /// fault in) a fresh array.
+    scratch: std::sync::Mutex<Vec<Sums>>,
 }
 
-/// The class of cell `c` of `n` along one axis and the number of classes: `c mod 3`, and on a
-/// periodic axis whose cell count is not a multiple of 3 the last one or two cells in classes
-/// of their own (so that the first and last cells, neighbours across the wrap, differ).
-fn axis_class(c: usize, n: usize, periodic: bool) -> (usize, usize) {
-    let full = 3 * (n / 3);
-    if periodic && !n.is_multiple_of(3) { (if c < full { c % 3 } else { 3 + c - full }, 3 + n % 3) } else { (c % 3, 3) }
+impl Clone for Colouring {
+    fn clone(&self) -> Self {
+        Colouring { grid: self.grid.clone(), colours: self.colours.clone(), scratch: Default::default() }
+    }
+}
+
+/// Cells a side of a tile, the unit of work (cells processed together, in order, so that the
+/// particles a tile reads stay in cache; with tiles of one cell the nine colours each swept the
+/// whole store and the pass lost most of its gain at 160 000 particles).
+const TILE: usize = 8;
+
+/// The tiles along one axis of `n` cells: their bounds (`nt + 1` cell indices from 0 to `n`),
+/// each tile's class and the number of classes. Tiles are `TILE` cells or more wide; classes
+/// alternate, and on a periodic axis with an odd count above one the last tile has a class of
+/// its own, so that two tiles of one class always have a whole tile (at least two cells)
+/// between them, also across the wrap.
+fn axis_tiles(n: usize, periodic: bool) -> (Vec<usize>, Vec<usize>, usize) {
+    let nt = (n / TILE).max(1);
+    let bounds = (0..=nt).map(|t| t * n / nt).collect();
+    let odd_wrap = periodic && nt > 1 && nt % 2 == 1;
+    let classes = (0..nt).map(|t| if odd_wrap && t == nt - 1 { 2 } else { t % 2 }).collect();
+    (bounds, classes, if odd_wrap { 3 } else { nt.min(2) })
 }
 
 impl Colouring {
@@ -58,17 +81,15 @@ impl Colouring {
         self.grid.build(parts, domain, SUPPORT * parts.h_max() + margin);
         let [nx, ny] = self.grid.dims();
         let [px, py] = self.grid.periodic();
-        let (_, kx) = axis_class(0, nx, px);
-        let (_, ky) = axis_class(0, ny, py);
+        let (bx, cx, kx) = axis_tiles(nx, px);
+        let (by, cy, ky) = axis_tiles(ny, py);
         self.colours.iter_mut().for_each(Vec::clear);
         self.colours.resize_with(kx * ky, Vec::new);
-        for c in 0..nx * ny {
-            if self.grid.cell(c).is_empty() {
-                continue;
+        for (ty, &class_y) in cy.iter().enumerate() {
+            for (tx, &class_x) in cx.iter().enumerate() {
+                let tile = [bx[tx] as u32, bx[tx + 1] as u32, by[ty] as u32, by[ty + 1] as u32];
+                self.colours[class_y * kx + class_x].push(tile);
             }
-            let (cx, _) = axis_class(c % nx, nx, px);
-            let (cy, _) = axis_class(c / nx, ny, py);
-            self.colours[cy * kx + cx].push(c as u32);
         }
     }
 
@@ -121,7 +142,7 @@ impl<T> Shared<T> {
 }
 
 /// One end's running sums.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 struct Sums {
     /// Pressure and viscous acceleration (m/s^2).
     a: DVec2,
@@ -165,7 +186,11 @@ pub(crate) fn evaluate<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
     let sp = rp.shift.unwrap_or(ShiftParams::OFF);
     let tangential = SHIFT && sp.surface == ShiftSurface::Tangential;
     let correct = SHIFT && sp.correction == ShiftCorrection::Velocity;
-    let mut sums = vec![Sums::ZERO; n];
+    // A pass poisons the lock only by panicking, which ends the run; take the array anyway.
+    let mut guard = col.scratch.lock().unwrap_or_else(|e| e.into_inner());
+    let sums = &mut *guard;
+    sums.clear();
+    sums.resize(n, Sums::ZERO);
     let mut active = vec![false; n];
     {
         let Particles { m, rho_eval, h, kind, bin, .. } = &*parts;
@@ -182,18 +207,25 @@ pub(crate) fn evaluate<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         });
     }
     let active = &active;
-    let out = Shared::new(&mut sums);
+    let out = Shared::new(sums);
+    let nx = col.grid.dims()[0] as u32;
     for colour in &col.colours {
-        colour.par_iter().for_each(|&c| {
-            for &i in col.grid.cell(c as usize) {
-                // SAFETY: the cells of one colour touch disjoint particles (module docs).
-                unsafe {
-                    cell_pairs::<VISC, DIFF, SHIFT>(i as usize, parts, active, nbrs, domain, rp, &sp, correct, out)
-                };
+        colour.par_iter().for_each(|&[x0, x1, y0, y1]| {
+            for cy in y0..y1 {
+                for c in cy * nx + x0..cy * nx + x1 {
+                    for &i in col.grid.cell(c as usize) {
+                        // SAFETY: the tiles of one colour touch disjoint particles (module docs).
+                        unsafe {
+                            cell_pairs::<VISC, DIFF, SHIFT>(
+                                i as usize, parts, active, nbrs, domain, rp, &sp, correct, out,
+                            )
+                        };
+                    }
+                }
             }
         });
     }
-    finish::<VISC, DIFF, SHIFT>(parts, &sums, active, nbrs, domain, rp, sel, tangential, correct);
+    finish::<VISC, DIFF, SHIFT>(parts, sums, active, nbrs, domain, rp, sel, tangential, correct);
 }
 
 /// A pair's terms that its two ends share: `d = x_i - x_j` (m), `r^2`, `r^3`, the kernel's
@@ -370,4 +402,40 @@ fn finish<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
             *surf_i = s.shift.c < sp.surface_c && !s.shift.jump;
         }
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::axis_tiles;
+
+    /// Along any axis, two tiles of one class have at least two cells between them (cyclically
+    /// on a periodic axis), so their pairs, which reach one cell beyond each, never meet; the
+    /// tiles cover the axis in order.
+    #[test]
+    fn tiles_of_one_class_are_two_cells_apart() {
+        for n in 1..200 {
+            for periodic in [false, true] {
+                let (bounds, classes, k) = axis_tiles(n, periodic);
+                assert_eq!((bounds[0], *bounds.last().unwrap()), (0, n));
+                assert!(bounds.windows(2).all(|w| w[0] < w[1]));
+                assert!(classes.iter().all(|&c| c < k));
+                let nt = classes.len();
+                for a in 0..nt {
+                    for b in a + 1..nt {
+                        if classes[a] != classes[b] {
+                            continue;
+                        }
+                        // Cells strictly between tile a's end and tile b's start, and across
+                        // the wrap from b's end to a's start.
+                        let gap = bounds[b] - bounds[a + 1];
+                        assert!(gap >= 2, "n {n}: tiles {a} and {b} of class {} {gap} apart", classes[a]);
+                        if periodic {
+                            let wrap = n - bounds[b + 1] + bounds[a];
+                            assert!(wrap >= 2, "n {n} periodic: tiles {a} and {b} {wrap} apart across the wrap");
+                        }
+                    }
+                }
+            }
+        }
+    }
 }

@@ -15,8 +15,13 @@ use vrsph::sim::shifting::{ShiftCorrection, ShiftModel, ShiftParams, ShiftSurfac
 /// A random arrangement with smoothing lengths over a factor `h_ratio`, a tenth walls and a
 /// twentieth open-boundary buffer particles, pressures and evaluation velocities of their own.
 fn arrangement(seed: u64, h_ratio: f64) -> Particles {
+    arrangement_of(900, 0.03, seed, h_ratio)
+}
+
+/// [`arrangement`] of `n` particles with smoothing lengths from `h0`.
+fn arrangement_of(n: usize, h0: f64, seed: u64, h_ratio: f64) -> Particles {
     let mut rng = Rng(seed);
-    let mut p = random_particles(900, 1.0, 0.03, h_ratio, &mut rng);
+    let mut p = random_particles(n, 1.0, h0, h_ratio, &mut rng);
     for i in 0..p.len() {
         p.p[i] = rng.range(-200.0, 1500.0);
         p.v_eval[i] = p.v[i] + DVec2::new(rng.range(-0.1, 0.1), rng.range(-0.1, 0.1));
@@ -44,7 +49,7 @@ fn shift(model: ShiftModel, surface: ShiftSurface, correction: ShiftCorrection) 
 }
 
 /// Every term on, for each shifting model and treatment, both kernels, in a periodic box (7
-/// cells a side: the colours that close the wrap; smoothing lengths over a factor 2) and a
+/// cells a side, one tile; smoothing lengths over a factor 2) and a
 /// closed one (one smoothing length, so that a low kernel sum marks a surface: the flags and
 /// normals).
 #[test]
@@ -201,4 +206,42 @@ fn the_pair_once_pass_matches_the_gather_in_per_level_substeps_and_partial_passe
     evaluate_only(&mut a, &once, &domain, &rp, &only);
     evaluate_only(&mut b, &gather, &domain, &rp, &only);
     same(&a, &b, "flagged");
+}
+
+/// The tiles: periodic boxes of 16 to 39 cells a side (two to four tiles, the odd count's
+/// extra class across the wrap) and a closed one, against the gather and across thread counts.
+#[test]
+fn the_pair_once_pass_agrees_over_every_tiling() {
+    let closed = Domain { min: DVec2::ZERO, max: DVec2::ONE, periodic: [false, false] };
+    let rp = RateParams {
+        kernel: Kernel::new(KernelKind::CubicSpline),
+        nu: Some(0.01),
+        xi: Some(0.1),
+        c0: 10.0,
+        g: DVec2::ZERO,
+        shift: shift(ShiftModel::Xu, ShiftSurface::Fill, ShiftCorrection::None),
+        jump: Default::default(),
+    };
+    // Cells of 2 h_max + 0.3 h_min = 2.3 h0 (one smoothing length): 1/(2.3 h0) a side.
+    for (cells, domain) in [(17, periodic_box(1.0)), (26, periodic_box(1.0)), (37, periodic_box(1.0)), (26, closed)] {
+        let h0 = 1.0 / (2.3 * cells as f64 + 0.5);
+        // About (h/1.3)^-2 particles fill the box at the lattice's density.
+        let n = (1.0 / (h0 / 1.3).powi(2)) as usize;
+        let mut p = arrangement_of(n, h0, cells as u64, 1.0);
+        let once = lists(&p, &domain);
+        assert!(once.colouring().expect("coloured").covers(&once));
+        let mut gather = once.clone();
+        gather.set_pair_once(false);
+        let pool = |t: usize| rayon::ThreadPoolBuilder::new().num_threads(t).build().expect("pool");
+        let mut two = p.clone();
+        let mut q = p.clone();
+        pool(1).install(|| evaluate(&mut p, &once, &domain, &rp));
+        pool(2).install(|| evaluate(&mut two, &once, &domain, &rp));
+        evaluate(&mut q, &gather, &domain, &rp);
+        let scale = p.a.iter().map(|v| v.length()).fold(0.0, f64::max);
+        for i in 0..p.len() {
+            assert!((p.a[i] - q.a[i]).length() <= 1e-12 * scale, "{cells} cells: a[{i}] {} against {}", p.a[i], q.a[i]);
+            assert_eq!((p.a[i], p.drho[i], p.shift[i]), (two.a[i], two.drho[i], two.shift[i]), "{cells}: bits");
+        }
+    }
 }
