@@ -386,7 +386,7 @@ impl NeighborList {
     /// that the lists stay complete while no particle has moved more than `margin / 2` since.
     /// The grid's cells must be at least `2 h_max + margin` wide.
     pub fn build_with_margin(&mut self, grid: &CellGrid, parts: &Particles, domain: &Domain, margin: f64) {
-        self.build_from(grid, parts, domain, margin);
+        self.build_from(grid, Some(grid), parts, domain, margin);
     }
 
     /// Rebuilds the lists from class grids built over the same particles with the same margin
@@ -394,20 +394,27 @@ impl NeighborList {
     pub fn build_levels(&mut self, grids: &LevelGrids, parts: &Particles, domain: &Domain, margin: f64) {
         match grids.grids.as_slice() {
             // One class holds every particle, in slot order: its plain 3 x 3 cells.
-            [single] => self.build_from(single, parts, domain, margin),
-            _ => self.build_from(&Candidates { grids, margin }, parts, domain, margin),
+            [single] => self.build_from(single, Some(single), parts, domain, margin),
+            _ => self.build_from(&Candidates { grids, margin }, None, parts, domain, margin),
         }
     }
 
     /// The lists from any candidate search: every candidate within the pair radius plus the
     /// margin, walls gathering fluid only, in the search's order.
-    fn build_from(&mut self, search: &(impl Search + Sync), parts: &Particles, domain: &Domain, margin: f64) {
+    fn build_from(
+        &mut self,
+        search: &(impl Search + Sync),
+        grid: Option<&CellGrid>,
+        parts: &Particles,
+        domain: &Domain,
+        margin: f64,
+    ) {
         let n = parts.len();
         self.len = n;
         if self.gather_only {
             self.colouring = None;
         } else {
-            self.colouring.get_or_insert_with(Box::default).build(parts, domain, margin);
+            self.colouring.get_or_insert_with(Box::default).build_on(grid, parts, domain, margin);
         }
         let n_chunks = n.div_ceil(CHUNK);
         self.chunks.resize_with(n_chunks, ListChunk::default);

@@ -78,7 +78,17 @@ impl Colouring {
     /// The colouring of a grid over `parts` with cells at least `SUPPORT h_max + margin` wide
     /// (the lists' largest pair radius), for the positions the lists are built from.
     pub fn build(&mut self, parts: &Particles, domain: &Domain, margin: f64) {
-        self.grid.build(parts, domain, SUPPORT * parts.h_max() + margin);
+        self.build_on(None, parts, domain, margin);
+    }
+
+    /// [`Colouring::build`] on a copy of `grid` where the caller has one over every particle
+    /// with those cells (one smoothing-length class: the lists' own grid), else on a grid of
+    /// its own.
+    pub(crate) fn build_on(&mut self, grid: Option<&CellGrid>, parts: &Particles, domain: &Domain, margin: f64) {
+        match grid {
+            Some(g) => self.grid.clone_from(g),
+            None => self.grid.build(parts, domain, SUPPORT * parts.h_max() + margin),
+        }
         let [nx, ny] = self.grid.dims();
         let [px, py] = self.grid.periodic();
         let (bx, cx, kx) = axis_tiles(nx, px);
