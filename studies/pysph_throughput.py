@@ -9,8 +9,10 @@ that the machine's drift falls on both. Both run the Taylor-Green vortex at Re 1
 square from its lattice to `--tf` (0.02 s):
 
 - vrsph: `vrsph run cases/taylor_green.toml --set resolution.dx=1/NX --set time.end=TF
-  --threads T` (the default case: cubic spline at h/dx 1.3, Xu shifting, density diffusion);
-  the stepping loop's rate is the summary's `particle_steps_per_sec`.
+  --threads T`, plain WCSPH as PySPH's scheme is (`--set physics.shifting.beta=0 --set
+  physics.density_diffusion.xi=0`: pressure, laminar viscosity and continuity, cubic spline at
+  h/dx 1.3); with `--default-case` the case as shipped (Xu shifting, density diffusion). The
+  stepping loop's rate is the summary's `particle_steps_per_sec`.
 - PySPH: `python -m pysph.examples.taylor_green --scheme wcsph --nx NX --tf TF
   --disable-output` (its example's WCSPH scheme, quintic spline; `--openmp` with
   OMP_NUM_THREADS=T above one thread); the loop's rate is particles x steps over the "Run
@@ -43,13 +45,16 @@ def pysph_available(python):
     return r.stdout.strip() if r.returncode == 0 else None
 
 
-def run_vrsph(bin_, nx, tf, threads, out):
+PLAIN = ["--set", "physics.shifting.beta=0", "--set", "physics.density_diffusion.xi=0"]
+
+
+def run_vrsph(bin_, nx, tf, threads, out, plain):
     summary = pathlib.Path(out) / "summary.json"
     cmd = [
         bin_, "run", str(ROOT / "cases/taylor_green.toml"),
         "--set", f"resolution.dx={1.0 / nx!r}", "--set", f"time.end={tf}",
         "--threads", str(threads), "--summary", str(summary),
-    ]
+    ] + (PLAIN if plain else [])
     t0 = time.monotonic()
     subprocess.run(cmd, check=True, capture_output=True)
     wall = time.monotonic() - t0
@@ -82,12 +87,15 @@ def main():
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--tf", default="0.02", help="end time (s)")
     ap.add_argument("--reps", type=int, default=2)
+    ap.add_argument("--default-case", action="store_true", help="vrsph's case as shipped, not plain WCSPH")
     a = ap.parse_args()
     version = pysph_available(a.python)
     if version is None:
         print(f"PySPH is not importable by {a.python}: nothing measured (pip install pysph==1.0b2).")
         return
-    print(f"# vrsph ({a.bin}) against PySPH {version}, Taylor-Green to t = {a.tf} s, {a.reps} paired runs each")
+    side = "the default case" if a.default_case else "plain WCSPH"
+    print(f"# vrsph ({a.bin}, {side}) against PySPH {version}, Taylor-Green to t = {a.tf} s, "
+          f"{a.reps} paired runs each")
     print()
     print("| particles | threads | vrsph loop (M/s) | PySPH loop (M/s) | ratio, loop | ratio, whole process |")
     print("|---:|---:|---:|---:|---:|---:|")
@@ -97,7 +105,7 @@ def main():
                 run_pysph(a.python, nx, "0.0005", threads, tmp)  # compiles the kernels
                 v, p = [], []
                 for _ in range(a.reps):
-                    v.append(run_vrsph(a.bin, nx, a.tf, threads, tmp))
+                    v.append(run_vrsph(a.bin, nx, a.tf, threads, tmp, not a.default_case))
                     p.append(run_pysph(a.python, nx, a.tf, threads, tmp))
             vl, vw = statistics.median(x[0] for x in v), statistics.median(x[1] for x in v)
             pl, pw = statistics.median(x[0] for x in p), statistics.median(x[1] for x in p)

@@ -34,8 +34,8 @@ impl Scene {
             wall_p_floor: self.fluid.wall_pressure_floor,
             nu: self.physics.viscosity.as_ref().map(|v| v.nu),
             body_force: self.physics.body_force.as_ref().map(|b| DVec2::new(b.x, b.y)),
-            xi: self.physics.density_diffusion.as_ref().map(|d| d.xi),
             // A zero coefficient turns the term off (it then costs nothing).
+            xi: self.physics.density_diffusion.as_ref().filter(|d| d.xi > 0.0).map(|d| d.xi),
             shift: self.physics.shifting.as_ref().filter(|c| c.coefficient() > 0.0).map(|c| {
                 crate::sim::shifting::ShiftParams {
                     model: c.model,
