@@ -5,7 +5,7 @@
 //!
 //! Both ends of a pair are written, so two threads must never hold pairs that share a particle.
 //! A grid with cells at least as wide as the lists' largest pair radius is cut into tiles of
-//! about 8 x 8 cells, and the tiles coloured so that two tiles of one colour have a whole tile
+//! 2 x 2 to 8 x 8 cells (about 16 a side), and the tiles coloured so that two tiles of one colour have a whole tile
 //! (at least two cells) between them along some axis (also across a periodic wrap): a tile's
 //! pairs reach at most one cell beyond it, so the tiles of one colour touch disjoint particles
 //! and run in parallel, and the four (up to nine) colours run one after another. A tile visits
@@ -56,18 +56,24 @@ impl Clone for Colouring {
     }
 }
 
-/// Cells a side of a tile, the unit of work (cells processed together, in order, so that the
-/// particles a tile reads stay in cache; with tiles of one cell the nine colours each swept the
-/// whole store and the pass lost most of its gain at 160 000 particles).
+/// Cells a side of a tile at most, the unit of work (cells processed together, in order, so
+/// that the particles a tile reads stay in cache; with tiles of one cell the nine colours each
+/// swept the whole store and the pass lost most of its gain at 160 000 particles).
 const TILE: usize = 8;
 
+/// Tiles wanted along an axis: enough for the threads to balance a store whose particles
+/// crowd a few cells (a refined zone in cells sized for the coarsest support), which fewer,
+/// larger tiles left to one thread.
+const TILES_PER_AXIS: usize = 16;
+
 /// The tiles along one axis of `n` cells: their bounds (`nt + 1` cell indices from 0 to `n`),
-/// each tile's class and the number of classes. Tiles are `TILE` cells or more wide; classes
-/// alternate, and on a periodic axis with an odd count above one the last tile has a class of
-/// its own, so that two tiles of one class always have a whole tile (at least two cells)
-/// between them, also across the wrap.
+/// each tile's class and the number of classes. Tiles are 2 to `TILE` cells wide (about
+/// `n / TILES_PER_AXIS`); classes alternate, and on a periodic axis with an odd count above one
+/// the last tile has a class of its own, so that two tiles of one class always have a whole
+/// tile (at least two cells) between them, also across the wrap.
 fn axis_tiles(n: usize, periodic: bool) -> (Vec<usize>, Vec<usize>, usize) {
-    let nt = (n / TILE).max(1);
+    let width = (n / TILES_PER_AXIS).clamp(2, TILE);
+    let nt = (n / width).max(1);
     let bounds = (0..=nt).map(|t| t * n / nt).collect();
     let odd_wrap = periodic && nt > 1 && nt % 2 == 1;
     let classes = (0..nt).map(|t| if odd_wrap && t == nt - 1 { 2 } else { t % 2 }).collect();
@@ -199,7 +205,7 @@ pub(crate) fn evaluate<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
     // A pass poisons the lock only by panicking, which ends the run; take the array anyway.
     let mut guard = col.scratch.lock().unwrap_or_else(|e| e.into_inner());
     let sums = &mut *guard;
-    sums.clear();
+    // Only the evaluated particles' sums are written and read: the others keep what they hold.
     sums.resize(n, Sums::ZERO);
     let mut active = vec![false; n];
     {
@@ -211,8 +217,11 @@ pub(crate) fn evaluate<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
                     Select::Ending(sub) => sub.ends(bin[i]),
                     Select::Only(only) => only[i],
                 };
-            if SHIFT && *act {
-                s.shift = ShiftSums::new(m[i] / rho_eval[i] * rp.kernel.w0(h[i]), tangential);
+            if *act {
+                *s = Sums::ZERO;
+                if SHIFT {
+                    s.shift = ShiftSums::new(m[i] / rho_eval[i] * rp.kernel.w0(h[i]), tangential);
+                }
             }
         });
     }
