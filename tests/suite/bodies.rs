@@ -244,8 +244,17 @@ fn the_coarse_moving_square_has_a_smooth_drag_history() {
 /// `cylinder_re20.toml` in a 20 x 10 D tank to t = 10 (C_D over [8, 10]), the cylinder at
 /// (4, 5), at base spacing `dx`; with `zone_dx`, one zone at that spacing from 6 D behind to
 /// 3.5 D ahead and 5 D high (half the tank) following the body, else no refinement.
+///
+/// The fluid starts from its lattice jittered by 1e-6 dx. The exact lattice is an unstable
+/// equilibrium whose break-up amplifies round-off: with the rate pass's terms summed in
+/// another order (the pass that evaluates each pair once against the gather, or a change of
+/// its tiles), the uniform D/5 run's C_D moved from 2.453 to 2.432 and its lift's spectrum grew
+/// a spurious peak at St 1.95, where from jitters of 1e-6 to 3e-6 dx both passes give the same
+/// drag to 3e-4 (2.420-2.449) and no peak (docs/results/2026-12-22-pair-once.md).
 fn small_tank_cylinder(sets: &[&str], dx: f64, zone_dx: Option<f64>) -> vrsph::scene::SceneSource {
     edited(case("cylinder_re20.toml", sets), |s| {
+        assert_eq!(s.blocks.len(), 1);
+        s.blocks[0].jitter = 1e-6;
         use vrsph::scene::{BodyGeom, WallGeom};
         use vrsph::sim::refinement::zones::ZoneShape;
         assert_eq!(s.domain.max, [40.0, 20.0]);
@@ -290,22 +299,17 @@ fn small_tank_cd(src: &vrsph::scene::SceneSource) -> f64 {
 /// 3% of uniform (the quick study's goal for equal drag); Xu more than 6% above, so that the
 /// comparison is shown to see the effect it guards against.
 ///
-/// The three runs start from their lattices jittered by 1e-6 dx. From the exact lattice, an
-/// unstable equilibrium whose break-up amplifies round-off, the drag moved with the order in
-/// which the rate pass sums its terms: Fickian -2.4% of uniform with the gather, -3.1% with the
-/// pass that evaluates each pair once, the uniform run 1.2% above its own jittered starts;
-/// from jitters of 1e-6 and 2e-6 dx both passes gave the same four digits (-1.5% and -1.7%).
+/// The three runs start from their lattices jittered by 1e-6 dx (`small_tank_cylinder`). From
+/// the exact lattice the drag moved with the order in which the rate pass sums its terms:
+/// Fickian -2.4% of uniform with the gather, -3.1% with the pass that evaluates each pair
+/// once; from jitters of 1e-6 and 2e-6 dx both passes gave the same four digits (-1.5% and
+/// -1.7%).
 #[test]
 fn a_zone_edge_along_the_flow_adds_no_drag() {
-    let tank = |sets: &[&str], dx: f64, zone: Option<f64>| {
-        edited(small_tank_cylinder(sets, dx, zone), |s| {
-            assert_eq!(s.blocks.len(), 1);
-            s.blocks[0].jitter = 1e-6;
-        })
-    };
-    let uniform = small_tank_cd(&tank(&[], 0.2, None));
-    let fickian = small_tank_cd(&tank(&[], 0.4, Some(0.2)));
-    let xu = small_tank_cd(&tank(&["physics.shifting.model=xu", "physics.shifting.beta=1"], 0.4, Some(0.2)));
+    let uniform = small_tank_cd(&small_tank_cylinder(&[], 0.2, None));
+    let fickian = small_tank_cd(&small_tank_cylinder(&[], 0.4, Some(0.2)));
+    let xu =
+        small_tank_cd(&small_tank_cylinder(&["physics.shifting.model=xu", "physics.shifting.beta=1"], 0.4, Some(0.2)));
     eprintln!("C_D uniform D/5 {uniform:.3}, half-height D/5 zone: Fickian {fickian:.3}, Xu {xu:.3}");
     assert!((fickian - uniform).abs() < 0.03 * uniform, "Fickian: {fickian} against uniform {uniform}");
     assert!(xu > 1.06 * uniform, "Xu's constriction: {xu} against uniform {uniform}");
@@ -315,8 +319,9 @@ fn a_zone_edge_along_the_flow_adds_no_drag() {
 /// (blockage 10%), towed to t = 10 (10 diameters). The literature's steady, unbounded C_D is
 /// 2.00-2.19 (Fornberg 1980 2.00, Dennis & Chang 1970 2.05, Tritton 1959 2.09, Calhoun 2002
 /// 2.19); 10% blockage raises it and at t = 10 a towed start is still above its steady value,
-/// so the bound is one-sided loose: [2.0, 2.8]. Measured 2.495 with the case's Fickian shifting
-/// (D/10: 2.475; Xu: 2.38 and 2.40).
+/// so the bound is one-sided loose: [2.0, 2.8]. Measured 2.421 from the jittered start
+/// (docs/results/2026-12-22-pair-once.md; the exact lattice's earlier figures are in
+/// docs/results/2026-12-15-bodies.md).
 /// The summary's recirculation length is the one its wake probe's file gives: the first zero of
 /// the window's mean `vx - U` behind the cylinder, from `DIR/wake_axis.csv` independently of
 /// the solver.
