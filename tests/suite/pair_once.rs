@@ -48,6 +48,19 @@ fn shift(model: ShiftModel, surface: ShiftSurface, correction: ShiftCorrection) 
     Some(ShiftParams { model, a: 2.0, beta: 0.3, u_ref: 1.0, surface_c: 0.9, surface, correction })
 }
 
+/// The rate constants of these tests: viscosity 0.01, diffusion 0.1, c0 10, body force `g`.
+fn rate_params(kind: KernelKind, g: DVec2, shift: Option<ShiftParams>) -> RateParams {
+    RateParams {
+        kernel: Kernel::new(kind),
+        nu: Some(0.01),
+        xi: Some(0.1),
+        c0: 10.0,
+        g,
+        shift,
+        jump: Default::default(),
+    }
+}
+
 /// Every term on, for each shifting model and treatment, both kernels, in a periodic box (7
 /// cells a side, one tile; smoothing lengths over a factor 2) and a
 /// closed one (one smoothing length, so that a low kernel sum marks a surface: the flags and
@@ -71,15 +84,7 @@ fn the_pair_once_pass_matches_the_gather_for_every_term() {
                 assert!(col.covers(&once), "every pair within the 3 x 3 cells around its first end");
                 let mut gather = once.clone();
                 gather.set_pair_once(false);
-                let rp = RateParams {
-                    kernel: Kernel::new(kind),
-                    nu: Some(0.01),
-                    xi: Some(0.1),
-                    c0: 10.0,
-                    g: DVec2::new(0.0, -9.81),
-                    shift: *sh,
-                    jump: Default::default(),
-                };
+                let rp = rate_params(kind, DVec2::new(0.0, -9.81), *sh);
                 let mut q = p.clone();
                 evaluate(&mut p, &once, &domain, &rp);
                 evaluate(&mut q, &gather, &domain, &rp);
@@ -122,15 +127,11 @@ fn the_pair_once_pass_gives_the_same_bits_on_any_thread_count() {
     let domain = periodic_box(1.0);
     let p0 = arrangement(3, 2.0);
     let l = lists(&p0, &domain);
-    let rp = RateParams {
-        kernel: Kernel::new(KernelKind::CubicSpline),
-        nu: Some(0.01),
-        xi: Some(0.1),
-        c0: 10.0,
-        g: DVec2::ZERO,
-        shift: shift(ShiftModel::XuFickian, ShiftSurface::Fill, ShiftCorrection::Velocity),
-        jump: Default::default(),
-    };
+    let rp = rate_params(
+        KernelKind::CubicSpline,
+        DVec2::ZERO,
+        shift(ShiftModel::XuFickian, ShiftSurface::Fill, ShiftCorrection::Velocity),
+    );
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
         let mut p = p0.clone();
@@ -165,15 +166,11 @@ fn the_pair_once_pass_matches_the_gather_in_per_level_substeps_and_partial_passe
     let once = lists(&p, &domain);
     let mut gather = once.clone();
     gather.set_pair_once(false);
-    let rp = RateParams {
-        kernel: Kernel::new(KernelKind::CubicSpline),
-        nu: Some(0.01),
-        xi: Some(0.1),
-        c0: 10.0,
-        g: DVec2::ZERO,
-        shift: shift(ShiftModel::Fickian, ShiftSurface::Fill, ShiftCorrection::Velocity),
-        jump: Default::default(),
-    };
+    let rp = rate_params(
+        KernelKind::CubicSpline,
+        DVec2::ZERO,
+        shift(ShiftModel::Fickian, ShiftSurface::Fill, ShiftCorrection::Velocity),
+    );
     let same = |p: &Particles, q: &Particles, what: &str| {
         let scale = p.a.iter().chain(&p.a_x).map(|v| v.length()).fold(0.0, f64::max);
         let r_scale = p.drho.iter().map(|r| r.abs()).fold(0.0, f64::max);
@@ -213,15 +210,11 @@ fn the_pair_once_pass_matches_the_gather_in_per_level_substeps_and_partial_passe
 #[test]
 fn the_pair_once_pass_agrees_over_every_tiling() {
     let closed = Domain { min: DVec2::ZERO, max: DVec2::ONE, periodic: [false, false] };
-    let rp = RateParams {
-        kernel: Kernel::new(KernelKind::CubicSpline),
-        nu: Some(0.01),
-        xi: Some(0.1),
-        c0: 10.0,
-        g: DVec2::ZERO,
-        shift: shift(ShiftModel::Xu, ShiftSurface::Fill, ShiftCorrection::None),
-        jump: Default::default(),
-    };
+    let rp = rate_params(
+        KernelKind::CubicSpline,
+        DVec2::ZERO,
+        shift(ShiftModel::Xu, ShiftSurface::Fill, ShiftCorrection::None),
+    );
     // Cells of 2 h_max + 0.3 h_min = 2.3 h0 (one smoothing length): 1/(2.3 h0) a side.
     for (cells, domain) in [(17, periodic_box(1.0)), (26, periodic_box(1.0)), (37, periodic_box(1.0)), (26, closed)] {
         let h0 = 1.0 / (2.3 * cells as f64 + 0.5);
