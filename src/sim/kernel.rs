@@ -65,6 +65,39 @@ impl Kernel {
         Kernel { kind, sigma }
     }
 
+    /// `(W(r, h), F(r, h))` together (1/m^2, 1/m^4), with one reciprocal of `h` for both instead
+    /// of the four divisions of [`Kernel::w`] and [`Kernel::f`] apart: the rate pass that
+    /// evaluates each pair once needs both for a shifting scene. Equal to them to round-off.
+    #[inline(always)]
+    pub fn w_and_f(&self, r: f64, h: f64) -> (f64, f64) {
+        let ih = 1.0 / h;
+        let q = r * ih;
+        let ih2 = ih * ih;
+        let nw = self.sigma * ih2;
+        let nf = nw * ih2;
+        match self.kind {
+            KernelKind::WendlandC2 => {
+                if q >= 2.0 {
+                    (0.0, 0.0)
+                } else {
+                    let t = 1.0 - 0.5 * q;
+                    let t2 = t * t;
+                    (nw * t2 * t2 * (2.0 * q + 1.0), -5.0 * nf * t2 * t)
+                }
+            }
+            KernelKind::CubicSpline => {
+                if q >= 2.0 {
+                    (0.0, 0.0)
+                } else if q >= 1.0 {
+                    let t = 2.0 - q;
+                    (nw * 0.25 * t * t * t, -0.75 * nf * t * t / q)
+                } else {
+                    (nw * (1.0 - 1.5 * q * q + 0.75 * q * q * q), nf * (-3.0 + 2.25 * q))
+                }
+            }
+        }
+    }
+
     /// `W(r, h)` in 1/m^2. Zero for `r >= 2h`.
     #[inline(always)]
     pub fn w(&self, r: f64, h: f64) -> f64 {

@@ -28,11 +28,11 @@
 
 use super::continuity::{diffusion_term, divergence_term};
 use super::domain::Domain;
-use super::kernel::SUPPORT;
+use super::kernel::{SUPPORT, pair_radius};
 use super::momentum::{pressure_coeff, viscous_coeff};
 use super::neighbors::{CellGrid, NeighborList};
 use super::particles::{Kind, Particles};
-use super::rates::{Pair, RateParams, Select, finer_accel, pair};
+use super::rates::{RateParams, Select, finer_accel};
 use super::shifting::{self, JUMP_H_TOL, ShiftCorrection, ShiftParams, ShiftSums, ShiftSurface};
 use glam::{DMat2, DVec2};
 use rayon::prelude::*;
@@ -335,7 +335,16 @@ unsafe fn cell_pairs<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
             continue;
         }
         let hj = h[j];
-        let Some(Pair { d, r2, r, f }) = pair(&kernel, domain, xi, x[j], hi, hj) else { continue };
+        let d = domain.delta(xi, x[j]);
+        let r2 = d.length_squared();
+        let rad = pair_radius(hi, hj);
+        if r2 >= rad * rad {
+            continue;
+        }
+        let r = r2.sqrt();
+        // For equal h, (h + h)/2 is h exactly; a shifting scene takes W with F in one call.
+        let hbar = 0.5 * (hi + hj);
+        let (w, f) = if SHIFT { kernel.w_and_f(r, hbar) } else { (0.0, kernel.f(r, hbar)) };
         let (rhoj, mj) = (rho_eval[j], m[j]);
         let vol_j = mj / rhoj;
         let wall_j = kind[j] == Kind::Wall;
@@ -345,12 +354,7 @@ unsafe fn cell_pairs<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
         // Both coefficients are symmetric in (i, j); each end multiplies by the other's mass.
         let cp = pressure_coeff(1.0, rhoi, rhoj, pi, p[j], f);
         let t = if VISC { cp * d + viscous_coeff(1.0, nu, r2, f, rhoi, rhoj, hi, hj) * vij } else { cp * d };
-        let (w, jump) = if SHIFT {
-            let w = kernel.w(r, 0.5 * (hi + hj));
-            (w, !wall_j && (hj - hi).abs() > JUMP_H_TOL * hi.max(hj))
-        } else {
-            (0.0, false)
-        };
+        let jump = SHIFT && !wall_j && (hj - hi).abs() > JUMP_H_TOL * hi.max(hj);
         let pt = PairTerms { d, r2, r3: r2 * r, f, w, vd, t, jump };
         // SAFETY: the caller's contract; the reference ends before j's is taken.
         let si = unsafe { out.at(i) };

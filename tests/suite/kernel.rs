@@ -72,3 +72,25 @@ fn compact_support_and_self_value() {
         assert!(k.f(0.0, h).is_finite());
     }
 }
+
+/// `Kernel::w_and_f` (one reciprocal of h for both, the pair-once pass's) against `w` and `f`
+/// apart: the same values to round-off, 1e-14 of the kernel's peak, over the whole support and
+/// beyond it (zero there), for both kernels and three smoothing lengths.
+#[test]
+fn w_and_f_together_equal_w_and_f_apart() {
+    for kind in [KernelKind::WendlandC2, KernelKind::CubicSpline] {
+        let k = Kernel::new(kind);
+        for h in [0.013, 0.5, 2.0] {
+            let (w0, f0) = (k.w(0.0, h), k.f(1e-9 * h, h).abs());
+            for n in 0..=220 {
+                let r = h * n as f64 / 100.0;
+                let (w, f) = k.w_and_f(r, h);
+                assert!((w - k.w(r, h)).abs() <= 1e-14 * w0, "{kind:?} h {h} r {r}: W {w} against {}", k.w(r, h));
+                assert!((f - k.f(r, h)).abs() <= 1e-14 * f0, "{kind:?} h {h} r {r}: F {f} against {}", k.f(r, h));
+                if r >= 2.0 * h {
+                    assert_eq!((w, f), (0.0, 0.0));
+                }
+            }
+        }
+    }
+}
