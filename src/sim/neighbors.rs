@@ -414,7 +414,7 @@ impl NeighborList {
         if self.gather_only {
             self.colouring = None;
         } else {
-            self.colouring.get_or_insert_with(Box::default).build_on(grid, parts, domain, margin);
+            self.colouring.get_or_insert_with(Box::default).build(grid, parts, domain, margin);
         }
         let n_chunks = n.div_ceil(CHUNK);
         self.chunks.resize_with(n_chunks, ListChunk::default);

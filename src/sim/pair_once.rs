@@ -5,8 +5,9 @@
 //!
 //! Both ends of a pair are written, so two threads must never hold pairs that share a particle.
 //! A grid with cells at least as wide as the lists' largest pair radius is cut into tiles of
-//! 2 x 2 to 8 x 8 cells (about 16 a side), and the tiles coloured so that two tiles of one colour have a whole tile
-//! (at least two cells) between them along some axis (also across a periodic wrap): a tile's
+//! 2 x 2 to 8 x 8 cells (about 16 a side), and the tiles coloured so that two tiles of one
+//! colour have a whole tile (at least two cells) between them along some axis (also across a
+//! periodic wrap): a tile's
 //! pairs reach at most one cell beyond it, so the tiles of one colour touch disjoint particles
 //! and run in parallel, and the four (up to nine) colours run one after another. A tile visits
 //! its cells in order and each cell's particles in slot order. The tiling depends on the
@@ -28,11 +29,11 @@
 
 use super::continuity::{diffusion_term, divergence_term};
 use super::domain::Domain;
-use super::kernel::{SUPPORT, pair_radius};
+use super::kernel::SUPPORT;
 use super::momentum::{pressure_coeff, viscous_coeff};
 use super::neighbors::{CellGrid, NeighborList};
 use super::particles::{Kind, Particles};
-use super::rates::{RateParams, Select, finer_accel};
+use super::rates::{Pair, RateParams, Select, finer_accel, pair_w};
 use super::shifting::{self, JUMP_H_TOL, ShiftCorrection, ShiftParams, ShiftSums, ShiftSurface};
 use glam::{DMat2, DVec2};
 use rayon::prelude::*;
@@ -45,9 +46,9 @@ pub struct Colouring {
     /// The tiles of each colour (`[x0, x1, y0, y1]`: cells `x0..x1` by `y0..y1`), colours in
     /// order.
     colours: Vec<Vec<[u32; 4]>>,
-    /// The passes' running sums, kept between passes so that a pass does not allocate (and
-    /// fault in) a fresh array.
-    scratch: std::sync::Mutex<Vec<Sums>>,
+    /// The passes' running sums and which particles a pass evaluates, kept between passes so
+    /// that a pass does not allocate (and fault in) fresh arrays.
+    scratch: std::sync::Mutex<(Vec<Sums>, Vec<bool>)>,
 }
 
 impl Clone for Colouring {
@@ -82,15 +83,10 @@ fn axis_tiles(n: usize, periodic: bool) -> (Vec<usize>, Vec<usize>, usize) {
 
 impl Colouring {
     /// The colouring of a grid over `parts` with cells at least `SUPPORT h_max + margin` wide
-    /// (the lists' largest pair radius), for the positions the lists are built from.
-    pub fn build(&mut self, parts: &Particles, domain: &Domain, margin: f64) {
-        self.build_on(None, parts, domain, margin);
-    }
-
-    /// [`Colouring::build`] on a copy of `grid` where the caller has one over every particle
-    /// with those cells (one smoothing-length class: the lists' own grid), else on a grid of
-    /// its own.
-    pub(crate) fn build_on(&mut self, grid: Option<&CellGrid>, parts: &Particles, domain: &Domain, margin: f64) {
+    /// (the lists' largest pair radius), for the positions the lists are built from: a copy of
+    /// `grid` where the caller has one over every particle with those cells (one
+    /// smoothing-length class: the lists' own grid), else a grid of its own.
+    pub(crate) fn build(&mut self, grid: Option<&CellGrid>, parts: &Particles, domain: &Domain, margin: f64) {
         match grid {
             Some(g) => self.grid.clone_from(g),
             None => self.grid.build(parts, domain, SUPPORT * parts.h_max() + margin),
@@ -204,10 +200,10 @@ pub(crate) fn evaluate<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
     let correct = SHIFT && sp.correction == ShiftCorrection::Velocity;
     // A pass poisons the lock only by panicking, which ends the run; take the array anyway.
     let mut guard = col.scratch.lock().unwrap_or_else(|e| e.into_inner());
-    let sums = &mut *guard;
+    let (sums, active) = &mut *guard;
     // Only the evaluated particles' sums are written and read: the others keep what they hold.
     sums.resize(n, Sums::ZERO);
-    let mut active = vec![false; n];
+    active.resize(n, false);
     {
         let Particles { m, rho_eval, h, kind, bin, .. } = &*parts;
         let each = sums.par_iter_mut().zip(active.par_iter_mut()).enumerate().with_min_len(1024);
@@ -225,7 +221,7 @@ pub(crate) fn evaluate<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
             }
         });
     }
-    let active = &active;
+    let active = &*active;
     let out = Shared::new(sums);
     let nx = col.grid.dims()[0] as u32;
     for colour in &col.colours {
@@ -335,16 +331,8 @@ unsafe fn cell_pairs<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
             continue;
         }
         let hj = h[j];
-        let d = domain.delta(xi, x[j]);
-        let r2 = d.length_squared();
-        let rad = pair_radius(hi, hj);
-        if r2 >= rad * rad {
-            continue;
-        }
-        let r = r2.sqrt();
-        // For equal h, (h + h)/2 is h exactly; a shifting scene takes W with F in one call.
-        let hbar = 0.5 * (hi + hj);
-        let (w, f) = if SHIFT { kernel.w_and_f(r, hbar) } else { (0.0, kernel.f(r, hbar)) };
+        // A shifting scene takes W with F in one call.
+        let Some((Pair { d, r2, r, f }, w)) = pair_w::<SHIFT>(&kernel, domain, xi, x[j], hi, hj) else { continue };
         let (rhoj, mj) = (rho_eval[j], m[j]);
         let vol_j = mj / rhoj;
         let wall_j = kind[j] == Kind::Wall;

@@ -269,6 +269,20 @@ pub(crate) struct Pair {
 /// The pair `(i, j)`, or `None` in the lists' skin beyond both supports (no contribution).
 #[inline(always)]
 pub(crate) fn pair(kernel: &Kernel, domain: &Domain, xi: DVec2, xj: DVec2, hi: f64, hj: f64) -> Option<Pair> {
+    pair_w::<false>(kernel, domain, xi, xj, hi, hj).map(|(p, _)| p)
+}
+
+/// [`pair`] with the kernel's `W(r, hbar_ij)` when `WITH_W` (taken with `F` from one call,
+/// [`Kernel::w_and_f`]; 0 otherwise, `F` then from [`Kernel::f`] alone).
+#[inline(always)]
+pub(crate) fn pair_w<const WITH_W: bool>(
+    kernel: &Kernel,
+    domain: &Domain,
+    xi: DVec2,
+    xj: DVec2,
+    hi: f64,
+    hj: f64,
+) -> Option<(Pair, f64)> {
     let d = domain.delta(xi, xj);
     let r2 = d.length_squared();
     let rad = pair_radius(hi, hj);
@@ -277,8 +291,9 @@ pub(crate) fn pair(kernel: &Kernel, domain: &Domain, xi: DVec2, xj: DVec2, hi: f
     }
     let r = r2.sqrt();
     // For equal h, (h + h)/2 is h exactly: one resolution keeps its bits.
-    let f = kernel.f(r, 0.5 * (hi + hj));
-    Some(Pair { d, r2, r, f })
+    let hbar = 0.5 * (hi + hj);
+    let (w, f) = if WITH_W { kernel.w_and_f(r, hbar) } else { (0.0, kernel.f(r, hbar)) };
+    Some((Pair { d, r2, r, f }, w))
 }
 
 /// The pressure (eq. 6) and viscous (eq. 7) pair accelerations (m/s^2) of particle i from j;

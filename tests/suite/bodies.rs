@@ -247,10 +247,9 @@ fn the_coarse_moving_square_has_a_smooth_drag_history() {
 ///
 /// The fluid starts from its lattice jittered by 1e-6 dx. The exact lattice is an unstable
 /// equilibrium whose break-up amplifies round-off: with the rate pass's terms summed in
-/// another order (the pass that evaluates each pair once against the gather, or a change of
-/// its tiles), the uniform D/5 run's C_D moved from 2.453 to 2.432 and its lift's spectrum grew
-/// a spurious peak at St 1.95, where from jitters of 1e-6 to 3e-6 dx both passes give the same
-/// drag to 3e-4 (2.420-2.449) and no peak (docs/results/2026-12-22-pair-once.md).
+/// another order the uniform D/5 run's drag moved by 1% and its lift's spectrum grew a
+/// spurious peak, where from jittered starts both passes agree to 3e-4 in the drag and show no
+/// peak (docs/results/2026-12-22-pair-once.md).
 fn small_tank_cylinder(sets: &[&str], dx: f64, zone_dx: Option<f64>) -> vrsph::scene::SceneSource {
     edited(case("cylinder_re20.toml", sets), |s| {
         assert_eq!(s.blocks.len(), 1);
@@ -299,11 +298,9 @@ fn small_tank_cd(src: &vrsph::scene::SceneSource) -> f64 {
 /// 3% of uniform (the quick study's goal for equal drag); Xu more than 6% above, so that the
 /// comparison is shown to see the effect it guards against.
 ///
-/// The three runs start from their lattices jittered by 1e-6 dx (`small_tank_cylinder`). From
-/// the exact lattice the drag moved with the order in which the rate pass sums its terms:
-/// Fickian -2.4% of uniform with the gather, -3.1% with the pass that evaluates each pair
-/// once; from jitters of 1e-6 and 2e-6 dx both passes gave the same four digits (-1.5% and
-/// -1.7%).
+/// The three runs start from their lattices jittered by 1e-6 dx (`small_tank_cylinder`; from
+/// the exact lattice the gap moved with the order in which the rate pass sums its terms,
+/// docs/results/2026-12-22-pair-once.md).
 #[test]
 fn a_zone_edge_along_the_flow_adds_no_drag() {
     let uniform = small_tank_cd(&small_tank_cylinder(&[], 0.2, None));

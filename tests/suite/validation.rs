@@ -206,12 +206,11 @@ fn taylor_green_with_a_refinement_zone() {
     // 3.68% against uniform 25^2 2.83% and 50^2 1.35%, docs/results/2026-12-20-refined-taylor-green-shifting.md; with Fickian A 10
     // everywhere, the settings before, the refined 25^2 run gave 3.46% against its own
     // uniform 5.25%.) How well one run knows its error: starts jittered by 0.05 dx (1 +- 1e-6)
-    // gave refined 1.104%, 1.173% and 1.139% with the gather and 1.162%, 1.173% and 1.089%
-    // with the pass that evaluates each pair once (the splits and merges turn round-off into
-    // a different particle set), a spread of +-4% about 1.14%, so ratios to the coarse run of
-    // 0.81 to 0.87. Tolerances: refined below 0.9 x the coarse error (below the 0.915 an
-    // interface that cost nothing would give, with the spread as margin) and below 1.75 x the
-    // fine one. (The cost side is in docs/results/2026-12-13-refinement-study.md.)
+    // spread the refined error by about +-4% with either rate pass, the splits and merges
+    // turning round-off into another particle set, so ratios to the coarse run of 0.81 to 0.87
+    // (docs/results/2026-12-22-pair-once.md). Tolerances: refined below 0.9 x the coarse error
+    // (below the 0.915 an interface that cost nothing would give, with the spread as margin)
+    // and below 1.75 x the fine one. (The cost side is in docs/results/2026-12-13-refinement-study.md.)
     let refined = jittered(case("taylor_green_refined.toml", &[]), 0.05);
     let r = {
         let src = refined;
