@@ -41,18 +41,32 @@ pub struct CellGrid {
     /// Particle slots sorted by cell, in slot order within a cell.
     order: Vec<u32>,
     cell_of: Vec<u32>,
+    /// What the list build reads of each candidate, in `order`'s order: a cell's candidates are
+    /// one contiguous run of memory instead of three arrays read at scattered slots.
+    packed: Vec<Packed>,
+}
+
+/// A candidate's position, smoothing length, slot and whether it is a wall particle, copied
+/// into cell order by [`CellGrid`]'s build for the neighbour lists.
+#[derive(Clone, Copy, Debug, Default)]
+struct Packed {
+    x: DVec2,
+    h: f64,
+    slot: u32,
+    wall: bool,
 }
 
 impl CellGrid {
     /// Builds the grid over all particles. `min_width` is the smallest cell width (the largest
     /// support radius). Periodic axes must hold at least 3 cells (checked by scene validation).
     pub fn build(&mut self, parts: &Particles, domain: &Domain, min_width: f64) {
-        self.build_over(&parts.x, None, domain, min_width);
+        self.build_over(parts, None, domain, min_width);
     }
 
     /// Builds the grid over the particles `members` (slots, in increasing order) or, with
-    /// `None`, over all of `x`. `cell_of` is indexed like `members`.
-    fn build_over(&mut self, x: &[DVec2], members: Option<&[u32]>, domain: &Domain, min_width: f64) {
+    /// `None`, over all of them. `cell_of` is indexed like `members`.
+    fn build_over(&mut self, parts: &Particles, members: Option<&[u32]>, domain: &Domain, min_width: f64) {
+        let x = &parts.x;
         let n_p = members.map_or(x.len(), <[u32]>::len);
         let pos = |k: usize| members.map_or(x[k], |m| x[m[k] as usize]);
         self.periodic = domain.periodic;
@@ -104,6 +118,12 @@ impl CellGrid {
             self.order[fill[c as usize] as usize] = members.map_or(k as u32, |m| m[k]);
             fill[c as usize] += 1;
         }
+        let (h, kind) = (&parts.h, &parts.kind);
+        self.packed.resize(n_p, Packed::default());
+        self.packed.par_iter_mut().zip(self.order.par_iter()).with_min_len(4096).for_each(|(p, &j)| {
+            let ju = j as usize;
+            *p = Packed { x: x[ju], h: h[ju], slot: j, wall: kind[ju] == Kind::Wall };
+        });
     }
 
     /// Calls `f(j)` for every particle in the cells within `reach` (m) of the cell holding `x`
@@ -111,6 +131,26 @@ impl CellGrid {
     /// columns, then slots). A point outside a closed grid visits only the cells within reach.
     #[inline]
     fn for_each_near(&self, x: DVec2, reach: f64, mut f: impl FnMut(u32)) {
+        self.for_each_near_range(x, reach, |a, b| {
+            for &j in &self.order[a..b] {
+                f(j);
+            }
+        });
+    }
+
+    /// [`CellGrid::for_each_near`] over the packed candidates.
+    #[inline]
+    fn for_each_near_packed(&self, x: DVec2, reach: f64, mut f: impl FnMut(&Packed)) {
+        self.for_each_near_range(x, reach, |a, b| {
+            for p in &self.packed[a..b] {
+                f(p);
+            }
+        });
+    }
+
+    /// The cell runs of [`CellGrid::for_each_near`] as ranges `a..b` of `order`, in its order.
+    #[inline]
+    fn for_each_near_range(&self, x: DVec2, reach: f64, mut f: impl FnMut(usize, usize)) {
         let axis = |ax: usize| -> (isize, isize, isize, bool) {
             let n = self.n[ax] as isize;
             let s = ceil_i(reach / self.width[ax]).max(1);
@@ -128,16 +168,14 @@ impl CellGrid {
         let (x0, x1, nx, wrap_x) = axis(0);
         // The cells of one row between two columns are contiguous in `order`: one slice a row
         // (two where the columns wrap), in the same order as cell by cell.
-        let (order, start) = (&self.order, &self.start);
+        let start = &self.start;
         let mut cells = |row: isize, a: isize, b: isize| {
             // A point beyond a closed grid's edge by more than the reach has no columns.
             if b < a {
                 return;
             }
             let (a, b) = ((row * nx + a) as usize, (row * nx + b) as usize);
-            for &j in &order[start[a] as usize..start[b + 1] as usize] {
-                f(j);
-            }
+            f(start[a] as usize, start[b + 1] as usize);
         };
         for y in y0..=y1 {
             // |y - yy| < ny: the stencil is narrower than the axis where it wraps.
@@ -215,9 +253,9 @@ impl CellGrid {
         (out, k)
     }
 
-    /// Calls `f(j)` for every particle in the 3 x 3 cells around cell `c`, in a fixed order.
+    /// Calls `f` for every particle in the 3 x 3 cells around cell `c`, in a fixed order.
     #[inline]
-    fn for_each_candidate(&self, c: u32, mut f: impl FnMut(u32)) {
+    fn for_each_candidate(&self, c: u32, mut f: impl FnMut(&Packed)) {
         let c = c as usize;
         let (cx, cy) = ((c % self.n[0]) as isize, (c / self.n[0]) as isize);
         let (nx, ny) = (self.n[0] as isize, self.n[1] as isize);
@@ -226,8 +264,8 @@ impl CellGrid {
         for &y in &ys[..ky] {
             for &x in &xs[..kx] {
                 let cell = (y * nx + x) as usize;
-                for &j in &self.order[self.start[cell] as usize..self.start[cell + 1] as usize] {
-                    f(j);
+                for p in &self.packed[self.start[cell] as usize..self.start[cell + 1] as usize] {
+                    f(p);
                 }
             }
         }
@@ -309,7 +347,8 @@ impl LevelGrids {
         self.grids.resize_with(present.len(), CellGrid::default);
         self.h_max.clear();
         for (grid, &k) in self.grids.iter_mut().zip(&present) {
-            grid.build_over(&parts.x, Some(&self.members[k]), domain, super::kernel::SUPPORT * h_max[k] + margin);
+            let width = super::kernel::SUPPORT * h_max[k] + margin;
+            grid.build_over(parts, Some(&self.members[k]), domain, width);
             self.h_max.push(h_max[k]);
         }
     }
@@ -329,17 +368,26 @@ impl LevelGrids {
             g.for_each_near(x, reach, &mut f);
         }
     }
+
+    /// [`LevelGrids::for_each_candidate`] over the packed candidates.
+    #[inline]
+    fn for_each_candidate_packed(&self, x: DVec2, h: f64, margin: f64, mut f: impl FnMut(&Packed)) {
+        for (g, &hg) in self.grids.iter().zip(&self.h_max) {
+            let reach = super::kernel::SUPPORT * h.max(hg) + margin;
+            g.for_each_near_packed(x, reach, &mut f);
+        }
+    }
 }
 
-/// A candidate search: calls `f(j)` for every possible neighbour of particle `i` (at `x`, with
+/// A candidate search: calls `f` for every possible neighbour of particle `i` (at `x`, with
 /// smoothing length `h`), each once, in a fixed order.
 trait Search {
-    fn for_each(&self, i: usize, x: DVec2, h: f64, f: impl FnMut(u32));
+    fn for_each(&self, i: usize, x: DVec2, h: f64, f: impl FnMut(&Packed));
 }
 
 impl Search for CellGrid {
     #[inline]
-    fn for_each(&self, i: usize, _x: DVec2, _h: f64, f: impl FnMut(u32)) {
+    fn for_each(&self, i: usize, _x: DVec2, _h: f64, f: impl FnMut(&Packed)) {
         self.for_each_candidate(self.cell_of[i], f);
     }
 }
@@ -352,8 +400,8 @@ struct Candidates<'a> {
 
 impl Search for Candidates<'_> {
     #[inline]
-    fn for_each(&self, _i: usize, x: DVec2, h: f64, f: impl FnMut(u32)) {
-        self.grids.for_each_candidate(x, h, self.margin, f);
+    fn for_each(&self, _i: usize, x: DVec2, h: f64, f: impl FnMut(&Packed)) {
+        self.grids.for_each_candidate_packed(x, h, self.margin, f);
     }
 }
 
@@ -426,16 +474,20 @@ impl NeighborList {
             let end = ((ci + 1) * CHUNK).min(n);
             for i in ci * CHUNK..end {
                 let (xi, hi, wall_i) = (x[i], h[i], kind[i] == Kind::Wall);
-                search.for_each(i, xi, hi, |j| {
-                    let ju = j as usize;
-                    if ju == i || (wall_i && kind[ju] == Kind::Wall) {
-                        return;
+                let idx = &mut chunk.idx;
+                search.for_each(i, xi, hi, |p| {
+                    let d = domain.delta(xi, p.x);
+                    let rad = pair_radius(hi, p.h) + margin;
+                    // Without a branch on the outcome (about a third of the candidates are
+                    // kept, in no predictable pattern): write the slot, then count it or not.
+                    let keep = (d.length_squared() < rad * rad) & (p.slot as usize != i) & !(wall_i & p.wall);
+                    if idx.len() == idx.capacity() {
+                        idx.reserve(CHUNK);
                     }
-                    let d = domain.delta(xi, x[ju]);
-                    let rad = pair_radius(hi, h[ju]) + margin;
-                    if d.length_squared() < rad * rad {
-                        chunk.idx.push(j);
-                    }
+                    let len = idx.len();
+                    idx.spare_capacity_mut()[0].write(p.slot);
+                    // SAFETY: the slot at `len` was just written and is within the capacity.
+                    unsafe { idx.set_len(len + usize::from(keep)) };
                 });
                 chunk.offsets.push(chunk.idx.len() as u32);
             }
