@@ -5,10 +5,10 @@ use super::*;
 use crate::sim::jump::JumpTreatment;
 
 /// Memory per particle (bytes) the particle budget assumes: a Taylor-Green run peaks at about
-/// 590 B per particle (the difference of the peak resident memory of 40 000 and 160 000
-/// particles, 3 steps, at commit 1768bde: state, neighbour lists with their skin, the cell grids
+/// 560 B per particle (the difference of the peak resident memory of 40 000 and 160 000
+/// particles, 3 steps, 2026-12-23: state, neighbour lists with their skin, the lists' cell grids
 /// with their packed candidates, the pair-once pass's colouring and scratch, sort buffers);
-/// refinement buffers, the explorer's snapshots and the allocator's slack get 1.7 times that,
+/// refinement buffers, the explorer's snapshots and the allocator's slack get 1.8 times that,
 /// and the budget itself is half the available memory.
 pub const BYTES_PER_PARTICLE: f64 = 1024.0;
 

@@ -101,7 +101,7 @@ impl NeighbourCache {
             // Cells of the coarsest support (the permutation's order; finer cells measured no
             // better): spatial neighbours end up close in memory.
             let width = kernel::SUPPORT * parts.h_max() + margin;
-            self.grid.build(parts, &params.domain, width);
+            self.grid.build_cells(parts, &params.domain, width);
             let perm = self.grid.cell_order().to_vec();
             parts.permute(&perm);
         }

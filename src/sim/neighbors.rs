@@ -42,7 +42,8 @@ pub struct CellGrid {
     order: Vec<u32>,
     cell_of: Vec<u32>,
     /// What the list build reads of each candidate, in `order`'s order: a cell's candidates are
-    /// one contiguous run of memory instead of three arrays read at scattered slots.
+    /// one contiguous run of memory instead of three arrays read at scattered slots. Empty for a
+    /// grid built with [`CellGrid::build_cells`], which no list is built from.
     packed: Vec<Packed>,
 }
 
@@ -60,12 +61,19 @@ impl CellGrid {
     /// Builds the grid over all particles. `min_width` is the smallest cell width (the largest
     /// support radius). Periodic axes must hold at least 3 cells (checked by scene validation).
     pub fn build(&mut self, parts: &Particles, domain: &Domain, min_width: f64) {
-        self.build_over(parts, None, domain, min_width);
+        self.build_over(parts, None, domain, min_width, true);
+    }
+
+    /// [`CellGrid::build`] without the candidates' packed copy: a grid read only by its cells
+    /// and order (the store's re-sort, the pair-once pass's colouring), never by a list build.
+    pub(crate) fn build_cells(&mut self, parts: &Particles, domain: &Domain, min_width: f64) {
+        self.build_over(parts, None, domain, min_width, false);
     }
 
     /// Builds the grid over the particles `members` (slots, in increasing order) or, with
-    /// `None`, over all of them. `cell_of` is indexed like `members`.
-    fn build_over(&mut self, parts: &Particles, members: Option<&[u32]>, domain: &Domain, min_width: f64) {
+    /// `None`, over all of them. `cell_of` is indexed like `members`. `pack`: also copy the
+    /// candidates into cell order for the list build (`packed`).
+    fn build_over(&mut self, parts: &Particles, members: Option<&[u32]>, domain: &Domain, min_width: f64, pack: bool) {
         let x = &parts.x;
         let n_p = members.map_or(x.len(), <[u32]>::len);
         let pos = |k: usize| members.map_or(x[k], |m| x[m[k] as usize]);
@@ -118,6 +126,10 @@ impl CellGrid {
             self.order[fill[c as usize] as usize] = members.map_or(k as u32, |m| m[k]);
             fill[c as usize] += 1;
         }
+        if !pack {
+            self.packed.clear();
+            return;
+        }
         let (h, kind) = (&parts.h, &parts.kind);
         self.packed.resize(n_p, Packed::default());
         self.packed.par_iter_mut().zip(self.order.par_iter()).with_min_len(4096).for_each(|(p, &j)| {
@@ -126,31 +138,11 @@ impl CellGrid {
         });
     }
 
-    /// Calls `f(j)` for every particle in the cells within `reach` (m) of the cell holding `x`
+    /// Calls `f` for every particle in the cells within `reach` (m) of the cell holding `x`
     /// along each axis (at least the 3 x 3 block), each cell once, in a fixed order (rows, then
     /// columns, then slots). A point outside a closed grid visits only the cells within reach.
     #[inline]
-    fn for_each_near(&self, x: DVec2, reach: f64, mut f: impl FnMut(u32)) {
-        self.for_each_near_range(x, reach, |a, b| {
-            for &j in &self.order[a..b] {
-                f(j);
-            }
-        });
-    }
-
-    /// [`CellGrid::for_each_near`] over the packed candidates.
-    #[inline]
-    fn for_each_near_packed(&self, x: DVec2, reach: f64, mut f: impl FnMut(&Packed)) {
-        self.for_each_near_range(x, reach, |a, b| {
-            for p in &self.packed[a..b] {
-                f(p);
-            }
-        });
-    }
-
-    /// The cell runs of [`CellGrid::for_each_near`] as ranges `a..b` of `order`, in its order.
-    #[inline]
-    fn for_each_near_range(&self, x: DVec2, reach: f64, mut f: impl FnMut(usize, usize)) {
+    fn for_each_near(&self, x: DVec2, reach: f64, mut f: impl FnMut(&Packed)) {
         let axis = |ax: usize| -> (isize, isize, isize, bool) {
             let n = self.n[ax] as isize;
             let s = ceil_i(reach / self.width[ax]).max(1);
@@ -168,14 +160,16 @@ impl CellGrid {
         let (x0, x1, nx, wrap_x) = axis(0);
         // The cells of one row between two columns are contiguous in `order`: one slice a row
         // (two where the columns wrap), in the same order as cell by cell.
-        let start = &self.start;
+        let (packed, start) = (&self.packed, &self.start);
         let mut cells = |row: isize, a: isize, b: isize| {
             // A point beyond a closed grid's edge by more than the reach has no columns.
             if b < a {
                 return;
             }
             let (a, b) = ((row * nx + a) as usize, (row * nx + b) as usize);
-            f(start[a] as usize, start[b + 1] as usize);
+            for p in &packed[start[a] as usize..start[b + 1] as usize] {
+                f(p);
+            }
         };
         for y in y0..=y1 {
             // |y - yy| < ny: the stencil is narrower than the axis where it wraps.
@@ -348,7 +342,7 @@ impl LevelGrids {
         self.h_max.clear();
         for (grid, &k) in self.grids.iter_mut().zip(&present) {
             let width = super::kernel::SUPPORT * h_max[k] + margin;
-            grid.build_over(parts, Some(&self.members[k]), domain, width);
+            grid.build_over(parts, Some(&self.members[k]), domain, width, true);
             self.h_max.push(h_max[k]);
         }
     }
@@ -363,18 +357,15 @@ impl LevelGrids {
     /// class (finest first), in a fixed order.
     #[inline]
     pub fn for_each_candidate(&self, x: DVec2, h: f64, margin: f64, mut f: impl FnMut(u32)) {
-        for (g, &hg) in self.grids.iter().zip(&self.h_max) {
-            let reach = super::kernel::SUPPORT * h.max(hg) + margin;
-            g.for_each_near(x, reach, &mut f);
-        }
+        self.for_each_candidate_packed(x, h, margin, |p| f(p.slot));
     }
 
-    /// [`LevelGrids::for_each_candidate`] over the packed candidates.
+    /// [`LevelGrids::for_each_candidate`] with each candidate's packed copy.
     #[inline]
     fn for_each_candidate_packed(&self, x: DVec2, h: f64, margin: f64, mut f: impl FnMut(&Packed)) {
         for (g, &hg) in self.grids.iter().zip(&self.h_max) {
             let reach = super::kernel::SUPPORT * h.max(hg) + margin;
-            g.for_each_near_packed(x, reach, &mut f);
+            g.for_each_near(x, reach, &mut f);
         }
     }
 }
@@ -434,6 +425,7 @@ impl NeighborList {
     /// that the lists stay complete while no particle has moved more than `margin / 2` since.
     /// The grid's cells must be at least `2 h_max + margin` wide.
     pub fn build_with_margin(&mut self, grid: &CellGrid, parts: &Particles, domain: &Domain, margin: f64) {
+        debug_assert_eq!(grid.packed.len(), grid.order.len(), "a grid built with `build_cells` has no candidates");
         self.build_from(grid, Some(grid), parts, domain, margin);
     }
 

@@ -89,7 +89,7 @@ impl Colouring {
     pub(crate) fn build(&mut self, grid: Option<&CellGrid>, parts: &Particles, domain: &Domain, margin: f64) {
         match grid {
             Some(g) => self.grid.clone_from(g),
-            None => self.grid.build(parts, domain, SUPPORT * parts.h_max() + margin),
+            None => self.grid.build_cells(parts, domain, SUPPORT * parts.h_max() + margin),
         }
         let [nx, ny] = self.grid.dims();
         let [px, py] = self.grid.periodic();
