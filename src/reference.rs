@@ -58,6 +58,14 @@ pub const SUMMARY_KEYS: &[(&str, &str)] = &[
     ),
     ("`steps`, `sim_time`", "steps taken, simulated time reached (s)"),
     ("`neighbour_builds`", "neighbour-list rebuilds (the Verlet skin keeps them below `steps`)"),
+    (
+        "`neighbour_rebuilds`",
+        "why the lists were rebuilt (the counts sum to `neighbour_builds`): `particle_set` (the particles \
+         changed: a refinement pass, an open boundary), `moved_by_level` (a particle had moved half the skin; \
+         counted by the level of the one that had moved farthest), `moved_by_shifting` (of those, the ones \
+         whose farthest particle's shifting speed exceeded its flow speed), `resort` (the scheduled re-sort \
+         into cell order alone)",
+    ),
     ("`wall_secs`", "wall-clock seconds of the stepping loop (setup excluded)"),
     (
         "`particle_steps_per_sec`",

@@ -75,6 +75,9 @@ pub struct Summary {
     /// Neighbour-list builds (each a cell-grid and list rebuild; with the Verlet skin far
     /// fewer than `steps`): with `stage_secs.neighbours`, what the neighbour stage cost.
     pub neighbour_builds: u64,
+    /// Why the lists were rebuilt (their sum is `neighbour_builds`): where the neighbour work
+    /// of a refined run goes.
+    pub neighbour_rebuilds: crate::sim::RebuildCauses,
     /// Simulated time reached (s).
     pub sim_time: f64,
     /// Wall-clock time of the stepping loop (s).
@@ -356,6 +359,7 @@ fn summary_of(
         steps: sim.steps,
         sim_time: sim.time,
         neighbour_builds: sim.neighbour_builds,
+        neighbour_rebuilds: sim.rebuild_causes().clone(),
         wall_secs: wall,
         particle_steps_per_sec: 0.0,
         evaluations: sim.evaluations,

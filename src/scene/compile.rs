@@ -3,8 +3,9 @@
 
 use super::*;
 
-/// The neighbour lists' Verlet skin as a fraction of the smallest h (`SimParams::skin`); the
-/// open boundaries' buffers are deeper than the kernel support by it.
+/// The default of `resolution.skin`: the neighbour lists' Verlet skin as a fraction of the
+/// smallest h (`SimParams::skin`); the open boundaries' buffers are deeper than the kernel
+/// support by the scene's skin.
 pub const SKIN: f64 = 0.3;
 
 impl Scene {
@@ -58,7 +59,7 @@ impl Scene {
                 .collect(),
             bodies: self.body_params(),
             resort_every: 20,
-            skin: SKIN,
+            skin: self.resolution.skin,
             refine: self.refine_params(),
             open: self.open_boundaries(),
             multi_step: !self.time.multi_step.is_off(),

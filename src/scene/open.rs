@@ -36,7 +36,7 @@ pub struct InletCfg {
     /// full speed at once).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub ramp: f64,
-    /// Buffer columns (default: the kernel support plus the lists' skin, `ceil(2.3 h/dx) + 1`).
+    /// Buffer columns (default: the kernel support plus the lists' skin, `ceil((2 + skin) h/dx) + 1`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub layers: Option<u32>,
     /// A factor on the speed, the live `inlet.scale` (default 1).
@@ -68,10 +68,11 @@ pub struct OutletCfg {
     pub layers: Option<u32>,
 }
 
-/// The fewest buffer columns that cover the kernel support and the lists' skin (a buffer
-/// deeper than both never shows a fluid particle the particles that wait for a rebuild).
-pub fn min_layers(h_over_dx: f64) -> u32 {
-    ((SUPPORT + super::SKIN) * h_over_dx - 1e-9).ceil() as u32
+/// The fewest buffer columns that cover the kernel support and the lists' skin (`skin` in
+/// units of h; a buffer deeper than both never shows a fluid particle the particles that wait
+/// for a rebuild).
+pub fn min_layers(h_over_dx: f64, skin: f64) -> u32 {
+    ((SUPPORT + skin) * h_over_dx - 1e-9).ceil() as u32
 }
 
 impl InletCfg {
@@ -117,7 +118,7 @@ impl Scene {
         let mid = 0.5 * (DVec2::from(a) + DVec2::from(b));
         let dx = self.dx_at(mid);
         let level = (self.resolution.dx / dx).log2().round().max(0.0) as u8;
-        let layers = layers.unwrap_or_else(|| min_layers(self.resolution.h_over_dx) + 1);
+        let layers = layers.unwrap_or_else(|| min_layers(self.resolution.h_over_dx, self.resolution.skin) + 1);
         OpenBoundary {
             a: DVec2::from(a),
             b: DVec2::from(b),
@@ -188,7 +189,7 @@ impl SceneSource {
     /// closed axis, with a buffer deep enough.
     fn check_open_segment(&self, key: &str, a: [f64; 2], b: [f64; 2], layers: Option<u32>) -> Result<(), SceneError> {
         let s = &self.scene;
-        let min = min_layers(s.resolution.h_over_dx);
+        let min = min_layers(s.resolution.h_over_dx, s.resolution.skin);
         let len = DVec2::from(a).distance(DVec2::from(b));
         let dx = s.dx_at(0.5 * (DVec2::from(a) + DVec2::from(b)));
         if len < 2.0 * dx {
@@ -223,7 +224,10 @@ impl SceneSource {
         {
             return Err(self.error_at(
                 &format!("{key}.layers"),
-                format!("`{key}.layers` = {l}: expected {min} to 32 columns (the buffer must cover the kernel support 2h and the lists' skin 0.3 h)"),
+                format!(
+                    "`{key}.layers` = {l}: expected {min} to 32 columns (the buffer must cover the kernel support 2h and the lists' skin {} h)",
+                    s.resolution.skin
+                ),
             ));
         }
         Ok(())

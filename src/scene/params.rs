@@ -130,6 +130,16 @@ pub const PARAMS: &[ParamDecl] = &[
         set: |s, v| s.resolution.h_over_dx = real(v),
     },
     ParamDecl {
+        key: "resolution.skin",
+        unit: "h_min",
+        kind: r(0.0, 1.0),
+        help: "the neighbour lists' Verlet skin: lists hold pairs up to skin h_min beyond the support and are rebuilt once a particle has moved half of it; wider lists cost more per rate pass and less in rebuilds (0: rebuilt every step; the best value depends on the case)",
+        live: false,
+        on: None,
+        get: |s| Some(ParamValue::Real(s.resolution.skin)),
+        set: |s, v| s.resolution.skin = real(v),
+    },
+    ParamDecl {
         key: "resolution.kernel",
         unit: "",
         kind: ParamKind::Choice(KernelKind::NAMES),

@@ -132,10 +132,22 @@ pub struct ResolutionCfg {
     /// Kernel.
     #[serde(default)]
     pub kernel: KernelKind,
+    /// The neighbour lists' Verlet skin as a fraction of the smallest h (`SimParams::skin`):
+    /// wider lists, rebuilt less often (default [`crate::scene::SKIN`]).
+    #[serde(default = "default_skin", skip_serializing_if = "is_default_skin")]
+    pub skin: f64,
 }
 
 fn default_h_over_dx() -> f64 {
     1.3
+}
+
+fn default_skin() -> f64 {
+    super::SKIN
+}
+
+fn is_default_skin(s: &f64) -> bool {
+    *s == super::SKIN
 }
 
 /// `[time]`.

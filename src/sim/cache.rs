@@ -11,6 +11,26 @@ use super::neighbors::{CellGrid, LevelGrids, NeighborList};
 use super::particles::Particles;
 use super::{SimParams, integrate, kernel, open};
 use glam::DVec2;
+use serde::Serialize;
+
+/// Why the lists were rebuilt, counted over a run (the summary's `neighbour_rebuilds`): the
+/// particle set changed (a refinement pass, an open boundary, particles moved by hand), a
+/// particle moved half the skin, or only the scheduled re-sort was due. A rebuild is counted
+/// under the first of these that holds.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct RebuildCauses {
+    /// Rebuilds for a changed particle set (also those of a refinement pass at a re-sort).
+    pub particle_set: u64,
+    /// Rebuilds because some particle had moved half the skin since the last build, by the
+    /// refinement level of the particle that had moved farthest (index = level, 0 the base
+    /// spacing).
+    pub moved_by_level: Vec<u64>,
+    /// Of `moved_by_level`, those whose farthest particle's shifting speed `|delta_i|` (m/s)
+    /// exceeded its flow speed `|v_i|`: the shifting, not the flow, used up the skin.
+    pub moved_by_shifting: u64,
+    /// Rebuilds at the re-sort into cell order alone (no particle had moved half the skin).
+    pub resort: u64,
+}
 
 /// The grids and lists, with the positions they were built for.
 #[derive(Default)]
@@ -27,6 +47,8 @@ pub(crate) struct NeighbourCache {
     pub(crate) margin_built: f64,
     /// The step whose rebuild last re-sorted the store.
     last_resort_step: u64,
+    /// Why each rebuild since the start was made.
+    pub(crate) causes: RebuildCauses,
 }
 
 impl NeighbourCache {
@@ -49,6 +71,46 @@ impl NeighbourCache {
             .with_min_len(4096)
             .map(|(x, x0)| d.delta(*x, *x0).length_squared())
             .reduce(|| 0.0, f64::max)
+    }
+
+    /// The particle that has moved farthest since the lists were built (the lowest slot among
+    /// equals, so the same for any thread count) and the square of its displacement (m^2);
+    /// `None` when they were built for another particle set.
+    fn farthest_since_build(&self, parts: &Particles, d: &Domain) -> Option<(usize, f64)> {
+        use rayon::prelude::*;
+        if self.x_built.len() != parts.len() {
+            return None;
+        }
+        if parts.is_empty() {
+            return Some((0, 0.0));
+        }
+        let far = |a: (usize, f64), b: (usize, f64)| if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a };
+        let found = (0..parts.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|i| (i, d.delta(parts.x[i], self.x_built[i]).length_squared()))
+            .reduce(|| (usize::MAX, f64::NEG_INFINITY), far);
+        Some(found)
+    }
+
+    /// Counts a rebuild under its cause: `farthest` from [`Self::farthest_since_build`],
+    /// `moved` whether that particle had used up half the margin.
+    fn count_cause(&mut self, parts: &Particles, farthest: Option<(usize, f64)>, moved: bool) {
+        let c = &mut self.causes;
+        match farthest {
+            None => c.particle_set += 1,
+            Some((i, _)) if moved => {
+                let level = parts.level[i] as usize;
+                if c.moved_by_level.len() <= level {
+                    c.moved_by_level.resize(level + 1, 0);
+                }
+                c.moved_by_level[level] += 1;
+                if parts.shift[i].length_squared() > parts.v[i].length_squared() {
+                    c.moved_by_shifting += 1;
+                }
+            }
+            Some(_) => c.resort += 1,
+        }
     }
 
     /// Whether the store is due for its re-sort by cell (every `every` steps) at the rebuild of
@@ -89,11 +151,12 @@ impl NeighbourCache {
         at: f64,
     ) -> bool {
         // Stale once some particle has moved half the skin (or the particle set changed).
-        let stale =
-            resort || 4.0 * self.moved2_since_build(parts, &params.domain) >= self.margin_built * self.margin_built;
-        if !stale {
+        let farthest = self.farthest_since_build(parts, &params.domain);
+        let moved = farthest.is_some_and(|(_, d2)| 4.0 * d2 >= self.margin_built * self.margin_built);
+        if !(resort || moved || farthest.is_none()) {
             return false;
         }
+        self.count_cause(parts, farthest, moved);
         let rho0 = params.eos.rho0;
         open::materialise(parts, &params.open, &params.domain, rho0, at, open_state);
         let margin = params.skin * parts.h_min();

@@ -41,6 +41,7 @@ pub mod shifting;
 mod stages;
 mod stepper;
 
+pub use cache::RebuildCauses;
 pub use params::{MAX_BIN, SimParams};
 pub use stages::StageTimes;
 use stages::Stopwatch;
@@ -229,6 +230,12 @@ impl Simulation {
     /// Forces a neighbour rebuild at the next evaluation (after moving particles by hand).
     pub fn invalidate_neighbours(&mut self) {
         self.cache.invalidate();
+    }
+
+    /// Why the neighbour lists were rebuilt since the start ([`RebuildCauses`]; their sum is
+    /// [`Simulation::neighbour_builds`]).
+    pub fn rebuild_causes(&self) -> &RebuildCauses {
+        &self.cache.causes
     }
 
     /// Whole-system diagnostics now.

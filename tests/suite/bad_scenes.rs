@@ -440,6 +440,11 @@ fn bad_inlets_and_outlets_are_refused_where_they_are_written() {
     expect_open(("u = 0.5", "u = 1.5"), &["inlet[0]", "exceeds `fluid.u_max`"]);
     expect_open(("u = 0.5", "u = 0.5\nramp = -1.0"), &["bad.toml:20:8", "inlet[0].ramp"]);
     expect_open(("u = 0.5", "u = 0.5\nlayers = 1"), &["bad.toml:20:10", "inlet[0].layers", "columns"]);
+    // The buffer covers the support and the lists' skin: 3 columns do at h/dx 1.3 and the
+    // default skin (2.3 x 1.3 = 2.99), not with `resolution.skin = 0.6` (2.6 x 1.3 = 3.38).
+    let three = OPEN.replace("u = 0.5", "u = 0.5\nlayers = 3");
+    check(&three).unwrap();
+    expect_in(&three, ("dx = 0.02", "dx = 0.02\nskin = 0.6"), &["inlet[0].layers", "expected 4 to 32", "skin 0.6 h"]);
     expect_open(("u = 0.5", "table = [[0.1, 0.5], [0.05, 0.2]]"), &["bad.toml:19:9", "inlet[0].table", "increasing"]);
     expect_open(("b = [0.0, 0.2]", "b = [0.0, 0.01]"), &["bad.toml:18:5", "inlet[0]", "at least 2 dx"]);
     expect_open(("u = 0.5", "u = 0.5\nscale = 3.0"), &["inlet", "scale", "[0, 2]"]);

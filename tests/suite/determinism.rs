@@ -9,7 +9,7 @@ use common::*;
 use vrsph::scene::SceneSource;
 
 /// Positions, velocities, densities, masses, h and ids after `steps` steps, the time, the
-/// kinetic energy, and the run's split and merge counts.
+/// kinetic energy, the rebuilds' causes, and the run's split and merge counts.
 fn state(src: &SceneSource, threads: usize, steps: usize) -> (Vec<u64>, [u64; 2]) {
     let mut sim = src.scene.build(threads);
     for _ in 0..steps {
@@ -23,6 +23,10 @@ fn state(src: &SceneSource, threads: usize, steps: usize) -> (Vec<u64>, [u64; 2]
     }
     bits.push(sim.time.to_bits());
     bits.push(sim.diagnostics().kinetic_energy.to_bits());
+    // Why the lists were rebuilt: the farthest particle is found the same way on any thread count.
+    let c = sim.rebuild_causes();
+    bits.extend([c.particle_set, c.resort, c.moved_by_shifting]);
+    bits.extend(&c.moved_by_level);
     (bits, [sim.total_refine.splits, sim.total_refine.merges])
 }
 

@@ -101,9 +101,13 @@ fn skin_lists_stay_complete_between_rebuilds() {
     // The solver rebuilds its lists only when a particle has moved half the Verlet skin. After
     // every step, the pairs within the support that the (possibly old) lists hold must be
     // exactly the brute-force pairs of the current positions: the dam break (walls, a free
-    // surface, fast motion) and the refined Taylor-Green case (mixed h, splits and merges).
-    for (name, steps) in [("dam_break.toml", 45), ("taylor_green_refined.toml", 30)] {
-        let mut sim = case(name, &["resolution.dx=0.04"]).scene.build(2);
+    // surface, fast motion; with the default skin and a wider one) and the refined Taylor-Green
+    // case (mixed h, splits and merges).
+    for (name, steps, skin) in
+        [("dam_break.toml", 45, 0.3), ("dam_break.toml", 45, 0.6), ("taylor_green_refined.toml", 30, 0.3)]
+    {
+        let mut sim = case(name, &["resolution.dx=0.04", &format!("resolution.skin={skin}")]).scene.build(2);
+        assert_eq!(sim.params.skin, skin);
         let builds0 = sim.neighbour_builds;
         for step in 0..steps {
             sim.step().unwrap();
@@ -115,8 +119,21 @@ fn skin_lists_stay_complete_between_rebuilds() {
             }
         }
         let builds = sim.neighbour_builds - builds0;
-        eprintln!("{name}: {builds} neighbour builds in {steps} steps");
+        eprintln!("{name}: {builds} neighbour builds in {steps} steps, causes {:?}", sim.rebuild_causes());
         assert!(builds < steps as u64, "{name}: the skin should spare some rebuilds ({builds} in {steps})");
+        // Every rebuild has one cause. The dam break's particle set never changes after its
+        // first build; the refined case's passes change it.
+        let c = sim.rebuild_causes();
+        let moved: u64 = c.moved_by_level.iter().sum();
+        assert_eq!(c.particle_set + moved + c.resort, sim.neighbour_builds, "{name}: {c:?}");
+        assert!(c.moved_by_shifting <= moved, "{name}: {c:?}");
+        if name == "dam_break.toml" {
+            assert_eq!(c.particle_set, 1, "{name}: only the first build is for a new particle set: {c:?}");
+            assert!(c.moved_by_level.len() <= 1, "{name}: one level: {c:?}");
+        } else {
+            let passes = sim.total_refine.splits + sim.total_refine.merges;
+            assert!(passes > 0 && c.particle_set > 1, "{name}: its passes remake the lists: {c:?}");
+        }
     }
 }
 
