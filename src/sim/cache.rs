@@ -6,6 +6,7 @@
 //! steps). The open boundaries add and remove their particles just before a rebuild, when the
 //! lists are remade anyway.
 
+use super::diagnostics::larger_lower_slot;
 use super::domain::Domain;
 use super::neighbors::{CellGrid, LevelGrids, NeighborList};
 use super::particles::Particles;
@@ -60,17 +61,7 @@ impl NeighbourCache {
     /// The square of the largest displacement (m^2) of any particle since the lists were built
     /// (infinite when they were built for another particle set).
     pub(crate) fn moved2_since_build(&self, parts: &Particles, d: &Domain) -> f64 {
-        use rayon::prelude::*;
-        if self.x_built.len() != parts.len() {
-            return f64::INFINITY;
-        }
-        parts
-            .x
-            .par_iter()
-            .zip(self.x_built.par_iter())
-            .with_min_len(4096)
-            .map(|(x, x0)| d.delta(*x, *x0).length_squared())
-            .reduce(|| 0.0, f64::max)
+        self.farthest_since_build(parts, d).map_or(f64::INFINITY, |(_, d2)| d2)
     }
 
     /// The particle that has moved farthest since the lists were built (the lowest slot among
@@ -81,16 +72,13 @@ impl NeighbourCache {
         if self.x_built.len() != parts.len() {
             return None;
         }
-        if parts.is_empty() {
-            return Some((0, 0.0));
-        }
-        let far = |a: (usize, f64), b: (usize, f64)| if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a };
         let found = (0..parts.len())
             .into_par_iter()
             .with_min_len(4096)
             .map(|i| (i, d.delta(parts.x[i], self.x_built[i]).length_squared()))
-            .reduce(|| (usize::MAX, f64::NEG_INFINITY), far);
-        Some(found)
+            .reduce(|| (0, f64::NEG_INFINITY), larger_lower_slot);
+        // At least 0, as a maximum from 0 (an empty store, or one of NaN positions, moved by nothing).
+        Some((found.0, found.1.max(0.0)))
     }
 
     /// Counts a rebuild under its cause: `farthest` from [`Self::farthest_since_build`],

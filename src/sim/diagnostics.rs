@@ -11,6 +11,13 @@ use serde::Serialize;
 
 const SUM_CHUNK: usize = 4096;
 
+/// The reduction of an argmax over `(slot, value)` pairs: the larger value, the lower slot among
+/// equals (NaN values never win), so a parallel reduction finds the same slot on any thread
+/// count.
+pub(crate) fn larger_lower_slot(a: (usize, f64), b: (usize, f64)) -> (usize, f64) {
+    if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a }
+}
+
 /// A deterministic parallel sum of `f(i)` over fluid particles.
 pub fn fluid_sum<T, F>(parts: &Particles, f: F) -> T
 where

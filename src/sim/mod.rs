@@ -519,7 +519,7 @@ impl Simulation {
             .into_par_iter()
             .filter(|&i| self.parts.kind[i] == Kind::Fluid)
             .map(|i| (i, self.parts.a[i].length() + self.parts.v[i].length() / first.max(f64::MIN_POSITIVE)))
-            .reduce(|| (0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a });
+            .reduce(|| (0, f64::NEG_INFINITY), diagnostics::larger_lower_slot);
         Err(SimError::Unstable {
             step: self.steps + 1,
             time: self.time,
