@@ -26,8 +26,7 @@ fn solver_only_binary() -> PathBuf {
         .arg(&target)
         .env_remove("RUSTC_WORKSPACE_WRAPPER")
         // Unoptimised: the binary runs three steps of 400 particles, and at the dev profile's
-        // opt-level 2 this crate's build was the longest test of the suite (80 s alone on the
-        // 2-core machine against 18 s at 0; BENCHMARKS.md, "CI").
+        // opt-level 2 this crate's build was the longest test of the suite (BENCHMARKS.md, "CI").
         .env("CARGO_PROFILE_DEV_OPT_LEVEL", "0")
         .output()
         .expect("cargo runs");
