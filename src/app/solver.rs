@@ -267,7 +267,7 @@ impl SolverCore {
                 let (sim, src) = (&self.sim, Arc::make_mut(&mut self.src));
                 let at_start = |z: &Zone| {
                     let mut z = z.clone();
-                    if let Some(r) = z.attach.and_then(|k| sim.rigid.get(k)) {
+                    if let Some(r) = z.attach.and_then(|k| sim.rigid().get(k)) {
                         z.shape.translate(-r.travel);
                         z.shape.wrap(&sim.params.domain);
                     }

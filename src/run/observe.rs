@@ -101,8 +101,8 @@ impl Metrics {
             ("density_err_max".into(), format!("{:.6e}", d.density_err_max)),
         ];
         if !sim.params.open.is_empty() {
-            cols.push(("mass_in".into(), format!("{:.12e}", sim.open_state.mass_in)));
-            cols.push(("mass_out".into(), format!("{:.12e}", sim.open_state.mass_out)));
+            cols.push(("mass_in".into(), format!("{:.12e}", sim.open_state().mass_in)));
+            cols.push(("mass_out".into(), format!("{:.12e}", sim.open_state().mass_out)));
         }
         let errs = f.analytic.map(|a| a.errors(sim)).unwrap_or_default();
         for k in self.keys {
@@ -214,7 +214,7 @@ impl Observer for Tally {
         self.max = self.current;
         self.sim_steps = f.sim.steps;
         self.mass = [d.mass; 2];
-        let o = &f.sim.open_state;
+        let o = &f.sim.open_state();
         self.flux = [(o.mass_in, o.mass_out); 2];
         self.momentum = [DVec2::from(d.momentum); 2];
         self.ideal_now = ideal_weight(f.sim);
@@ -240,7 +240,7 @@ impl Observer for Tally {
     fn finish(&mut self, f: &Frame) -> anyhow::Result<()> {
         let d = f.sim.diagnostics();
         self.mass[1] = d.mass;
-        self.flux[1] = (f.sim.open_state.mass_in, f.sim.open_state.mass_out);
+        self.flux[1] = (f.sim.open_state().mass_in, f.sim.open_state().mass_out);
         self.momentum[1] = DVec2::from(d.momentum);
         self.max = self.max.max(d.fluid_particles);
         Ok(())

@@ -223,7 +223,7 @@ impl Probes {
         let mut pts: Vec<DVec2> = Vec::new();
         for p in self.probes.iter().filter(|p| due(p)) {
             let group = p.body.map(|k| self.bodies[k].group as usize);
-            let shift = group.and_then(|g| sim.rigid.get(g)).map_or(DVec2::ZERO, |r| r.travel);
+            let shift = group.and_then(|g| sim.rigid().get(g)).map_or(DVec2::ZERO, |r| r.travel);
             pts.extend(p.points.iter().map(|x| sim.params.domain.wrap(*x + shift)));
         }
         let samples = sim.sample(&pts);

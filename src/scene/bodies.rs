@@ -489,7 +489,7 @@ pub fn bodies_now(cfgs: &[BodyCfg], sim: &crate::sim::Simulation) -> Vec<BodyNow
     (sim.params.bodies.iter().zip(cfgs).enumerate())
         .map(|(k, (bp, cfg))| {
             let load = sim.loads.get(k).copied().unwrap_or_default();
-            let state = sim.rigid.get(bp.group as usize).copied().unwrap_or_default();
+            let state = sim.rigid().get(bp.group as usize).copied().unwrap_or_default();
             let (cd, cl) = bp.coefficients(load.force, rho0);
             BodyNow { name: bp.name.clone(), outline: cfg.outline_at(&state), load, cd, cl }
         })

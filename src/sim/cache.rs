@@ -3,14 +3,14 @@
 //! `2 max(h_i, h_j) + margin` (the margin a skin of `SimParams::skin h_min`) and are rebuilt
 //! only once some particle has moved half the margin since the last build, when the particle set
 //! changed, or at a re-sort of the store into cell order (every `SimParams::resort_every`
-//! steps). The open boundaries add and remove their particles just before a rebuild, when the
-//! lists are remade anyway.
+//! steps). The boundaries (`boundaries.rs`: the open ones) add and remove their particles just
+//! before a rebuild, when the lists are remade anyway.
 
 use super::diagnostics::larger_lower_slot;
 use super::domain::Domain;
 use super::neighbors::{CellGrid, LevelGrids, NeighborList};
 use super::particles::Particles;
-use super::{SimParams, integrate, kernel, open};
+use super::{SimParams, integrate, kernel};
 use glam::DVec2;
 use serde::Serialize;
 
@@ -128,15 +128,14 @@ impl NeighbourCache {
     }
 
     /// Rebuilds the grids and lists if they are stale (or `resort`, which first re-sorts the
-    /// store into cell order), for the state at time `at` (s): the open boundaries add and
-    /// remove their particles first. Returns whether it rebuilt.
+    /// store into cell order): `before_build` (the boundaries adding and removing their
+    /// particles) runs first. Returns whether it rebuilt.
     pub(crate) fn refresh(
         &mut self,
         parts: &mut Particles,
         params: &SimParams,
-        open_state: &mut open::OpenState,
         resort: bool,
-        at: f64,
+        before_build: impl FnOnce(&mut Particles),
     ) -> bool {
         // Stale once some particle has moved half the skin (or the particle set changed).
         let farthest = self.farthest_since_build(parts, &params.domain);
@@ -145,8 +144,7 @@ impl NeighbourCache {
             return false;
         }
         self.count_cause(parts, farthest, moved);
-        let rho0 = params.eos.rho0;
-        open::materialise(parts, &params.open, &params.domain, rho0, at, open_state);
+        before_build(parts);
         let margin = params.skin * parts.h_min();
         if resort {
             // Cells of the coarsest support (the permutation's order; finer cells measured no

@@ -7,15 +7,18 @@
 //! (`SimParams::multi_step`) the first four repeat for each substep of a cycle, and the check,
 //! the zones and the refinement pass follow the cycle, when every particle is synchronised.
 //!
-//! A [`Simulation`] holds the particle store, the parameters, and three parts with their own
+//! A [`Simulation`] holds the particle store, the parameters, and four parts with their own
 //! state and policy: the neighbour cache (`cache.rs`: grids, Verlet lists, when they are
 //! stale, the re-sort), the stepper (`stepper.rs`: per-level bins, the evaluations a
-//! refinement pass leaves due, the collapse check's first step) and the refiner
-//! (`refiner.rs`: when a splitting and coalescing pass runs, the zones that follow a body).
+//! refinement pass leaves due, the collapse check's first step), the refiner (`refiner.rs`:
+//! when a splitting and coalescing pass runs, the zones that follow a body) and the boundaries
+//! (`boundaries.rs`: the wall groups and the open boundaries behind one trait, whose advance,
+//! rebuild and extrapolation stages the step calls on each in turn).
 //! The counters (steps, cycles, evaluations, neighbour builds, refinement totals, stage
 //! times) are the run's, kept here; the parameters are in `params.rs`, the stage timer in
 //! `stages.rs`.
 
+mod boundaries;
 pub mod boundary;
 mod cache;
 pub mod continuity;
@@ -46,6 +49,7 @@ pub use params::{MAX_BIN, SimParams};
 pub use stages::StageTimes;
 use stages::Stopwatch;
 
+use boundaries::Boundaries;
 use cache::NeighbourCache;
 use diagnostics::Diagnostics;
 use domain::Domain;
@@ -129,12 +133,10 @@ pub struct Simulation {
     /// step, or one coarsest step of `2^k` substeps with per-level stepping; `steps` counts
     /// the substeps).
     pub cycles: u64,
-    /// Per wall group: its reference point and rotation now.
-    pub rigid: Vec<motion::RigidState>,
     /// Per body of `params.bodies`: the load of the last rate pass.
     pub loads: Vec<forces::Load>,
-    /// The open boundaries' mass budget and waiting particles.
-    pub open_state: open::OpenState,
+    /// The walls and the open boundaries, with their state.
+    boundaries: Boundaries,
     pool: Arc<rayon::ThreadPool>,
 }
 
@@ -164,26 +166,11 @@ impl Simulation {
             refiner: Refiner::default(),
             neighbour_builds: 0,
             cycles: 0,
-            rigid: Vec::new(),
             loads: Vec::new(),
-            open_state: open::OpenState::default(),
+            boundaries: Boundaries::default(),
             pool: Arc::new(pool),
         };
-        sim.rigid = sim
-            .params
-            .motions
-            .iter()
-            .map(|m| motion::RigidState { center: m.as_ref().map_or(DVec2::ZERO, |m| m.center), ..Default::default() })
-            .collect();
-        // A fixed body has no motion law; its reference point (the moment's, the outline's) is
-        // its centre all the same.
-        for b in &sim.params.bodies {
-            if let (Some(r), Some(None)) =
-                (sim.rigid.get_mut(b.group as usize), sim.params.motions.get(b.group as usize))
-            {
-                r.center = b.center;
-            }
-        }
+        sim.boundaries = Boundaries::new(&sim.params);
         for i in 0..sim.parts.len() {
             sim.parts.v_eval[i] = sim.parts.v[i];
             sim.parts.rho_eval[i] = sim.parts.rho[i];
@@ -238,6 +225,17 @@ impl Simulation {
         &self.cache.causes
     }
 
+    /// Per wall group (the scene's walls, then its bodies): its reference point and rotation
+    /// now.
+    pub fn rigid(&self) -> &[motion::RigidState] {
+        &self.boundaries.walls.rigid
+    }
+
+    /// The open boundaries' mass budget and waiting particles.
+    pub fn open_state(&self) -> &open::OpenState {
+        &self.boundaries.open.state
+    }
+
     /// Whole-system diagnostics now.
     pub fn diagnostics(&self) -> Diagnostics {
         self.pool.install(|| diagnostics::diagnostics(&self.parts, self.params.eos.rho0))
@@ -264,10 +262,16 @@ impl Simulation {
     }
 
     /// Rebuilds the neighbour lists if they are stale (or `resort`), for the state at time `at`
-    /// (s): the open boundaries add and remove their particles first ([`NeighbourCache`]).
+    /// (s): the boundaries add and remove their particles first (`Boundary::before_build`).
     fn sort_and_find_neighbours(&mut self, resort: bool, t: &mut StageTimes, at: f64) {
         let mut sw = Stopwatch::start();
-        if self.cache.refresh(&mut self.parts, &self.params, &mut self.open_state, resort, at) {
+        let (params, boundaries) = (&self.params, &mut self.boundaries);
+        let before_build = |parts: &mut Particles| {
+            for b in boundaries.each() {
+                b.before_build(parts, params, at);
+            }
+        };
+        if self.cache.refresh(&mut self.parts, params, resort, before_build) {
             self.neighbour_builds += 1;
         }
         sw.lap(&mut t.neighbours);
@@ -280,42 +284,11 @@ impl Simulation {
     /// which are read once a cycle, are left for its last substep.
     fn evaluate_rates(&mut self, t: &mut StageTimes, at: f64, sub: integrate::Substep, every_bin_ends: bool) {
         let mut sw = Stopwatch::start();
-        let eos = self.params.eos;
         self.fluid_pressures();
-        if !self.params.open.is_empty() {
-            open::extrapolate(
-                &mut self.parts,
-                &self.cache.levels,
-                &self.params.domain,
-                &self.params.kernel,
-                &eos,
-                &self.params.open,
-                self.params.body_force.unwrap_or(DVec2::ZERO),
-                at,
-                self.cache.margin_built,
-            );
-        }
-        // Each moving group's acceleration enters its pressure extrapolation (g - a_w): the law's
-        // dV/dt and, for a turning group, the centripetal -omega^2 r.
-        let (motions, rigid, domain) = (&self.params.motions, &self.rigid, self.params.domain);
-        let wall_accel = |group: u16, x: DVec2| match (motions.get(group as usize), rigid.get(group as usize)) {
-            (Some(Some(m)), Some(r)) if m.law.is_accelerated() || m.omega != 0.0 => {
-                m.acceleration_at(at, domain.delta(x, r.center))
-            }
-            _ => DVec2::ZERO,
-        };
         let due_walls = (!every_bin_ends).then(|| self.walls_by_ending_fluid(sub));
-        boundary::extrapolate_walls(
-            &mut self.parts,
-            &self.cache.nbrs,
-            &self.params.domain,
-            &self.params.kernel,
-            &eos,
-            self.params.wall_p_floor,
-            self.params.body_force.unwrap_or(DVec2::ZERO),
-            &wall_accel,
-            due_walls.as_deref(),
-        );
+        for b in self.boundaries.each() {
+            b.extrapolate(&mut self.parts, &self.params, &self.cache, at, due_walls.as_deref());
+        }
         sw.lap(&mut t.boundary);
         let rp = self.rate_params();
         rates::evaluate_ending(&mut self.parts, &self.cache.nbrs, &self.params.domain, &rp, sub);
@@ -324,7 +297,7 @@ impl Simulation {
                 .params
                 .bodies
                 .iter()
-                .map(|b| (b.group, self.rigid.get(b.group as usize).map_or(DVec2::ZERO, |r| r.center)))
+                .map(|b| (b.group, self.boundaries.walls.rigid.get(b.group as usize).map_or(DVec2::ZERO, |r| r.center)))
                 .collect();
             self.loads = forces::group_loads(&self.parts, &self.cache.nbrs, &self.params.domain, &rp, &groups);
         }
@@ -357,51 +330,6 @@ impl Simulation {
     /// entries, for the `evaluations` and `interactions` counters.
     fn list_work(&self, visits: impl Fn(usize) -> bool) -> (u64, u64) {
         self.cache.list_work(self.parts.len(), visits)
-    }
-
-    /// Moves every group with a prescribed motion from `t` to `t + dt`: positions by the exact
-    /// displacement and rotation, velocities at `t + dt`. Returns each group's displacement.
-    fn move_rigid(&mut self, t: f64, dt: f64) -> Vec<DVec2> {
-        use rayon::prelude::*;
-        if self.params.motions.iter().all(Option::is_none) {
-            return Vec::new();
-        }
-        let domain = self.params.domain;
-        let steps: Vec<Option<(DVec2, DVec2, f64)>> = self
-            .params
-            .motions
-            .iter()
-            .zip(&self.rigid)
-            .map(|(m, r)| m.as_ref().map(|m| (r.center, m.displacement(t, dt), m.omega * dt)))
-            .collect();
-        let motions = &self.params.motions;
-        let Particles { x, v, kind, group, .. } = &mut self.parts;
-        x.par_iter_mut().zip(v.par_iter_mut()).enumerate().with_min_len(1024).for_each(|(i, (xi, vi))| {
-            if kind[i] != Kind::Wall {
-                return;
-            }
-            let g = group[i] as usize;
-            let (Some(Some((c, d, dth))), Some(Some(m))) = (steps.get(g), motions.get(g)) else { return };
-            if m.omega == 0.0 {
-                *xi = domain.wrap(*xi + *d);
-                *vi = m.law.velocity(t + dt);
-            } else {
-                let r = DVec2::from_angle(*dth).rotate(domain.delta(*xi, *c));
-                *xi = domain.wrap(*c + *d + r);
-                *vi = m.velocity_at(t + dt, r);
-            }
-        });
-        let mut out = vec![DVec2::ZERO; steps.len()];
-        for (k, s) in steps.iter().enumerate() {
-            if let Some((c, d, dth)) = s {
-                let r = &mut self.rigid[k];
-                r.center = domain.wrap(*c + *d);
-                r.angle += dth;
-                r.travel += *d;
-                out[k] = *d;
-            }
-        }
-        out
     }
 
     /// [`NeighbourCache::take_resort`] at this step.
@@ -459,8 +387,8 @@ impl Simulation {
     }
 
     /// The step as its list of stages: the time step and its collapse check, the bins of the
-    /// cycle, the substeps (drift, rigid motion, open boundaries; neighbours; boundary and
-    /// rates; final kick), the stability check, then the zones that follow their groups and the
+    /// cycle, the substeps (drift; the boundaries' advance; neighbours; the boundaries'
+    /// extrapolation and the rates; final kick), the stability check, then the zones that follow their groups and the
     /// refinement pass.
     fn step_inner(&mut self) -> Result<(), SimError> {
         let mut t = StageTimes::default();
@@ -537,22 +465,14 @@ impl Simulation {
 
     /// The `2^top` substeps of `dt` of a cycle; returns each wall group's displacement over it.
     fn substeps(&mut self, dt: f64, top: u8, t: &mut StageTimes) -> Vec<DVec2> {
-        let mut moved: Vec<DVec2> = Vec::new();
         let correct = self.params.shift.is_some_and(|s| s.correction == shifting::ShiftCorrection::Velocity);
         for s in 0..(1u32 << top) {
             let sub = integrate::Substep { dt0: dt, s };
             let mut sw = Stopwatch::start();
             integrate::kick_drift_predict(&mut self.parts, sub, &self.params.domain, correct);
-            let d = self.move_rigid(self.time, dt);
-            moved.resize(d.len(), DVec2::ZERO);
-            moved.iter_mut().zip(&d).for_each(|(m, d)| *m += *d);
-            open::exchange(
-                &mut self.parts,
-                &self.params.open,
-                &self.params.domain,
-                self.time + dt,
-                &mut self.open_state,
-            );
+            for b in self.boundaries.each() {
+                b.advance(&mut self.parts, &self.params, self.time, dt);
+            }
             sw.lap(&mut t.integrate);
 
             let resort = self.take_resort();
@@ -565,6 +485,6 @@ impl Simulation {
             self.time += dt;
             self.steps += 1;
         }
-        moved
+        self.boundaries.walls.take_moved()
     }
 }

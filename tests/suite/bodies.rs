@@ -76,7 +76,7 @@ fn loads_balance_the_fluid_momentum_to_round_off() {
     for _ in 0..40 {
         sim.step().expect("stable");
     }
-    let body = sim.rigid[1].center;
+    let body = sim.rigid()[1].center;
     let loads = sim.loads_of(&[(0, DVec2::ZERO), (1, body)]);
     let (ma, weight, scale) = fluid_momentum_rate(&sim);
     let residual = ma - weight + loads[0].force + loads[1].force;
@@ -140,8 +140,8 @@ fn a_body_follows_its_motion_law() {
     let now = of_body(&sim);
     let mean = now.iter().map(|q| q.1).sum::<DVec2>() / now.len() as f64;
     assert!((mean - mean0 - want).length() < 1e-9, "moved {:?}, expected {want:?}", mean - mean0);
-    assert!((sim.rigid[1].center - DVec2::new(0.5, 0.35) - want).length() < 1e-12);
-    assert!((sim.rigid[1].angle - (-2.0 * t)).abs() < 1e-12);
+    assert!((sim.rigid()[1].center - DVec2::new(0.5, 0.35) - want).length() < 1e-12);
+    assert!((sim.rigid()[1].angle - (-2.0 * t)).abs() < 1e-12);
     for k in [0, now.len() / 3, now.len() - 1] {
         let (r0, r1) = (start[k].1 - mean0, now[k].1 - mean);
         assert!((r0.length() - r1.length()).abs() < 1e-9, "rigid");
@@ -417,7 +417,7 @@ fn a_fixed_body_is_drawn_and_measured_about_its_centre() {
     let src = case("schafer_turek_2d1.toml", &[]);
     let sim = src.scene.build(1);
     let g = sim.params.bodies[0].group as usize;
-    assert_eq!(sim.rigid[g].center, DVec2::new(0.2, 0.2));
+    assert_eq!(sim.rigid()[g].center, DVec2::new(0.2, 0.2));
     let now = vrsph::scene::bodies::bodies_now(&src.scene.bodies, &sim);
     let n = now[0].outline.len() as f64;
     let c = now[0].outline.iter().fold(DVec2::ZERO, |a, p| a + *p) / n;

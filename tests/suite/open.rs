@@ -33,7 +33,7 @@ fn open_channel_reproduces_the_parabola_and_closes_its_budget() {
     while sim.time < 6.0 {
         sim.step().unwrap_or_else(|e| panic!("{e}"));
         if flux_half.is_none() && sim.time >= 3.0 {
-            flux_half = Some((sim.open_state.mass_in, sim.open_state.mass_out));
+            flux_half = Some((sim.open_state().mass_in, sim.open_state().mass_out));
         }
         if sim.time >= next {
             for (s, v) in sum.iter_mut().zip(sim.sample(&pts)) {
@@ -55,7 +55,7 @@ fn open_channel_reproduces_the_parabola_and_closes_its_budget() {
         let l2 = (num / den).sqrt();
         assert!(l2 < 0.02, "profile at x = {x}: L2 {l2:.4} (bound 2%)");
     }
-    let st = &sim.open_state;
+    let st = &sim.open_state();
     let m1 = sim.diagnostics().mass;
     let budget = (m1 - m0 - st.mass_in + st.mass_out) / m0;
     assert!(budget.abs() < 1e-12, "mass budget off by {budget:e}");
@@ -86,12 +86,12 @@ fn open_boundaries_are_deterministic() {
         sim
     };
     let (a, b) = (run(1), run(2));
-    assert!(a.open_state.entered > 0 && a.open_state.left > 0, "nothing crossed: {:?}", a.open_state);
+    assert!(a.open_state().entered > 0 && a.open_state().left > 0, "nothing crossed: {:?}", a.open_state());
     assert_eq!(a.parts.len(), b.parts.len());
     assert_eq!(a.parts.x, b.parts.x);
     assert_eq!(a.parts.v, b.parts.v);
     assert_eq!(a.parts.rho, b.parts.rho);
-    assert_eq!(a.open_state, b.open_state);
+    assert_eq!(a.open_state(), b.open_state());
 }
 
 /// A still channel with the inlet at zero speed stays still and exchanges nothing: the buffers
@@ -104,7 +104,7 @@ fn a_closed_inlet_leaves_the_channel_at_rest() {
         sim.step().unwrap_or_else(|e| panic!("{e}"));
     }
     let d = sim.diagnostics();
-    assert_eq!(sim.open_state.entered, 0);
+    assert_eq!(sim.open_state().entered, 0);
     assert!(d.v_max < 1e-6, "v_max {} m/s", d.v_max);
 }
 
@@ -142,7 +142,7 @@ fn a_coarse_schafer_turek_2d1_gives_the_drag_within_ten_percent() {
     let x_end = axis[end - 1].x + 0.005 * (-u[end - 1]) / (u[end] - u[end - 1]);
     let l_a = x_end - 0.25;
     assert!((l_a / 0.0847 - 1.0).abs() < 0.25, "recirculation length {l_a:.4} m, benchmark 0.0842-0.0852");
-    let st = &sim.open_state;
+    let st = &sim.open_state();
     let budget = (sim.diagnostics().mass - m0 - st.mass_in + st.mass_out) / m0;
     assert!(budget.abs() < 1e-12, "mass budget off by {budget:e}");
 }
@@ -239,7 +239,7 @@ fn through_zone(refinement: &str) -> ThroughZone {
     }
     let t = sim.total_refine;
     assert!(t.splits > 100 && t.merges > 100, "splits {}, merges {}", t.splits, t.merges);
-    let st = &sim.open_state;
+    let st = &sim.open_state();
     let budget = (sim.diagnostics().mass - m0 - st.mass_in + st.mass_out) / m0;
     assert!(budget.abs() < 1e-12, "mass budget off by {budget:e}");
     let r = ThroughZone {
