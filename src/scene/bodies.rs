@@ -2,7 +2,7 @@
 //! parameters. A body is wall group `walls.len() + k` of the particle store.
 
 use super::geometry;
-use super::types::{Scene, is_zero};
+use super::types::{Scene, Shape, is_zero};
 use super::{SceneError, SceneSource};
 use crate::sim::forces::BodyParams;
 use crate::sim::motion::{RigidMotion, VelocityLaw};
@@ -17,31 +17,6 @@ pub const MIN_BODY_SPACINGS: f64 = 3.0;
 /// The most vertices a polygon body may have: far finer than any lattice resolves, and few
 /// enough that checking the outline for self-intersection stays instant.
 pub const MAX_POLYGON_POINTS: usize = 100_000;
-
-/// A body's geometry: `shape` and that shape's own keys.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
-pub enum BodyGeom {
-    /// A disk of `radius` about `center`.
-    Circle {
-        /// Centre (m).
-        center: [f64; 2],
-        /// Radius (m).
-        radius: f64,
-    },
-    /// The rectangle `[min, max]`.
-    Box {
-        /// Lower corner (m).
-        min: [f64; 2],
-        /// Upper corner (m).
-        max: [f64; 2],
-    },
-    /// The simple polygon through `points` (either orientation; closed automatically).
-    Polygon {
-        /// Vertices (m).
-        points: Vec<[f64; 2]>,
-    },
-}
 
 /// How a body's translation velocity evolves.
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
@@ -89,7 +64,7 @@ pub struct BodyCfg {
     pub name: String,
     /// The shape and its keys.
     #[serde(flatten)]
-    pub geom: BodyGeom,
+    pub geom: Shape,
     /// Particle layers inside the surface (default: enough for the kernel support,
     /// `ceil(2 h/dx)`; a thinner body is filled).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -264,19 +239,26 @@ impl SceneSource {
         let err = |field: &str, msg: String| Err(self.error_at(&format!("{key}.{field}"), msg));
         // Each shape's key for the messages, and its narrowest width (m).
         let (field, width) = match &b.geom {
-            BodyGeom::Circle { radius: r, .. } => {
+            Shape::Circle { radius: r, .. } => {
                 if *r <= 0.0 {
                     return err("radius", format!("`{key}.radius` = {r}: expected a positive radius in m"));
                 }
                 ("radius", 2.0 * r)
             }
-            BodyGeom::Box { min: a, max: c } => {
+            Shape::Box { min: a, max: c } => {
                 if !(c[0] > a[0] && c[1] > a[1]) {
                     return err("max", format!("`{key}.max` must exceed `{key}.min` on both axes"));
                 }
                 ("max", (c[0] - a[0]).min(c[1] - a[1]))
             }
-            BodyGeom::Polygon { points: pts } => {
+            other @ (Shape::Container { .. } | Shape::Polyline { .. }) => {
+                let msg = other.refused_for("a body", Shape::BODY).unwrap_or_default();
+                return err(
+                    "shape",
+                    format!("`{key}.shape` = {msg} (a body is a closed outline whose loads are measured)"),
+                );
+            }
+            Shape::Polygon { points: pts } => {
                 let area: f64 =
                     (0..pts.len()).map(|i| DVec2::from(pts[i]).perp_dot(DVec2::from(pts[(i + 1) % pts.len()]))).sum();
                 if pts.len() < 3 || area == 0.0 {
@@ -443,18 +425,18 @@ impl SceneSource {
 }
 
 impl BodyCfg {
-    /// The body's outline (m) at t = 0: 48 points round a circle, the 4 corners of a box, a
-    /// polygon's vertices.
+    /// The body's outline (m) at t = 0: 48 points round a circle, the 4 corners of a box (or a
+    /// container's rectangle), a polygon's (or polyline's) vertices.
     pub fn outline(&self) -> Vec<DVec2> {
         match &self.geom {
-            BodyGeom::Circle { center, radius } => {
+            Shape::Circle { center, radius } => {
                 let c = DVec2::from(*center);
                 (0..48).map(|k| c + *radius * DVec2::from_angle(k as f64 * std::f64::consts::TAU / 48.0)).collect()
             }
-            BodyGeom::Box { min: a, max: b } => {
+            Shape::Box { min: a, max: b } | Shape::Container { min: a, max: b, .. } => {
                 vec![DVec2::new(a[0], a[1]), DVec2::new(b[0], a[1]), DVec2::new(b[0], b[1]), DVec2::new(a[0], b[1])]
             }
-            BodyGeom::Polygon { points } => points.iter().map(|p| DVec2::from(*p)).collect(),
+            Shape::Polygon { .. } | Shape::Polyline { .. } => self.geom.points(),
         }
     }
 

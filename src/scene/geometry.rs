@@ -4,7 +4,7 @@
 //! outward, so the first wall layer is `dx/2` outside the fluid edge and the wall surface lies
 //! exactly on the container's rectangle (Adami et al. 2012 placement).
 
-use super::types::{BodyCfg, BodyGeom, Side, WallCfg, WallGeom};
+use super::types::{BodyCfg, Shape, Side, WallCfg};
 use glam::DVec2;
 
 /// Wall particle positions of one wall, `layers` deep.
@@ -12,10 +12,10 @@ pub fn wall_points(w: &WallCfg, dx: f64, layers: u32) -> Vec<DVec2> {
     let layers = layers as i64;
     let mut out = Vec::new();
     match &w.geom {
-        WallGeom::Container { min, max, .. } => {
+        Shape::Container { min, max, .. } => {
             container_points(w, DVec2::from(*min), DVec2::from(*max), dx, layers, &mut out)
         }
-        WallGeom::Box { min, max } => {
+        Shape::Box { min, max } => {
             let (lo, hi) = (DVec2::from(*min), DVec2::from(*max));
             let nx = ((hi.x - lo.x) / dx).round().max(1.0) as i64;
             let ny = ((hi.y - lo.y) / dx).round().max(1.0) as i64;
@@ -29,7 +29,7 @@ pub fn wall_points(w: &WallCfg, dx: f64, layers: u32) -> Vec<DVec2> {
                 }
             }
         }
-        WallGeom::Circle { center, radius } => {
+        Shape::Circle { center, radius } => {
             let (c, radius) = (DVec2::from(*center), *radius);
             for k in 0..layers {
                 let rk = radius - (k as f64 + 0.5) * dx;
@@ -44,7 +44,11 @@ pub fn wall_points(w: &WallCfg, dx: f64, layers: u32) -> Vec<DVec2> {
                 }
             }
         }
-        WallGeom::Polyline { points } => {
+        Shape::Polygon { .. } => {
+            let (lo, _) = w.geom.bounds();
+            polygon_points(&w.geom.points(), dx, layers as u32, lo, &mut out)
+        }
+        Shape::Polyline { points } => {
             for seg in points.windows(2) {
                 let (a, b) = (DVec2::from(seg[0]), DVec2::from(seg[1]));
                 let len = (b - a).length();
@@ -95,12 +99,13 @@ fn container_points(w: &WallCfg, lo: DVec2, hi: DVec2, dx: f64, layers: i64, out
     }
 }
 
-/// True when `x` lies inside a solid wall (box or circle), where no fluid is placed.
+/// True when `x` lies inside a solid wall (box, circle or polygon), where no fluid is placed.
 pub fn inside_solid(w: &WallCfg, x: DVec2) -> bool {
     match &w.geom {
-        WallGeom::Box { min, max } => x.x > min[0] && x.x < max[0] && x.y > min[1] && x.y < max[1],
-        WallGeom::Circle { center, radius } => (x - DVec2::from(*center)).length() < *radius,
-        WallGeom::Container { .. } | WallGeom::Polyline { .. } => false,
+        Shape::Box { min, max } => x.x > min[0] && x.x < max[0] && x.y > min[1] && x.y < max[1],
+        Shape::Circle { center, radius } => (x - DVec2::from(*center)).length() < *radius,
+        Shape::Polygon { .. } => in_polygon(&w.geom.points(), x),
+        Shape::Container { .. } | Shape::Polyline { .. } => false,
     }
 }
 
@@ -133,13 +138,12 @@ pub fn jitter_offset(block: usize, k: usize) -> DVec2 {
     DVec2::new(next(), next())
 }
 
-/// The wall form of a circle or box body (same particles as a solid `[[wall]]`); `None` for a
-/// polygon.
+/// The wall form of a body that is not a polygon (same particles as a `[[wall]]` of its shape);
+/// `None` for a polygon, whose sites lie on the lattice `origin` gives.
 fn body_as_wall(b: &BodyCfg) -> Option<WallCfg> {
-    let geom = match b.geom {
-        BodyGeom::Circle { center, radius } => WallGeom::Circle { center, radius },
-        BodyGeom::Box { min, max } => WallGeom::Box { min, max },
-        BodyGeom::Polygon { .. } => return None,
+    let geom = match &b.geom {
+        Shape::Polygon { .. } => return None,
+        other => other.clone(),
     };
     Some(WallCfg { name: None, geom, layers: b.layers, velocity: [0.0; 2], side_velocity: None, moves: false })
 }
@@ -152,38 +156,44 @@ pub fn body_points(b: &BodyCfg, dx: f64, layers: u32, origin: DVec2) -> Vec<DVec
     if let Some(w) = body_as_wall(b) {
         return wall_points(&w, dx, layers);
     }
-    let pts = polygon(b);
-    let (lo, hi) = bounds(&pts);
+    let mut out = Vec::new();
+    polygon_points(&b.geom.points(), dx, layers, origin, &mut out);
+    out
+}
+
+/// The sites of the lattice `origin + (i + 1/2) dx` inside the polygon `pts` and within
+/// `layers dx` of its edges.
+fn polygon_points(pts: &[DVec2], dx: f64, layers: u32, origin: DVec2, out: &mut Vec<DVec2>) {
+    let (lo, hi) = bounds(pts);
     let (i0, i1) = (((lo.x - origin.x) / dx).floor() as i64, ((hi.x - origin.x) / dx).ceil() as i64);
     let (j0, j1) = (((lo.y - origin.y) / dx).floor() as i64, ((hi.y - origin.y) / dx).ceil() as i64);
     let depth = layers as f64 * dx;
-    let mut out = Vec::new();
     for j in j0..j1 {
         for i in i0..i1 {
             let x = origin + DVec2::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
-            if in_polygon(&pts, x) && edge_distance(&pts, x) < depth {
+            if in_polygon(pts, x) && edge_distance(pts, x) < depth {
                 out.push(x);
             }
         }
     }
-    out
 }
 
 /// True when `x` lies inside the body, where no fluid is placed.
 pub fn inside_body(b: &BodyCfg, x: DVec2) -> bool {
     match body_as_wall(b) {
         Some(w) => inside_solid(&w, x),
-        None => in_polygon(&polygon(b), x),
+        None => in_polygon(&b.geom.points(), x),
     }
 }
 
-/// A body's reference point (m): the centre of a circle or box, the area centroid of a polygon.
+/// A body's reference point (m): the centre of a circle or box (or container), the area
+/// centroid of a polygon (or of the polygon a polyline's vertices close).
 pub fn body_center(b: &BodyCfg) -> DVec2 {
     match &b.geom {
-        BodyGeom::Circle { center, .. } => DVec2::from(*center),
-        BodyGeom::Box { min, max } => 0.5 * (DVec2::from(*min) + DVec2::from(*max)),
-        BodyGeom::Polygon { .. } => {
-            let pts = polygon(b);
+        Shape::Circle { center, .. } => DVec2::from(*center),
+        Shape::Box { min, max } | Shape::Container { min, max, .. } => 0.5 * (DVec2::from(*min) + DVec2::from(*max)),
+        Shape::Polygon { .. } | Shape::Polyline { .. } => {
+            let pts = b.geom.points();
             let (mut a, mut c) = (0.0, DVec2::ZERO);
             for k in 0..pts.len() {
                 let (p, q) = (pts[k], pts[(k + 1) % pts.len()]);
@@ -198,31 +208,19 @@ pub fn body_center(b: &BodyCfg) -> DVec2 {
 
 /// A body's bounding box (m).
 pub fn body_bounds(b: &BodyCfg) -> (DVec2, DVec2) {
-    match &b.geom {
-        BodyGeom::Circle { center, radius } => (DVec2::from(*center) - *radius, DVec2::from(*center) + *radius),
-        BodyGeom::Box { min, max } => (DVec2::from(*min), DVec2::from(*max)),
-        BodyGeom::Polygon { .. } => bounds(&polygon(b)),
-    }
-}
-
-/// A polygon body's vertices (empty for the other shapes).
-fn polygon(b: &BodyCfg) -> Vec<DVec2> {
-    match &b.geom {
-        BodyGeom::Polygon { points } => points.iter().map(|p| DVec2::from(*p)).collect(),
-        _ => Vec::new(),
-    }
+    b.geom.bounds()
 }
 
 /// The body's extent (m) along the unit vector `n`.
 pub fn body_extent(b: &BodyCfg, n: DVec2) -> f64 {
     match &b.geom {
-        BodyGeom::Circle { radius, .. } => 2.0 * radius,
-        BodyGeom::Box { min, max } => {
+        Shape::Circle { radius, .. } => 2.0 * radius,
+        Shape::Box { min, max } | Shape::Container { min, max, .. } => {
             let d = DVec2::from(*max) - DVec2::from(*min);
             (n.x * d.x).abs() + (n.y * d.y).abs()
         }
-        BodyGeom::Polygon { .. } => {
-            let s = polygon(b).into_iter().map(|p| p.dot(n));
+        Shape::Polygon { .. } | Shape::Polyline { .. } => {
+            let s = b.geom.points().into_iter().map(|p| p.dot(n));
             let (lo, hi) = s.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
             (hi - lo).max(0.0)
         }
@@ -272,7 +270,7 @@ fn edge_distance(pts: &[DVec2], x: DVec2) -> f64 {
 pub fn in_wall_band(w: &WallCfg, x: DVec2, dx: f64, layers: u32) -> bool {
     let depth = layers as f64 * dx;
     match &w.geom {
-        WallGeom::Container { min, max, .. } => {
+        Shape::Container { min, max, .. } => {
             let sides = w.sides_or_all();
             let has = |s: Side| sides.contains(&s);
             let inside_x = x.x > min[0] && x.x < max[0];
@@ -288,8 +286,8 @@ pub fn in_wall_band(w: &WallCfg, x: DVec2, dx: f64, layers: u32) -> bool {
                 || (has(Side::Top) && x.y >= max[1] && x.y < max[1] + depth);
             ok_x && ok_y
         }
-        WallGeom::Box { .. } | WallGeom::Circle { .. } => inside_solid(w, x),
-        WallGeom::Polyline { points } => points.windows(2).any(|s| {
+        Shape::Box { .. } | Shape::Circle { .. } | Shape::Polygon { .. } => inside_solid(w, x),
+        Shape::Polyline { points } => points.windows(2).any(|s| {
             let (a, b) = (DVec2::from(s[0]), DVec2::from(s[1]));
             let len = (b - a).length();
             if len == 0.0 {

@@ -22,6 +22,7 @@ pub mod open;
 mod param_decl;
 pub mod params;
 pub mod probe;
+pub mod shape;
 mod source;
 pub mod types;
 pub mod wall;

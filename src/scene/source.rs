@@ -122,6 +122,27 @@ pub(super) fn key_at(text: &str, offset: usize) -> Option<String> {
     walk(doc.get_ref(), offset, String::new())
 }
 
+/// A shape error in a wall's, body's or zone's table (their shape is flattened into the table,
+/// so serde reports it at the table, and an unknown shape with every shape of the scene):
+/// the `shape` key and the message naming the element's own shapes.
+fn shape_error(key: &str, message: &str) -> Option<(String, String)> {
+    let table = key.strip_suffix(".shape").unwrap_or(key);
+    if table.contains('.') {
+        return None; // a key inside the table (`body[0].motion.law`), not its shape
+    }
+    let (element, allowed) = super::Shape::taken_by(table)?;
+    let shape_key = format!("{table}.shape");
+    let message = if let Some(rest) = message.strip_prefix("unknown variant `") {
+        let name = rest.split_once('`')?.0;
+        format!("`{shape_key}` = {}", super::shape::not_a_shape_for(name, element, allowed))
+    } else if message.contains("is not a shape for") {
+        format!("`{shape_key}` = {message}")
+    } else {
+        return None;
+    };
+    Some((shape_key, message))
+}
+
 /// The key written at byte `offset` (`dx` in `dx = 0.02`, `fluid` in `[fluid]`), for errors in
 /// text that does not parse as TOML (a duplicate key).
 pub(super) fn bare_key_at(text: &str, offset: usize) -> Option<String> {
@@ -169,20 +190,26 @@ impl SceneSource {
     /// Parses scene text; `file` labels messages.
     pub fn parse(text: &str, file: &str) -> Result<Self, SceneError> {
         let scene: Scene = toml::from_str(text).map_err(|e| {
-            let key = e.span().and_then(|s| key_at(text, s.start).or_else(|| bare_key_at(text, s.start)));
+            let mut key = e.span().and_then(|s| key_at(text, s.start).or_else(|| bare_key_at(text, s.start)));
             let mut message = e.message().trim().to_string();
-            // A wall's or body's geometry lists only its shape's keys: add the table's own.
+            // A wall's, body's or zone's shape lists only its own keys: add the table's.
             let own = match key.as_deref() {
                 Some(k) if k.starts_with("wall[") => Some(WallCfg::OWN_KEYS),
                 Some(k) if k.starts_with("body[") => Some(BodyCfg::OWN_KEYS),
+                Some(k) if k.starts_with("zone[") => Some(ZoneCfg::OWN_KEYS),
                 _ => None,
             };
             if let Some(own) = own.filter(|_| message.starts_with("unknown field")) {
                 message = format!("{message} (for this shape), or {}", own.join(", "));
             }
+            let mut position = e.span().map(|s| line_col(text, s.start));
+            if let Some((k, m)) = key.as_deref().and_then(|k| shape_error(k, &message)) {
+                position = locate(text, &k).map(|s| line_col(text, s.start)).or(position);
+                (key, message) = (Some(k), m);
+            }
             SceneError {
                 file: file.to_string(),
-                position: e.span().map(|s| line_col(text, s.start)),
+                position,
                 // Name the key when serde's message does not ("invalid type: ...").
                 message: match &key {
                     Some(k) if !message.contains(k.rsplit('.').next().unwrap_or(k)) => format!("`{k}`: {message}"),

@@ -4,10 +4,11 @@ use crate::sim::kernel::KernelKind;
 use serde::{Deserialize, Serialize};
 
 // Each element's table lives beside its checks; they are all reachable from here.
-pub use super::bodies::{BodyCfg, BodyGeom, MotionCfg, MotionLaw};
+pub use super::bodies::{BodyCfg, MotionCfg, MotionLaw};
 pub use super::open::{InletCfg, OutletCfg};
 pub use super::probe::{FrontCfg, ProbeCfg, ProbeField, ProbeReference};
-pub use super::wall::{Side, SideVelocity, WallCfg, WallGeom, layers_covering_support};
+pub use super::shape::{Shape, Side};
+pub use super::wall::{SideVelocity, WallCfg, layers_covering_support};
 pub use super::zone::{RefinementCfg, ZoneCfg};
 
 /// A complete scene: everything a run needs.

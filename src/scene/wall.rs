@@ -6,68 +6,6 @@ use super::*;
 
 use serde::{Deserialize, Serialize};
 
-/// A wall's geometry: `shape` and that shape's own keys (the other shapes' keys are refused
-/// as unknown).
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
-pub enum WallGeom {
-    /// Layers outside the sides of the rectangle `[min, max]` (a tank or channel).
-    Container {
-        /// Lower corner (m).
-        min: [f64; 2],
-        /// Upper corner (m).
-        max: [f64; 2],
-        /// The sides that get a wall (default: all four).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        sides: Option<Vec<Side>>,
-    },
-    /// A solid rectangle `[min, max]` (an obstacle).
-    Box {
-        /// Lower corner (m).
-        min: [f64; 2],
-        /// Upper corner (m).
-        max: [f64; 2],
-    },
-    /// A solid disk of `radius` about `center`.
-    Circle {
-        /// Centre (m).
-        center: [f64; 2],
-        /// Radius (m).
-        radius: f64,
-    },
-    /// Layers along the polyline `points`, on the right of the direction of travel.
-    Polyline {
-        /// Vertices (m).
-        points: Vec<[f64; 2]>,
-    },
-}
-
-impl WallGeom {
-    /// The shape's name as the scene file writes it.
-    pub fn name(&self) -> &'static str {
-        match self {
-            WallGeom::Container { .. } => "container",
-            WallGeom::Box { .. } => "box",
-            WallGeom::Circle { .. } => "circle",
-            WallGeom::Polyline { .. } => "polyline",
-        }
-    }
-}
-
-/// The sides of a container.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum Side {
-    /// y = min.y
-    Bottom,
-    /// y = max.y
-    Top,
-    /// x = min.x
-    Left,
-    /// x = max.x
-    Right,
-}
-
 /// Per-side velocities of a container (m/s); an absent side takes the wall's `velocity`.
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -108,7 +46,7 @@ pub struct WallCfg {
     pub name: Option<String>,
     /// The shape and its keys.
     #[serde(flatten)]
-    pub geom: WallGeom,
+    pub geom: Shape,
     /// Number of particle layers (the wall's thickness in units of dx). Default: enough to
     /// cover the kernel support, `ceil(2 h/dx)` (3 at h/dx 1.3), so it follows `h_over_dx`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -135,7 +73,7 @@ impl WallCfg {
     /// A container's sides that get a wall: `sides`, or all four.
     pub fn sides_or_all(&self) -> Vec<Side> {
         match &self.geom {
-            WallGeom::Container { sides: Some(s), .. } => s.clone(),
+            Shape::Container { sides: Some(s), .. } => s.clone(),
             _ => vec![Side::Bottom, Side::Top, Side::Left, Side::Right],
         }
     }
@@ -144,7 +82,7 @@ impl WallCfg {
     /// container side that has one (points beyond the top or bottom edge belong to that side,
     /// corners included), else `velocity`.
     pub fn velocity_at(&self, x: [f64; 2]) -> [f64; 2] {
-        let (Some(sv), WallGeom::Container { min, max, .. }) = (self.side_velocity, &self.geom) else {
+        let (Some(sv), Shape::Container { min, max, .. }) = (self.side_velocity, &self.geom) else {
             return self.velocity;
         };
         let side = if x[1] > max[1] {
@@ -174,13 +112,12 @@ pub fn layers_covering_support(h_over_dx: f64) -> u32 {
 pub(super) fn wall_bounds(w: &WallCfg, dx: f64, layers: u32) -> (DVec2, DVec2) {
     let grow = layers as f64 * dx;
     match &w.geom {
-        WallGeom::Container { min, max, .. } | WallGeom::Box { min, max } => {
+        Shape::Container { min, max, .. } | Shape::Box { min, max } => {
             (DVec2::from(*min) - grow, DVec2::from(*max) + grow)
         }
-        WallGeom::Circle { center, radius } => (DVec2::from(*center) - *radius, DVec2::from(*center) + *radius),
-        WallGeom::Polyline { points } => {
-            let lo = points.iter().fold(DVec2::INFINITY, |a, p| a.min(DVec2::from(*p)));
-            let hi = points.iter().fold(DVec2::NEG_INFINITY, |a, p| a.max(DVec2::from(*p)));
+        Shape::Circle { .. } | Shape::Polygon { .. } => w.geom.bounds(),
+        Shape::Polyline { .. } => {
+            let (lo, hi) = w.geom.bounds();
             (lo - grow, hi + grow)
         }
     }
@@ -192,13 +129,13 @@ impl SceneSource {
         let key = format!("wall[{k}]");
         self.check_wall_name(&key, k, w)?;
         match &w.geom {
-            WallGeom::Container { min: a, max: b, .. } | WallGeom::Box { min: a, max: b } => {
+            Shape::Container { min: a, max: b, .. } | Shape::Box { min: a, max: b } => {
                 if !(b[0] > a[0] && b[1] > a[1]) {
                     return Err(self
                         .error_at(&format!("{key}.max"), format!("`{key}.max` must exceed `{key}.min` on both axes")));
                 }
             }
-            WallGeom::Circle { radius, .. } => {
+            Shape::Circle { radius, .. } => {
                 let r = *radius;
                 if !(r > 0.0 && r.is_finite()) {
                     return Err(self.error_at(
@@ -207,7 +144,14 @@ impl SceneSource {
                     ));
                 }
             }
-            WallGeom::Polyline { points } => {
+            Shape::Polygon { .. } => {
+                let msg = w.geom.refused_for("a wall", Shape::WALL).unwrap_or_default();
+                return Err(self.error_at(
+                    &format!("{key}.shape"),
+                    format!("`{key}.shape` = {msg} (a solid polygon is a `[[body]]`, fixed when it has no motion)"),
+                ));
+            }
+            Shape::Polyline { points } => {
                 if points.len() < 2 {
                     return Err(
                         self.error_at(&format!("{key}.points"), format!("`{key}.points` needs at least 2 vertices"))
@@ -221,7 +165,7 @@ impl SceneSource {
         }
         if let Some(sv) = &w.side_velocity {
             let k2 = format!("{key}.side_velocity");
-            if !matches!(w.geom, WallGeom::Container { .. }) {
+            if !matches!(w.geom, Shape::Container { .. }) {
                 return Err(self.error_at(&k2, format!("`{k2}` is for containers; this wall is a {}", w.geom.name())));
             }
             if w.moves {
@@ -313,15 +257,15 @@ impl Scene {
         let dx = self.resolution.dx;
         let layers = w.layers_for(self.resolution.h_over_dx);
         match &w.geom {
-            WallGeom::Container { .. } | WallGeom::Box { .. } => {
+            Shape::Container { .. } | Shape::Box { .. } | Shape::Polygon { .. } => {
                 let (lo, hi) = wall_bounds(w, dx, layers);
                 lattice_sites(lo, hi, dx)
             }
-            WallGeom::Circle { radius, .. } => {
+            Shape::Circle { radius, .. } => {
                 let r = radius / dx + 1.0;
                 std::f64::consts::PI * r * r
             }
-            WallGeom::Polyline { points } => {
+            Shape::Polyline { points } => {
                 let len: f64 = points.windows(2).map(|s| DVec2::from(s[0]).distance(DVec2::from(s[1]))).sum();
                 (len / dx + 2.0 * layers as f64 + 1.0) * layers as f64
             }

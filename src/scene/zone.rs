@@ -102,13 +102,12 @@ impl Default for RefinementCfg {
     }
 }
 
-/// Zone shapes in scene files.
-/// `[[zone]]`: a refinement zone. Its shape is the solver's own [`ZoneShape`], written
-/// `shape = "box"` with `min` and `max`, or `shape = "circle"` with `center` and `radius`
-/// (the file form is an internally tagged enum, so a field of the other shape is refused as
-/// unknown).
+/// `[[zone]]`: a refinement zone. Its file form writes the scene's [`Shape`] (`shape = "box"`
+/// with `min` and `max`, or `shape = "circle"` with `center` and `radius`, the zone shapes,
+/// [`Shape::ZONE`]) beside the zone's own keys; parsed, the shape is the solver's own
+/// [`ZoneShape`].
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(from = "ZoneFile", into = "ZoneFile")]
+#[serde(try_from = "ZoneFile", into = "ZoneFile")]
 pub struct ZoneCfg {
     /// Shape and position (m).
     pub shape: ZoneShape,
@@ -125,60 +124,52 @@ pub struct ZoneCfg {
     pub body: Option<String>,
 }
 
-/// The file form of [`ZoneCfg`]: one variant per shape, tagged by `shape`.
+/// The file form of [`ZoneCfg`]. (Unknown keys are refused by the flattened shape, as for
+/// walls.)
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
-enum ZoneFile {
-    Box {
-        min: [f64; 2],
-        max: [f64; 2],
-        dx: f64,
-        #[serde(default = "default_true")]
-        enabled: bool,
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        attach: Option<usize>,
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        wall: Option<String>,
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        body: Option<String>,
-    },
-    Circle {
-        center: [f64; 2],
-        radius: f64,
-        dx: f64,
-        #[serde(default = "default_true")]
-        enabled: bool,
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        attach: Option<usize>,
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        wall: Option<String>,
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        body: Option<String>,
-    },
+struct ZoneFile {
+    #[serde(flatten)]
+    shape: Shape,
+    dx: f64,
+    #[serde(default = "default_true")]
+    enabled: bool,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    attach: Option<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    wall: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    body: Option<String>,
 }
 
-impl From<ZoneFile> for ZoneCfg {
-    fn from(f: ZoneFile) -> Self {
-        match f {
-            ZoneFile::Box { min, max, dx, enabled, attach, wall, body } => {
-                ZoneCfg { shape: ZoneShape::Box { min, max }, dx, enabled, attach, wall, body }
-            }
-            ZoneFile::Circle { center, radius, dx, enabled, attach, wall, body } => {
-                ZoneCfg { shape: ZoneShape::Circle { center, radius }, dx, enabled, attach, wall, body }
-            }
-        }
+impl ZoneCfg {
+    /// A zone table's own keys, beside its shape's (as [`super::WallCfg::OWN_KEYS`]).
+    pub const OWN_KEYS: &'static [&'static str] = &["dx", "enabled", "attach", "wall", "body"];
+}
+
+impl TryFrom<ZoneFile> for ZoneCfg {
+    type Error = String;
+
+    /// Narrows the scene's shape to the solver's zone shapes; another shape is refused with
+    /// the zone shapes named.
+    fn try_from(f: ZoneFile) -> Result<Self, String> {
+        let shape = match f.shape {
+            Shape::Box { min, max } => ZoneShape::Box { min, max },
+            Shape::Circle { center, radius } => ZoneShape::Circle { center, radius },
+            other => return Err(other.refused_for("a zone", Shape::ZONE).unwrap_or_default()),
+        };
+        let ZoneFile { dx, enabled, attach, wall, body, .. } = f;
+        Ok(ZoneCfg { shape, dx, enabled, attach, wall, body })
     }
 }
 
 impl From<ZoneCfg> for ZoneFile {
     fn from(z: ZoneCfg) -> Self {
         let ZoneCfg { shape, dx, enabled, attach, wall, body } = z;
-        match shape {
-            ZoneShape::Box { min, max } => ZoneFile::Box { min, max, dx, enabled, attach, wall, body },
-            ZoneShape::Circle { center, radius } => {
-                ZoneFile::Circle { center, radius, dx, enabled, attach, wall, body }
-            }
-        }
+        let shape = match shape {
+            ZoneShape::Box { min, max } => Shape::Box { min, max },
+            ZoneShape::Circle { center, radius } => Shape::Circle { center, radius },
+        };
+        ZoneFile { shape, dx, enabled, attach, wall, body }
     }
 }
 

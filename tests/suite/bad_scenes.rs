@@ -359,7 +359,7 @@ fn bad_lessons_are_refused_at_the_step() {
 fn the_unknown_key_message_names_every_own_key_of_walls_and_bodies() {
     // The message for an unknown key in a [[wall]] or [[body]] adds the table's own keys (serde
     // lists only the shape's): those lists are every key the table serialises besides its shape's.
-    use vrsph::scene::{BodyCfg, BodyGeom, MotionCfg, SideVelocity, WallCfg, WallGeom};
+    use vrsph::scene::{BodyCfg, MotionCfg, Shape, SideVelocity, WallCfg};
     let keys = |v: toml::Value, shape: &[&str]| -> Vec<String> {
         let mut k: Vec<String> =
             v.as_table().unwrap().keys().filter(|k| !shape.contains(&k.as_str())).cloned().collect();
@@ -373,7 +373,7 @@ fn the_unknown_key_message_names_every_own_key_of_walls_and_bodies() {
     };
     let wall = WallCfg {
         name: Some("lid".into()),
-        geom: WallGeom::Circle { center: [0.5, 0.5], radius: 0.1 },
+        geom: Shape::Circle { center: [0.5, 0.5], radius: 0.1 },
         layers: Some(3),
         velocity: [0.0, 0.0],
         side_velocity: Some(SideVelocity::default()),
@@ -383,7 +383,7 @@ fn the_unknown_key_message_names_every_own_key_of_walls_and_bodies() {
     assert_eq!(keys(toml::Value::try_from(&wall).unwrap(), &shape), sorted(WallCfg::OWN_KEYS));
     let body = BodyCfg {
         name: "b".into(),
-        geom: BodyGeom::Circle { center: [0.5, 0.5], radius: 0.1 },
+        geom: Shape::Circle { center: [0.5, 0.5], radius: 0.1 },
         layers: Some(3),
         motion: MotionCfg::default(),
         u_ref: Some(1.0),
@@ -485,4 +485,41 @@ fn bad_inlets_and_outlets_are_refused_where_they_are_written() {
         &["inlet[0]", "periodic"],
     );
     expect_open(("pressure = 0.0", "absorbing = true"), &["outlet[0].absorbing", "needs `pressure`"]);
+}
+
+#[test]
+fn a_shape_an_element_does_not_take_is_refused_at_its_shape_key() {
+    // Walls, bodies and zones write one `Shape`; each takes its own (`Shape::WALL`, `BODY`,
+    // `ZONE`). GOOD ends on line 18, so the element's table starts on line 19 and its `shape`
+    // key is on line 20, at column 9 (`shape = "`).
+    let cases: [(&str, &[&str]); 5] = [
+        (
+            "[[zone]]\nshape = \"polygon\"\npoints = [[0.2, 0.2], [0.8, 0.2], [0.5, 0.8]]\ndx = 0.025\n",
+            &["bad.toml:20:9", "`zone[0].shape` = \"polygon\" is not a shape for a zone", "\"box\", \"circle\""],
+        ),
+        (
+            "[[zone]]\nshape = \"triangle\"\nmin = [0.2, 0.2]\nmax = [0.4, 0.4]\ndx = 0.025\n",
+            &["bad.toml:20:9", "\"triangle\" is not a shape for a zone", "\"box\", \"circle\""],
+        ),
+        (
+            "[[wall]]\nshape = \"polygon\"\npoints = [[0.2, 0.2], [0.8, 0.2], [0.5, 0.8]]\n",
+            &["bad.toml:20:9", "not a shape for a wall", "\"polyline\"", "`[[body]]`"],
+        ),
+        (
+            "[[body]]\nshape = \"polyline\"\nname = \"b\"\npoints = [[0.2, 0.2], [0.8, 0.2]]\n",
+            &["bad.toml:20:9", "\"polyline\" is not a shape for a body", "\"polygon\""],
+        ),
+        ("[[body]]\nshape = \"disk\"\nname = \"b\"\n", &["bad.toml:20:9", "\"disk\" is not a shape for a body"]),
+    ];
+    for (table, want) in cases {
+        let err = check(&format!("{GOOD}{table}")).expect_err(table);
+        for w in want {
+            assert!(err.contains(w), "error for `{table}` was `{err}`, expected it to contain `{w}`");
+        }
+    }
+    // A zone's own keys are named beside its shape's when a key is unknown.
+    let err =
+        check(&format!("{GOOD}[[zone]]\nshape = \"box\"\nmin = [0.2, 0.2]\nmax = [0.4, 0.4]\ndx = 0.025\ndxx = 1\n"))
+            .unwrap_err();
+    assert!(err.contains("unknown field `dxx`") && err.contains("or dx, enabled, attach, wall, body"), "{err}");
 }

@@ -254,14 +254,14 @@ fn small_tank_cylinder(sets: &[&str], dx: f64, zone_dx: Option<f64>) -> vrsph::s
     edited(case("cylinder_re20.toml", sets), |s| {
         assert_eq!(s.blocks.len(), 1);
         s.blocks[0].jitter = 1e-6;
-        use vrsph::scene::{BodyGeom, WallGeom};
+        use vrsph::scene::Shape;
         use vrsph::sim::refinement::zones::ZoneShape;
         assert_eq!(s.domain.max, [40.0, 20.0]);
         s.domain.max = [20.0, 10.0];
         s.blocks[0].max = [20.0, 10.0];
-        let WallGeom::Container { max, .. } = &mut s.walls[0].geom else { panic!("a container") };
+        let Shape::Container { max, .. } = &mut s.walls[0].geom else { panic!("a container") };
         *max = [20.0, 10.0];
-        let BodyGeom::Circle { center, .. } = &mut s.bodies[0].geom else { panic!("a circle") };
+        let Shape::Circle { center, .. } = &mut s.bodies[0].geom else { panic!("a circle") };
         assert_eq!(*center, [4.0, 10.0]);
         *center = [4.0, 5.0];
         s.bodies[0].average_from = Some(8.0);

@@ -111,7 +111,7 @@ pub fn narrow_poiseuille(src: SceneSource) -> SceneSource {
             b.max[0] = NARROW;
         }
         for w in &mut s.walls {
-            let vrsph::scene::WallGeom::Container { max, .. } = &mut w.geom else { panic!("a container wall") };
+            let vrsph::scene::Shape::Container { max, .. } = &mut w.geom else { panic!("a container wall") };
             assert_eq!(max[0], WIDE, "wall width");
             max[0] = NARROW;
         }
