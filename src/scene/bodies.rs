@@ -1,5 +1,5 @@
 //! `[[body]]`: checking a body's table and turning it into the solver's motion and load
-//! parameters. A body is wall group `walls.len() + k` of the particle store.
+//! parameters. A body's particles form a wall group of the particle store ([`Scene::group_of`]).
 
 use super::geometry;
 use super::types::{Scene, Shape, is_zero};
@@ -158,7 +158,7 @@ impl Scene {
                 let u = b.final_velocity().length();
                 BodyParams {
                     name: b.name.clone(),
-                    group: (self.walls.len() + k) as u16,
+                    group: self.body_group_index(k) as u16,
                     u_ref: b.u_ref.unwrap_or(if u > 0.0 { u } else { self.fluid.u_max }),
                     d_ref: b.d_ref.unwrap_or_else(|| geometry::body_extent(b, stream.perp())),
                     stream,
@@ -171,8 +171,31 @@ impl Scene {
 
     /// The wall group of the body called `name`.
     pub fn body_group(&self, name: &str) -> Option<usize> {
-        self.bodies.iter().position(|b| b.name == name).map(|k| self.walls.len() + k)
+        self.bodies.iter().position(|b| b.name == name).map(|k| self.body_group_index(k))
     }
+
+    /// The wall group of body `k`: the particle store numbers the walls' groups first, then the
+    /// bodies' (the one place that says so; [`Scene::group_of`] reads it back).
+    pub fn body_group_index(&self, k: usize) -> usize {
+        self.walls.len() + k
+    }
+
+    /// The element whose particles form wall group `group`, if any.
+    pub fn group_of(&self, group: usize) -> Option<GroupElement> {
+        match group.checked_sub(self.walls.len()) {
+            None => Some(GroupElement::Wall(group)),
+            Some(k) => (k < self.bodies.len()).then_some(GroupElement::Body(k)),
+        }
+    }
+}
+
+/// The scene element a wall group of the particle store belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GroupElement {
+    /// `[[wall]]` number `k` (0-based, in file order).
+    Wall(usize),
+    /// `[[body]]` number `k`.
+    Body(usize),
 }
 
 impl SceneSource {

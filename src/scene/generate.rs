@@ -103,7 +103,7 @@ impl Scene {
         }
     }
 
-    /// The walls' and bodies' particles (a body is wall group `walls.len() + k`).
+    /// The walls' and bodies' particles (a body's group: [`Scene::body_group_index`]).
     fn push_walls(&self, parts: &mut Particles) {
         let dx = self.resolution.dx;
         let h = self.resolution.h_over_dx * dx;
@@ -125,7 +125,7 @@ impl Scene {
         let origin = DVec2::from(self.domain.min);
         for (k, b) in self.bodies.iter().enumerate() {
             let motion = b.rigid_motion();
-            let group = (self.walls.len() + k) as u16;
+            let group = self.body_group_index(k) as u16;
             let dx = self.body_dx(b);
             let h = self.resolution.h_over_dx * dx;
             for x in geometry::body_points(

@@ -4,7 +4,7 @@ use crate::sim::kernel::KernelKind;
 use serde::{Deserialize, Serialize};
 
 // Each element's table lives beside its checks; they are all reachable from here.
-pub use super::bodies::{BodyCfg, MotionCfg, MotionLaw};
+pub use super::bodies::{BodyCfg, GroupElement, MotionCfg, MotionLaw};
 pub use super::open::{InletCfg, OutletCfg};
 pub use super::probe::{FrontCfg, ProbeCfg, ProbeField, ProbeReference};
 pub use super::shape::{Shape, Side};

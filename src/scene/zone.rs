@@ -178,14 +178,13 @@ impl ZoneCfg {
     /// walls is written as the body's name, one to a named wall as the wall's name, one to an
     /// unnamed wall as its index.
     pub fn from_zone(z: &Zone, scene: &Scene) -> Self {
-        let n = scene.walls.len();
-        let (attach, wall, body) = match z.attach {
-            Some(k) if k >= n => (None, None, scene.bodies.get(k - n).map(|b| b.name.clone())),
-            Some(k) => match scene.walls.get(k).and_then(|w| w.name.clone()) {
+        let (attach, wall, body) = match z.attach.map(|g| (g, scene.group_of(g))) {
+            Some((_, Some(GroupElement::Body(k)))) => (None, None, Some(scene.bodies[k].name.clone())),
+            Some((g, Some(GroupElement::Wall(k)))) => match scene.walls[k].name.clone() {
                 Some(name) => (None, Some(name), None),
-                None => (Some(k), None, None),
+                None => (Some(g), None, None),
             },
-            None => (None, None, None),
+            Some((_, None)) | None => (None, None, None),
         };
         ZoneCfg { shape: z.shape, dx: z.dx, enabled: z.enabled, attach, wall, body }
     }

@@ -377,6 +377,28 @@ fn a_zone_follows_a_wall_by_name_as_by_index() {
 }
 
 #[test]
+fn a_zone_that_follows_a_body_is_saved_with_the_bodys_name() {
+    // cylinder_re100.toml: one wall (the tank), one body (the cylinder) and zones that follow
+    // it by name. The body's particles are wall group 1 (the walls' groups come first), the
+    // solver zones attach to that group, and a saved scene writes the body's name back.
+    let src = case("cylinder_re100.toml", &[]);
+    let s = &src.scene;
+    assert_eq!((s.walls.len(), s.bodies.len()), (1, 1));
+    use vrsph::scene::GroupElement;
+    assert_eq!(
+        (s.group_of(0), s.group_of(1), s.group_of(2)),
+        (Some(GroupElement::Wall(0)), Some(GroupElement::Body(0)), None)
+    );
+    assert_eq!(s.body_group(&s.bodies[0].name), Some(1));
+    let zones = s.sim_zones();
+    assert!(!zones.is_empty() && zones.iter().all(|z| z.attach == Some(1)), "{zones:?}");
+    for z in &zones {
+        let saved = vrsph::scene::ZoneCfg::from_zone(z, s);
+        assert_eq!((saved.body.as_deref(), saved.wall.as_deref(), saved.attach), (Some("cylinder"), None, None));
+    }
+}
+
+#[test]
 fn refinement_under_stress() {
     // Conservation and bounds under abuse (issue 13): on the 40 x 40 Taylor-Green, one zone at
     // dx/2 toggled every step, a second one at dx/2 overlapping it and dragged across the box
