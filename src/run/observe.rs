@@ -214,7 +214,7 @@ impl Observer for Tally {
         self.max = self.current;
         self.sim_steps = f.sim.steps;
         self.mass = [d.mass; 2];
-        let o = &f.sim.open_state();
+        let o = f.sim.open_state();
         self.flux = [(o.mass_in, o.mass_out); 2];
         self.momentum = [DVec2::from(d.momentum); 2];
         self.ideal_now = ideal_weight(f.sim);
