@@ -71,7 +71,7 @@ fn fluid_momentum_rate(sim: &vrsph::sim::Simulation) -> (DVec2, DVec2, f64) {
 #[test]
 fn loads_balance_the_fluid_momentum_to_round_off() {
     let motion = "law = \"ramp\"\nvelocity = [0.5, 0.2]\nramp = 0.05\nangular_velocity = 3.0";
-    let src = scene(&tank_with_disk(0.02, 0.1, motion, "").replace("end = 1.0", "end = 0.1"));
+    let src = scene(&common::replaced(&tank_with_disk(0.02, 0.1, motion, ""), "end = 1.0", "end = 0.1"));
     let mut sim = src.scene.build(2);
     for _ in 0..40 {
         sim.step().expect("stable");
@@ -118,7 +118,7 @@ fn a_submerged_disk_feels_its_buoyancy() {
 fn a_body_follows_its_motion_law() {
     let table =
         "law = \"table\"\ntable = [[0.0, 0.0, 0.0], [0.02, 0.4, 0.0], [0.05, 0.4, -0.3]]\nangular_velocity = -2.0";
-    let src = scene(&tank_with_disk(0.02, 0.1, table, "").replace("end = 1.0", "end = 0.1"));
+    let src = scene(&common::replaced(&tank_with_disk(0.02, 0.1, table, ""), "end = 1.0", "end = 0.1"));
     let mut sim = src.scene.build(2);
     let of_body = |sim: &vrsph::sim::Simulation| {
         let p = &sim.parts;
@@ -155,15 +155,21 @@ fn a_body_follows_its_motion_law() {
 #[test]
 fn a_table_with_a_transverse_pulse_keeps_the_stream_of_its_final_velocity() {
     let pulse = "law = \"table\"\ntable = [[0.0, 0.0, 0.0], [0.02, 0.4, 0.0], [0.03, 0.4, 0.3], [0.04, 0.4, 0.0]]";
-    let src =
-        scene(&tank_with_disk(0.02, 0.1, pulse, "").replace("u_ref = 1.0\n", "").replace("end = 1.0", "end = 0.1"));
+    let src = scene(&common::replaced(
+        &common::replaced(&tank_with_disk(0.02, 0.1, pulse, ""), "u_ref = 1.0\n", ""),
+        "end = 1.0",
+        "end = 0.1",
+    ));
     let b = &src.scene.body_params()[0];
     assert!((b.stream - DVec2::new(-1.0, 0.0)).length() < 1e-15, "stream {:?}", b.stream);
     assert!((b.u_ref - 0.4).abs() < 1e-15, "u_ref {}", b.u_ref);
     // A table that brings the body back to rest keeps its fastest row.
     let stop = "law = \"table\"\ntable = [[0.0, 0.0, 0.0], [0.02, 0.0, 0.4], [0.04, 0.0, 0.0]]";
-    let src =
-        scene(&tank_with_disk(0.02, 0.1, stop, "").replace("u_ref = 1.0\n", "").replace("end = 1.0", "end = 0.1"));
+    let src = scene(&common::replaced(
+        &common::replaced(&tank_with_disk(0.02, 0.1, stop, ""), "u_ref = 1.0\n", ""),
+        "end = 1.0",
+        "end = 0.1",
+    ));
     let b = &src.scene.body_params()[0];
     assert!((b.stream - DVec2::new(0.0, -1.0)).length() < 1e-15, "stream {:?}", b.stream);
     assert!((b.u_ref - 0.4).abs() < 1e-15, "u_ref {}", b.u_ref);
@@ -476,7 +482,7 @@ max = [0.2, 0.2]
     for p in &free {
         assert!((p + 50.0).abs() < 0.5, "a wall particle at {p} Pa next to fluid at -50 Pa");
     }
-    let floored = wall_pressures(&text.replace("u_max = 1.0", "u_max = 1.0\nwall_pressure_floor = 0.0"));
+    let floored = wall_pressures(&common::replaced(text, "u_max = 1.0", "u_max = 1.0\nwall_pressure_floor = 0.0"));
     assert_eq!(floored.len(), free.len());
     assert!(floored.iter().all(|&p| p == 0.0), "floored at 0: {floored:?}");
 }

@@ -9,6 +9,13 @@ use vrsph::sim::kernel::SUPPORT;
 use vrsph::sim::neighbors::{CellGrid, LevelGrids, NeighborList};
 use vrsph::sim::particles::{Kind, NewParticle, Particles};
 
+/// `text` with every `from` replaced by `to`; fails the test when `text` holds no `from`, so
+/// that an edit of a case or scene text cannot silently stop applying.
+pub fn replaced(text: &str, from: &str, to: &str) -> String {
+    assert!(text.contains(from), "the edit `{from}` -> `{to}` does not apply: no `{from}` in the text");
+    text.replace(from, to)
+}
+
 /// A small deterministic generator (xorshift64*), so tests need no extra crate.
 pub struct Rng(pub u64);
 
