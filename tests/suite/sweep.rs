@@ -2,6 +2,7 @@
 //! library (rows, statuses, resume, plots) and the command's exit codes. Each check is a fact
 //! of the format (docs/guide/sweeps.md) or a count that the sweep must reproduce exactly.
 
+use crate::common::replaced;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use vrsph::sweep::plot::{Against, PlotData, Point};
@@ -178,10 +179,7 @@ set = { "resolution.dx" = 0.05, "time.density_bound" = 0.001 }
     assert_eq!(again.rows, o.rows);
 
     // Changing one configuration's settings reruns that one only.
-    let p = sweep_file(
-        dir.path(),
-        &crate::common::replaced(body, "\"resolution.dx\" = 0.04", "\"resolution.dx\" = 0.0625"),
-    );
+    let p = sweep_file(dir.path(), &replaced(body, "\"resolution.dx\" = 0.04", "\"resolution.dx\" = 0.0625"));
     let s2 = Sweep::load(&p, false).unwrap();
     let third = run_sweep(&s2, &opts).unwrap();
     assert_eq!((third.ran, third.reused), (1, 3));
@@ -454,8 +452,7 @@ fn editing_the_case_file_reruns_its_configurations() {
     assert_eq!((o.ran, o.reused), (0, 1), "tight budget: reused");
     assert_eq!(o.rows[0].get("status"), Some(STATUS_OK));
     // The viscosity edited in the case file (the sweep file unchanged): the row is stale.
-    let edited = crate::common::replaced(&text, "nu = ", "nu = 2.0e-2 # was ");
-    assert_ne!(edited, text, "the case's viscosity line was found");
+    let edited = replaced(&text, "nu = ", "nu = 2.0e-2 # was ");
     std::fs::write(&case, edited).unwrap();
     let o = run_sweep(&Sweep::load(&p, false).unwrap(), &opts).unwrap();
     assert_eq!((o.ran, o.reused), (1, 0), "edited: rerun");
