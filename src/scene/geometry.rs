@@ -164,7 +164,7 @@ pub fn body_points(b: &BodyCfg, dx: f64, layers: u32, origin: DVec2) -> Vec<DVec
 /// The sites of the lattice `origin + (i + 1/2) dx` inside the polygon `pts` and within
 /// `layers dx` of its edges.
 fn polygon_points(pts: &[DVec2], dx: f64, layers: u32, origin: DVec2, out: &mut Vec<DVec2>) {
-    let (lo, hi) = bounds(pts);
+    let (lo, hi) = super::shape::bounds(pts);
     let (i0, i1) = (((lo.x - origin.x) / dx).floor() as i64, ((hi.x - origin.x) / dx).ceil() as i64);
     let (j0, j1) = (((lo.y - origin.y) / dx).floor() as i64, ((hi.y - origin.y) / dx).ceil() as i64);
     let depth = layers as f64 * dx;
@@ -225,12 +225,6 @@ pub fn body_extent(b: &BodyCfg, n: DVec2) -> f64 {
             (hi - lo).max(0.0)
         }
     }
-}
-
-fn bounds(pts: &[DVec2]) -> (DVec2, DVec2) {
-    let lo = pts.iter().fold(DVec2::INFINITY, |a, p| a.min(*p));
-    let hi = pts.iter().fold(DVec2::NEG_INFINITY, |a, p| a.max(*p));
-    (lo, hi)
 }
 
 /// Even-odd point-in-polygon test.

@@ -48,6 +48,13 @@ pub enum Shape {
     },
 }
 
+/// The bounding box (m) of the points `pts`.
+pub(crate) fn bounds(pts: &[DVec2]) -> (DVec2, DVec2) {
+    let lo = pts.iter().fold(DVec2::INFINITY, |a, p| a.min(*p));
+    let hi = pts.iter().fold(DVec2::NEG_INFINITY, |a, p| a.max(*p));
+    (lo, hi)
+}
+
 /// `"NAME" is not a shape for ELEMENT: expected one of ...`.
 pub(crate) fn not_a_shape_for(name: &str, element: &str, allowed: &[&str]) -> String {
     let list: Vec<String> = allowed.iter().map(|s| format!("\"{s}\"")).collect();
@@ -116,12 +123,7 @@ impl Shape {
         match self {
             Shape::Container { min, max, .. } | Shape::Box { min, max } => (DVec2::from(*min), DVec2::from(*max)),
             Shape::Circle { center, radius } => (DVec2::from(*center) - *radius, DVec2::from(*center) + *radius),
-            Shape::Polygon { .. } | Shape::Polyline { .. } => {
-                let pts = self.points();
-                let lo = pts.iter().fold(DVec2::INFINITY, |a, p| a.min(*p));
-                let hi = pts.iter().fold(DVec2::NEG_INFINITY, |a, p| a.max(*p));
-                (lo, hi)
-            }
+            Shape::Polygon { .. } | Shape::Polyline { .. } => bounds(&self.points()),
         }
     }
 }

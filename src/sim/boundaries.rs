@@ -50,7 +50,7 @@ pub(crate) trait Boundary {
 
 /// The wall groups of the particle store (`group` of a wall particle: the scene's walls, then
 /// its bodies), each fixed or moved rigidly by its law (`SimParams::motions`).
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct Walls {
     /// Per wall group: its reference point and rotation now.
     pub rigid: Vec<RigidState>,
@@ -208,7 +208,7 @@ impl Boundary for OpenBoundaries {
 }
 
 /// Every boundary of a simulation.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct Boundaries {
     /// The wall groups.
     pub walls: Walls,

@@ -149,6 +149,7 @@ impl Simulation {
             .thread_name(|i| format!("vrsph-solver-{i}"))
             .build()
             .expect("failed to start the solver thread pool");
+        let boundaries = Boundaries::new(&params);
         let mut sim = Simulation {
             parts,
             params,
@@ -167,10 +168,9 @@ impl Simulation {
             neighbour_builds: 0,
             cycles: 0,
             loads: Vec::new(),
-            boundaries: Boundaries::default(),
+            boundaries,
             pool: Arc::new(pool),
         };
-        sim.boundaries = Boundaries::new(&sim.params);
         for i in 0..sim.parts.len() {
             sim.parts.v_eval[i] = sim.parts.v[i];
             sim.parts.rho_eval[i] = sim.parts.rho[i];
@@ -297,7 +297,7 @@ impl Simulation {
                 .params
                 .bodies
                 .iter()
-                .map(|b| (b.group, self.boundaries.walls.rigid.get(b.group as usize).map_or(DVec2::ZERO, |r| r.center)))
+                .map(|b| (b.group, self.rigid().get(b.group as usize).map_or(DVec2::ZERO, |r| r.center)))
                 .collect();
             self.loads = forces::group_loads(&self.parts, &self.cache.nbrs, &self.params.domain, &rp, &groups);
         }
