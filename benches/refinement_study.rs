@@ -46,7 +46,6 @@ fn zone(min: [f64; 2], max: [f64; 2], dx: f64) -> ZoneCfg {
         shape: vrsph::sim::refinement::zones::ZoneShape::Box { min, max },
         dx,
         enabled: true,
-        attach: None,
         wall: None,
         body: None,
     }

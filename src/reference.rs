@@ -30,9 +30,9 @@ pub const EXIT_CODES: &[(u8, &str)] = &[
     (
         EXIT_BAD_INPUT,
         "bad input, before anything runs: a scene or sweep file error (`file:line:column`, the key, what was \
-         expected; non-finite numbers, out-of-range values, a zone deeper than dx/16, a negative `band`, `attach` to \
-         a wall that does not move, a wall no fluid can reach, no fluid left after the walls, an open boundary off \
-         the domain's edge, a body the lattice cannot represent), a bad `--set`, `--until`, `--threads` or count \
+         expected; non-finite numbers, out-of-range values, a zone deeper than dx/16, a negative `band`, a zone \
+         following a wall that does not move, a wall no fluid can reach, no fluid left after the walls, an open \
+         boundary off the domain's edge, a body the lattice cannot represent), a bad `--set`, `--until`, `--threads` or count \
          flag, an output over the scene or over another output, a scene over the particle budget \
          (`--max-particles`), a feature this build lacks (`explore` without `gui`, `--rerun` without `rerun`), an \
          unknown `--field`; for `sweep`, also every configuration refused",

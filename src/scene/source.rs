@@ -201,8 +201,24 @@ impl SceneSource {
             };
             if let Some(own) = own.filter(|_| message.starts_with("unknown field")) {
                 message = format!("{message} (for this shape), or {}", own.join(", "));
+                if key.as_deref().is_some_and(|k| k.starts_with("zone[")) && message.contains("field `attach`") {
+                    message.push_str(
+                        "; `attach` (a wall's index) is no longer read: give the wall a name (`name = \"...\"` \
+                         in its `[[wall]]`) and write `wall = \"NAME\"` in the zone",
+                    );
+                }
             }
             let mut position = e.span().map(|s| line_col(text, s.start));
+            // serde reports an unknown key of a flattened table at the table: point at the key.
+            if let Some(table) = own.and(key.clone())
+                && let Some(name) =
+                    message.strip_prefix("unknown field `").and_then(|r| r.split_once('`')).map(|r| r.0.to_string())
+                && let Some(span) = locate(text, &format!("{table}.{name}"))
+            {
+                position = Some(line_col(text, span.start));
+                message = format!("`{table}`: {message}");
+                key = Some(format!("{table}.{name}"));
+            }
             if let Some((k, m)) = key.as_deref().and_then(|k| shape_error(k, &message)) {
                 position = locate(text, &k).map(|s| line_col(text, s.start)).or(position);
                 (key, message) = (Some(k), m);

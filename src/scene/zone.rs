@@ -115,8 +115,6 @@ pub struct ZoneCfg {
     pub dx: f64,
     /// Whether the zone acts.
     pub enabled: bool,
-    /// Index of a wall whose motion the zone follows (the older form of `wall`).
-    pub attach: Option<usize>,
     /// Name of a wall whose motion the zone follows.
     pub wall: Option<String>,
     /// Name of a body whose translation the zone follows (the zone keeps its offset from the
@@ -134,8 +132,6 @@ struct ZoneFile {
     #[serde(default = "default_true")]
     enabled: bool,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    attach: Option<usize>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     wall: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     body: Option<String>,
@@ -143,7 +139,7 @@ struct ZoneFile {
 
 impl ZoneCfg {
     /// A zone table's own keys, beside its shape's (as [`super::WallCfg::OWN_KEYS`]).
-    pub const OWN_KEYS: &'static [&'static str] = &["dx", "enabled", "attach", "wall", "body"];
+    pub const OWN_KEYS: &'static [&'static str] = &["dx", "enabled", "wall", "body"];
 }
 
 impl TryFrom<ZoneFile> for ZoneCfg {
@@ -157,44 +153,43 @@ impl TryFrom<ZoneFile> for ZoneCfg {
             Shape::Circle { center, radius } => ZoneShape::Circle { center, radius },
             other => return Err(other.refused_for("a zone", Shape::ZONE).unwrap_or_default()),
         };
-        let ZoneFile { dx, enabled, attach, wall, body, .. } = f;
-        Ok(ZoneCfg { shape, dx, enabled, attach, wall, body })
+        let ZoneFile { dx, enabled, wall, body, .. } = f;
+        Ok(ZoneCfg { shape, dx, enabled, wall, body })
     }
 }
 
 impl From<ZoneCfg> for ZoneFile {
     fn from(z: ZoneCfg) -> Self {
-        let ZoneCfg { shape, dx, enabled, attach, wall, body } = z;
+        let ZoneCfg { shape, dx, enabled, wall, body } = z;
         let shape = match shape {
             ZoneShape::Box { min, max } => Shape::Box { min, max },
             ZoneShape::Circle { center, radius } => Shape::Circle { center, radius },
         };
-        ZoneFile { shape, dx, enabled, attach, wall, body }
+        ZoneFile { shape, dx, enabled, wall, body }
     }
 }
 
 impl ZoneCfg {
-    /// The scene-file form of a solver zone of `scene`: an attachment to a group past the
-    /// walls is written as the body's name, one to a named wall as the wall's name, one to an
-    /// unnamed wall as its index.
+    /// The scene-file form of a solver zone of `scene`: an attachment is written as the name of
+    /// the body or the wall it follows. (A zone follows a wall only by its name, so a followed
+    /// wall has one; a solver zone built in code and attached to an unnamed wall is written
+    /// without its attachment.)
     pub fn from_zone(z: &Zone, scene: &Scene) -> Self {
-        let (attach, wall, body) = match z.attach.map(|g| (g, scene.group_of(g))) {
-            Some((_, Some(GroupElement::Body(k)))) => (None, None, Some(scene.bodies[k].name.clone())),
-            Some((g, Some(GroupElement::Wall(k)))) => match scene.walls[k].name.clone() {
-                Some(name) => (None, Some(name), None),
-                None => (Some(g), None, None),
-            },
-            Some((_, None)) | None => (None, None, None),
+        let (wall, body) = match z.attach.and_then(|g| scene.group_of(g)) {
+            Some(GroupElement::Body(k)) => (None, Some(scene.bodies[k].name.clone())),
+            Some(GroupElement::Wall(k)) => (scene.walls[k].name.clone(), None),
+            None => (None, None),
         };
-        ZoneCfg { shape: z.shape, dx: z.dx, enabled: z.enabled, attach, wall, body }
+        ZoneCfg { shape: z.shape, dx: z.dx, enabled: z.enabled, wall, body }
     }
 
     /// The solver's zone (a wall's or a body's name resolved to its group: walls first, then
     /// bodies).
     pub fn zone(&self, scene: &Scene) -> Zone {
         let attach = self
-            .attach
-            .or_else(|| self.wall.as_deref().and_then(|n| scene.wall_group(n)))
+            .wall
+            .as_deref()
+            .and_then(|n| scene.wall_group(n))
             .or_else(|| self.body.as_deref().and_then(|n| scene.body_group(n)));
         Zone { shape: self.shape, dx: self.dx, enabled: self.enabled, attach }
     }
@@ -245,31 +240,19 @@ impl SceneSource {
         self.validate_zone_attachment(&key, z)
     }
 
-    /// A zone's attachment: at most one of `wall` and `body` (names) and `attach` (a wall's
-    /// index), naming a group the scene has; a wall the zone follows must move.
+    /// A zone's attachment: at most one of `wall` and `body`, each naming a wall or a body the
+    /// scene has; a wall the zone follows must move.
     fn validate_zone_attachment(&self, key: &str, z: &ZoneCfg) -> Result<(), SceneError> {
         let s = &self.scene;
-        let given: Vec<&str> = [("wall", z.wall.is_some()), ("body", z.body.is_some()), ("attach", z.attach.is_some())]
-            .iter()
-            .filter(|g| g.1)
-            .map(|g| g.0)
-            .collect();
+        let given: Vec<&str> =
+            [("wall", z.wall.is_some()), ("body", z.body.is_some())].iter().filter(|g| g.1).map(|g| g.0).collect();
         if given.len() > 1 {
             return Err(self.error_at(
                 &format!("{key}.{}", given[1]),
                 format!(
-                    "`{key}`: set one of `wall` (a wall's name), `body` (a body's name) or `attach` (a wall's \
-                     index), not {}",
+                    "`{key}`: set one of `wall` (a wall's name) and `body` (a body's name), not {}",
                     given.join(" and ")
                 ),
-            ));
-        }
-        if let Some(w) = z.attach
-            && w >= s.walls.len()
-        {
-            return Err(self.error_at(
-                &format!("{key}.attach"),
-                format!("`{key}.attach` = {w}: the scene has {} walls", s.walls.len()),
             ));
         }
         if let Some(name) = &z.wall
@@ -293,24 +276,21 @@ impl SceneSource {
                 format!("`{key}.body` = {name:?}: the scene has no such body (bodies: {names:?})"),
             ));
         }
-        let (field, followed) = match (&z.wall, z.attach) {
-            (Some(n), _) => ("wall", s.wall_group(n)),
-            (None, a) => ("attach", a),
-        };
-        if let Some(w) = followed
+        if let Some(name) = &z.wall
+            && let Some(w) = s.wall_group(name)
             && !s.walls[w].moves
         {
-            let shown = if field == "wall" { format!("{:?}", z.wall.as_deref().unwrap_or("")) } else { w.to_string() };
             return Err(self.error_at(
-                &format!("{key}.{field}"),
+                &format!("{key}.wall"),
                 format!(
-                    "`{key}.{field}` = {shown}: wall {w} does not move (`moves = false`), so the zone would stay \
-                     where it is; remove `{field}`, or set the wall's `moves = true` and a `velocity`"
+                    "`{key}.wall` = {name:?}: wall {w} does not move (`moves = false`), so the zone would stay \
+                     where it is; remove `wall`, or set the wall's `moves = true` and a `velocity`"
                 ),
             ));
         }
         Ok(())
     }
+
     /// A zone finer than the base that no particle would ever split for is refused.
     fn check_zones_split(&self) -> Result<(), SceneError> {
         let s = &self.scene;

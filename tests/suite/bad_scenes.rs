@@ -143,7 +143,6 @@ fn saved_scenes_round_trip() {
             shape: vrsph::sim::refinement::zones::ZoneShape::Circle { center: [0.1, 0.1], radius: 0.05 },
             dx: src.scene.resolution.dx / 2.0,
             enabled: false,
-            attach: None,
             wall: None,
             body: None,
         });
@@ -175,8 +174,8 @@ fn a_run_with_non_finite_totals_is_not_stable() {
 
 #[test]
 fn a_zone_attached_to_a_wall_that_does_not_move_is_refused() {
-    let z = "[[wall]]\nshape = \"box\"\nmin = [0.4, 0.4]\nmax = [0.6, 0.6]\n[[zone]]\nshape = \"box\"\nmin = [0.3, 0.3]\nmax = [0.7, 0.7]\ndx = 0.025\nattach = 0\n[[block]]";
-    expect(("[[block]]", z), &["bad.toml:25:10", "zone[0].attach", "does not move", "moves = true"]);
+    let z = "[[wall]]\nname = \"plate\"\nshape = \"box\"\nmin = [0.4, 0.4]\nmax = [0.6, 0.6]\n[[zone]]\nshape = \"box\"\nmin = [0.3, 0.3]\nmax = [0.7, 0.7]\ndx = 0.025\nwall = \"plate\"\n[[block]]";
+    expect(("[[block]]", z), &["bad.toml:26:8", "zone[0].wall", "does not move", "moves = true"]);
 }
 
 #[test]
@@ -187,8 +186,11 @@ fn a_zone_that_follows_a_wall_by_name_needs_that_wall_and_one_attachment() {
     let z = format!("{wall}{zone}wall = \"plank\"\n[[block]]");
     expect(("[[block]]", &z), &["zone[0].wall", "no wall of that name", "plate"]);
     // Two attachments.
-    let z = format!("{wall}{zone}wall = \"plate\"\nattach = 0\n[[block]]");
-    expect(("[[block]]", &z), &["`zone[0]`: set one of", "not wall and attach"]);
+    let z = format!("{wall}{zone}wall = \"plate\"\nbody = \"disk\"\n[[block]]");
+    expect(("[[block]]", &z), &["`zone[0]`: set one of", "not wall and body"]);
+    // The older attachment by index, refused at its key with the way to name the wall.
+    let z = format!("{wall}{zone}attach = 0\n[[block]]");
+    expect(("[[block]]", &z), &["bad.toml:28:10", "unknown field `attach`", "is no longer read", "wall = \"NAME\""]);
     // A name taken twice.
     let z = format!("{wall}{wall}[[block]]");
     expect(("[[block]]", &z), &["wall[1].name", "another wall has that name"]);
@@ -521,5 +523,5 @@ fn a_shape_an_element_does_not_take_is_refused_at_its_shape_key() {
     let err =
         check(&format!("{GOOD}[[zone]]\nshape = \"box\"\nmin = [0.2, 0.2]\nmax = [0.4, 0.4]\ndx = 0.025\ndxx = 1\n"))
             .unwrap_err();
-    assert!(err.contains("unknown field `dxx`") && err.contains("or dx, enabled, attach, wall, body"), "{err}");
+    assert!(err.contains("unknown field `dxx`") && err.contains("or dx, enabled, wall, body"), "{err}");
 }

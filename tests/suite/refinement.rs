@@ -237,7 +237,6 @@ fn coarsening_zone() -> vrsph::scene::ZoneCfg {
         shape: ZoneShape::Box { min: [0.0, 0.0], max: [1.0, 1.0] },
         dx: 0.1,
         enabled: true,
-        attach: None,
         wall: None,
         body: None,
     }
@@ -330,7 +329,8 @@ fn an_attached_zone_follows_its_wall_across_a_periodic_edge() {
     let src = edited(half_resolution_refined(walled), |s| {
         assert!(matches!(s.zones[0].shape, ZoneShape::Box { .. }), "the case's zone is a box");
         s.zones[0].shape = ZoneShape::Box { min: [0.71, 0.4], max: [0.91, 0.6] };
-        s.zones[0].attach = Some(0);
+        s.walls[0].name = Some("plate".into());
+        s.zones[0].wall = Some("plate".into());
     });
     let mut sim = src.scene.build(2);
     let refined = |sim: &vrsph::sim::Simulation| {
@@ -352,28 +352,26 @@ fn an_attached_zone_follows_its_wall_across_a_periodic_edge() {
 }
 
 #[test]
-fn a_zone_follows_a_wall_by_name_as_by_index() {
-    // The moving-wall scene of the test above, the zone attached once by the wall's index and
-    // once by its name: the same solver zone, the same state bit for bit after 20 steps, and a
-    // saved scene writes the name back.
+fn a_zone_that_follows_a_wall_is_saved_with_the_walls_name() {
+    // The moving-wall scene of the test above, the zone following the wall by its name: the
+    // solver's zone follows the wall's group, the zone moves with the wall, and a saved scene
+    // writes the name back.
     let walled = case_with("taylor_green_refined.toml", &moving_box([0.78, 0.47], [0.84, 0.53]));
-    let base = half_resolution_refined(walled);
-    let by_index = edited(base.clone(), |s| s.zones[0].attach = Some(0));
-    let by_name = edited(base, |s| {
+    let by_name = edited(half_resolution_refined(walled), |s| {
         s.walls[0].name = Some("plate".into());
         s.zones[0].wall = Some("plate".into());
     });
     by_name.validate().expect("a zone may follow a named wall");
-    assert_eq!(by_index.scene.sim_zones(), by_name.scene.sim_zones());
-    let (mut a, mut b) = (by_index.scene.build(2), by_name.scene.build(2));
+    assert_eq!(by_name.scene.sim_zones()[0].attach, Some(0));
+    let mut sim = by_name.scene.build(2);
+    let c0 = sim.zones()[0].shape.center();
     for _ in 0..20 {
-        a.step().expect("stable");
-        b.step().expect("stable");
+        sim.step().expect("stable");
     }
-    assert_eq!(a.parts.x, b.parts.x);
-    assert_eq!(a.parts.v, b.parts.v);
-    let saved = vrsph::scene::ZoneCfg::from_zone(&b.zones()[0], &by_name.scene);
-    assert_eq!((saved.wall.as_deref(), saved.attach), (Some("plate"), None));
+    let moved = sim.zones()[0].shape.center() - c0;
+    assert!(moved.x > 0.0 && moved.y.abs() < 1e-12, "the zone moved by {moved}");
+    let saved = vrsph::scene::ZoneCfg::from_zone(&sim.zones()[0], &by_name.scene);
+    assert_eq!((saved.wall.as_deref(), saved.body.as_deref()), (Some("plate"), None));
 }
 
 #[test]
@@ -394,7 +392,7 @@ fn a_zone_that_follows_a_body_is_saved_with_the_bodys_name() {
     assert!(!zones.is_empty() && zones.iter().all(|z| z.attach == Some(1)), "{zones:?}");
     for z in &zones {
         let saved = vrsph::scene::ZoneCfg::from_zone(z, s);
-        assert_eq!((saved.body.as_deref(), saved.wall.as_deref(), saved.attach), (Some("cylinder"), None, None));
+        assert_eq!((saved.body.as_deref(), saved.wall.as_deref()), (Some("cylinder"), None));
     }
 }
 
