@@ -97,6 +97,7 @@ impl Scene {
                     kind: Kind::Fluid,
                     level: 0,
                     group: 0,
+                    open: 0,
                 });
             }
             seen.push((DVec2::from(b.min), DVec2::from(b.max)));
@@ -119,6 +120,7 @@ impl Scene {
                     kind: Kind::Wall,
                     level: 0,
                     group: k as u16,
+                    open: 0,
                 });
             }
         }
@@ -144,6 +146,7 @@ impl Scene {
                     kind: Kind::Wall,
                     level: 0,
                     group,
+                    open: 0,
                 });
             }
         }

@@ -161,7 +161,8 @@ impl Scene {
                     h: ob.h,
                     kind: Kind::Buffer,
                     level: ob.level,
-                    group: k as u16,
+                    group: 0,
+                    open: k as u16,
                 });
             }
         }

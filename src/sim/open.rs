@@ -340,7 +340,7 @@ pub fn extrapolate(
         .with_min_len(256)
         .filter(|&i| ps.kind[i] == Kind::Buffer)
         .map(|i| {
-            let ob = &open[ps.group[i] as usize];
+            let ob = &open[ps.open[i] as usize];
             let (s, d) = ob.coords(ps.x[i], domain);
             let xg = ps.x[i] - 2.0 * d.min(0.0) * ob.normal;
             let dxb = domain.delta(ps.x[i], xg);
@@ -375,7 +375,7 @@ pub fn extrapolate(
         let u_ref = open.iter().map(|ob| ob.volume_rate(t)).sum::<f64>() / outlet_len;
         let mut sum = vec![(0.0, 0usize); open.len()];
         for &(i, d, v, _) in &out {
-            let k = parts.group[i] as usize;
+            let k = parts.open[i] as usize;
             // Only the buffer proper: particles past its end wait for removal at the next rebuild.
             if d > -open[k].depth {
                 sum[k].0 -= v.dot(open[k].normal);
@@ -387,7 +387,7 @@ pub fn extrapolate(
         }
     }
     for (i, _, v, p) in out {
-        let k = parts.group[i] as usize;
+        let k = parts.open[i] as usize;
         let p = match open[k].kind {
             // A plane wave leaving (p' = rho0 c0 u'_n) passes; no wave comes back.
             OpenKind::Outlet { pressure: Some(p_out), absorbing: true } => p_out + eos.rho0 * eos.c0 * fluct[k],
@@ -413,7 +413,7 @@ pub fn exchange(parts: &mut Particles, open: &[OpenBoundary], domain: &Domain, t
     for i in 0..parts.len() {
         match parts.kind[i] {
             Kind::Buffer => {
-                let k = parts.group[i] as usize;
+                let k = parts.open[i] as usize;
                 let ob = &open[k];
                 if !ob.is_inlet() {
                     continue;
@@ -421,7 +421,7 @@ pub fn exchange(parts: &mut Particles, open: &[OpenBoundary], domain: &Domain, t
                 let (_, d) = ob.coords(parts.x[i], domain);
                 if d >= 0.0 {
                     parts.kind[i] = Kind::Fluid;
-                    parts.group[i] = 0;
+                    parts.open[i] = 0;
                     parts.a[i] = DVec2::ZERO;
                     parts.a_x[i] = DVec2::ZERO;
                     parts.drho[i] = 0.0;
@@ -442,7 +442,7 @@ pub fn exchange(parts: &mut Particles, open: &[OpenBoundary], domain: &Domain, t
                     let (s, d) = ob.coords(parts.x[i], domain);
                     if d < 0.0 && d > -ob.depth && ob.spans(s) {
                         parts.kind[i] = Kind::Buffer;
-                        parts.group[i] = k as u16;
+                        parts.open[i] = k as u16;
                         parts.shift[i] = DVec2::ZERO;
                         state.mass_out += parts.m[i];
                         state.left += 1;
@@ -471,7 +471,7 @@ pub fn materialise(
     let gone: Vec<bool> = (0..parts.len())
         .map(|i| {
             parts.kind[i] == Kind::Buffer && {
-                let ob = &open[parts.group[i] as usize];
+                let ob = &open[parts.open[i] as usize];
                 let (s, d) = ob.coords(parts.x[i], domain);
                 d <= -ob.depth || (!ob.is_inlet() && !(-ob.dx..=ob.len() + ob.dx).contains(&s))
             }
@@ -493,7 +493,8 @@ pub fn materialise(
             h: ob.h,
             kind: Kind::Buffer,
             level: ob.level,
-            group: p.open,
+            group: 0,
+            open: p.open,
         });
     }
 }

@@ -17,7 +17,7 @@ pub enum Kind {
     Wall = 1,
     /// Open-boundary buffer particle (`sim::open`): a neighbour of the fluid like a fluid
     /// particle, its state prescribed or extrapolated, drifting with its own velocity; its
-    /// `group` is the index of its open boundary.
+    /// `open` is the index of its open boundary.
     Buffer = 2,
 }
 
@@ -38,8 +38,11 @@ pub struct NewParticle {
     pub kind: Kind,
     /// Refinement level (0 = base resolution).
     pub level: u8,
-    /// Wall group (index of the scene wall), open boundary for a buffer particle, 0 for fluid.
+    /// Wall group of a wall particle (the scene's walls, then its bodies); 0 for the others.
     pub group: u16,
+    /// Open boundary (index among the scene's inlets, then outlets) of a buffer particle; 0
+    /// for the others.
+    pub open: u16,
 }
 
 macro_rules! store {
@@ -101,8 +104,10 @@ store! {
     kind: Kind = Kind::Fluid,
     /// Refinement level.
     level: u8 = 0,
-    /// Wall group.
+    /// Wall group of a wall particle (the scene's walls, then its bodies); 0 for the others.
     group: u16 = 0,
+    /// Open boundary of a buffer particle (`sim::open`); 0 for the others.
+    open: u16 = 0,
     /// Stable identifier (never reused), for diagnostics that name a particle.
     id: u64 = 0,
     /// Acceleration at the last rate evaluation (m/s^2). Under per-level stepping, without the
@@ -184,6 +189,7 @@ impl Particles {
         self.kind[i] = p.kind;
         self.level[i] = p.level;
         self.group[i] = p.group;
+        self.open[i] = p.open;
     }
 
     /// Number of fluid particles.

@@ -89,6 +89,7 @@ fn diffusion_alone_smooths_a_density_bump_and_conserves_mass() {
                 kind: vrsph::sim::particles::Kind::Fluid,
                 level: 0,
                 group: 0,
+                open: 0,
             });
         }
     }

@@ -30,6 +30,7 @@ fn two_lattices(n: usize, jitter: f64, rng: &mut Rng) -> Particles {
                     kind: Kind::Fluid,
                     level: 0,
                     group: 0,
+                    open: 0,
                 });
             }
         }

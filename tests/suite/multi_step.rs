@@ -20,7 +20,17 @@ fn every_bin_integrates_a_constant_acceleration_exactly() {
     let (x0, v0, a) = (DVec2::new(0.1, -0.2), DVec2::new(1.0, 0.5), DVec2::new(-3.0, 2.0));
     let mut p = Particles::new();
     for bin in 0..3u8 {
-        let i = p.push(NewParticle { x: x0, v: v0, rho: 1.0, m: 1.0, h: 0.1, kind: Kind::Fluid, level: 0, group: 0 });
+        let i = p.push(NewParticle {
+            x: x0,
+            v: v0,
+            rho: 1.0,
+            m: 1.0,
+            h: 0.1,
+            kind: Kind::Fluid,
+            level: 0,
+            group: 0,
+            open: 0,
+        });
         p.bin[i] = bin;
         p.a[i] = a;
     }

@@ -53,6 +53,7 @@ fn matches_brute_force_closed_and_with_walls() {
             kind: Kind::Wall,
             level: 0,
             group: 0,
+            open: 0,
         });
     }
     for periodic in [[false, false], [true, false], [false, true]] {
@@ -76,6 +77,7 @@ fn exactly_at_support_radius_is_excluded() {
         kind: Kind::Fluid,
         level: 0,
         group: 0,
+        open: 0,
     };
     p.push(mk(1.0, 1.0, h));
     p.push(mk(1.25, 1.0, h)); // r = 0.25 = 2h: out
@@ -175,6 +177,7 @@ fn matches_brute_force_with_classes_apart_in_a_closed_box() {
                 kind: Kind::Fluid,
                 level: 0,
                 group: 0,
+                open: 0,
             });
         }
     }

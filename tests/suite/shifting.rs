@@ -68,6 +68,7 @@ fn push_h(p: &mut Particles, x: DVec2, dx: f64, h: f64) {
         kind: Kind::Fluid,
         level: 0,
         group: 0,
+        open: 0,
     });
 }
 

@@ -141,6 +141,7 @@ mod tests {
                     kind: if wall { Kind::Wall } else { Kind::Fluid },
                     level: 0,
                     group: 0,
+                    open: 0,
                 });
             }
         }

@@ -314,6 +314,7 @@ fn apply_merges(
                 kind: Kind::Fluid,
                 level: rp.level_of(mg.m),
                 group: 0,
+                open: 0,
             },
         );
         remove[b] = true;
@@ -371,6 +372,7 @@ fn apply_splits(
                 kind: Kind::Fluid,
                 level: rp.level_of(d.m),
                 group: 0,
+                open: 0,
             });
             parts.a[k] = a;
             parts.stale[k] = true;
@@ -410,6 +412,7 @@ mod tests {
                 kind: Kind::Fluid,
                 level: 0,
                 group: 0,
+                open: 0,
             });
         }
         let mut grid = CellGrid::default();

@@ -52,6 +52,7 @@ pub fn random_particles(n: usize, l: f64, h0: f64, h_ratio: f64, rng: &mut Rng) 
             kind: Kind::Fluid,
             level: 0,
             group: 0,
+            open: 0,
         });
     }
     p
