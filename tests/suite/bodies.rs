@@ -290,6 +290,20 @@ fn small_tank_cylinder(sets: &[&str], dx: f64, zone_dx: Option<f64>) -> vrsph::s
     })
 }
 
+/// The uniform D/5 small-tank cylinder, run once for the two tests that read it (the first to
+/// ask runs it, the other waits): its summary and its wake probe's file.
+fn uniform_small_tank() -> &'static (vrsph::run::Summary, String) {
+    static RUN: std::sync::OnceLock<(vrsph::run::Summary, String)> = std::sync::OnceLock::new();
+    RUN.get_or_init(|| {
+        let src = small_tank_cylinder(&[], 0.2, None);
+        let dir = tempfile::tempdir().unwrap();
+        let opts = vrsph::run::RunOptions { threads: 2, probes: Some(dir.path().to_path_buf()), ..Default::default() };
+        let out = vrsph::run::run(&src, &opts).unwrap();
+        assert!(out.summary.stable, "{:?}", out.summary.error);
+        (out.summary, std::fs::read_to_string(dir.path().join("wake_axis.csv")).unwrap())
+    })
+}
+
 fn small_tank_cd(src: &vrsph::scene::SceneSource) -> f64 {
     let out = vrsph::run::run(src, &vrsph::run::RunOptions { threads: 2, ..Default::default() }).unwrap();
     assert!(out.summary.stable, "{:?}", out.summary.error);
@@ -309,7 +323,7 @@ fn small_tank_cd(src: &vrsph::scene::SceneSource) -> f64 {
 /// docs/results/2026-12-22-pair-once.md).
 #[test]
 fn a_zone_edge_along_the_flow_adds_no_drag() {
-    let uniform = small_tank_cd(&small_tank_cylinder(&[], 0.2, None));
+    let uniform = uniform_small_tank().0.bodies[0].cd_mean.unwrap();
     let fickian = small_tank_cd(&small_tank_cylinder(&[], 0.4, Some(0.2)));
     let xu =
         small_tank_cd(&small_tank_cylinder(&["physics.shifting.model=xu", "physics.shifting.beta=1"], 0.4, Some(0.2)));
@@ -330,12 +344,7 @@ fn a_zone_edge_along_the_flow_adds_no_drag() {
 /// the solver.
 #[test]
 fn the_coarse_cylinder_at_re_20_has_the_literature_drag() {
-    let src = small_tank_cylinder(&[], 0.2, None);
-    let dir = tempfile::tempdir().unwrap();
-    let opts = vrsph::run::RunOptions { threads: 2, probes: Some(dir.path().to_path_buf()), ..Default::default() };
-    let out = vrsph::run::run(&src, &opts).unwrap();
-    assert!(out.summary.stable, "{:?}", out.summary.error);
-    let text = std::fs::read_to_string(dir.path().join("wake_axis.csv")).unwrap();
+    let (summary, text) = uniform_small_tank();
     let mut profile: std::collections::BTreeMap<u64, (f64, f64, u32)> = Default::default();
     for line in text.lines().skip(1) {
         let f: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
@@ -353,7 +362,7 @@ fn the_coarse_cylinder_at_re_20_has_the_literature_drag() {
             pts[i..].windows(2).find(|w| w[1].1 <= 0.0).map(|w| w[0].0 + (w[1].0 - w[0].0) * w[0].1 / (w[0].1 - w[1].1))
         }
     };
-    let p = &out.summary.probes[0];
+    let p = &summary.probes[0];
     eprintln!("coarse cylinder wake: {p:?}, from the file {from_file:?}");
     assert_eq!(p.name, "wake_axis");
     let w = p.wake.as_ref().expect("a body-following probe reports its wake");
@@ -364,7 +373,7 @@ fn the_coarse_cylinder_at_re_20_has_the_literature_drag() {
         (Some(a), Some(b)) => assert!((a - b).abs() < 1e-4, "summary {a} against the file's {b}"),
         (a, b) => assert_eq!(a, b),
     }
-    let b = &out.summary.bodies[0];
+    let b = &summary.bodies[0];
     eprintln!("coarse cylinder, Re 20: {b:?}");
     let cd = b.cd_mean.unwrap();
     assert!((2.0..2.8).contains(&cd), "C_D {cd}");

@@ -441,12 +441,13 @@ fn editing_zones_mid_run_keeps_attached_zones_where_they_start() {
     let before = src.scene.zones.clone();
     assert!(before[0].body.is_some(), "the case's zone follows the square");
     let mut core = SolverCore::new(src, 1);
-    core.apply(Command::Step(900));
+    core.apply(Command::Step(300));
     core.tick();
     let s = core.snapshot();
-    assert!(s.time > 0.6, "the square has started moving: t = {}", s.time);
     let moved = s.zones.clone();
-    assert_ne!(moved[0].shape, before[0].shape, "the live zone moved with the square");
+    // Far more than the 1e-9 m the scene's zone is held to below.
+    let travel = moved[0].shape.center().x - before[0].shape.center().x;
+    assert!(travel > 1e-3, "the live zone moved with the square: {travel} m by t = {}", s.time);
     core.apply(Command::SetZones(moved.clone()));
     let after = core.snapshot();
     let (

@@ -106,22 +106,6 @@ fn corrected_terms_are_exact_for_linear_fields_across_a_jump() {
     assert!(worst_s > 0.05, "the symmetric terms should not be exact here: {worst_s}");
 }
 
-/// The largest pressure L2 and speed (m/s) of the metrics rows at t >= 0.1 s of `src` run to
-/// 0.5 s.
-fn still_tank(src: &vrsph::scene::SceneSource) -> (f64, f64) {
-    let dir = tempfile::tempdir().unwrap();
-    let metrics = dir.path().join("m.csv");
-    let opts = RunOptions { until: Some(0.5), threads: 2, metrics: Some(metrics.clone()), ..Default::default() };
-    let out = run(src, &opts).expect("run");
-    assert!(out.summary.stable, "{:?}", out.summary.error);
-    assert!(out.summary.mass_rel_drift.abs() < 1e-12);
-    let csv = Csv::read(&metrics);
-    let (ct, cp, cv) = (csv.col("time"), csv.col("pressure_l2_rel"), csv.col("velocity_max"));
-    let rows: Vec<&Vec<f64>> = csv.rows.iter().filter(|r| r[ct] >= 0.1).collect();
-    assert!(rows.len() > 30, "{} rows", rows.len());
-    rows.iter().fold((0.0f64, 0.0f64), |(p, v), r| (p.max(r[cp]), v.max(r[cv])))
-}
-
 #[test]
 fn a_corrected_jump_keeps_the_tank_at_rest_with_the_default_split() {
     // cases/hydrostatic_tank_refined.toml with vrsph's default split written out (four

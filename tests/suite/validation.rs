@@ -136,18 +136,23 @@ fn shifting_does_not_lift_a_free_surface() {
 
 #[test]
 fn a_resolution_jump_in_the_tank_with_fickian_shifting() {
-    // Lesson 1: the shipped tank with a zone at dx/2 over [0.1, 0.3]^2, here with Fickian
-    // shifting (A = 10, tangential at the surface), to t = 1 (the tank's end). Measured:
-    // pressure L2 1.08% at t = 1 (mean of the metrics rows over [0.5, 1] s 1.34%, largest
-    // 2.19%: the jump keeps an acoustic oscillation going); without shifting 11-16%, with
-    // `surface = fill` 9.9% (the surface lifted). The uniform tank's bound (1%) is not met at
-    // every instant; the tolerance, 2%, holds the tenfold gain and fails for either defect.
+    // Lesson 1: the shipped tank with a zone at dx/2 over [0.1, 0.3]^2 and vrsph's default
+    // split, here with Fickian shifting (A = 10, tangential at the surface), to t = 0.5 s; the
+    // largest pressure L2 and speed over the metrics rows of [0.1, 0.5] s (the start-up's first
+    // 0.1 s left out, as for every still tank). Measured (2026-12-24, release, 3cc6be6):
+    // pressure 3.44% (at t = 0.15 s), speed 0.146 m/s (at t = 0.1 s); the uniform tank 1.52% and
+    // 0.033 m/s; the lesson's defects: without shifting 12.8% and 0.364 m/s, with `surface =
+    // fill` 9.7% and 0.152 m/s. (To t = 1 s the jump keeps an acoustic oscillation going, 2.4%
+    // at t = 0.5 s and 0.8% at t = 1; one instant is a lottery, the rows are not.) Bounds: 5%
+    // and 0.25 m/s, between the Fickian run and the defects: `fill` fails the pressure bound
+    // by 1.9x, no shifting both (2.6x and 1.5x).
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("lessons").join("01_resolution_jump.toml");
     let src = SceneSource::open(&path, &["physics.shifting.model=fickian".into(), "physics.shifting.a=10".into()])
         .unwrap_or_else(|e| panic!("{e}"));
-    let e = errors_at(&src, 1.0);
-    assert!(e["pressure_l2_rel"] < 0.02, "refined tank {}", e["pressure_l2_rel"]);
-    assert!(e["velocity_max"] < 0.1, "refined tank spurious speed {}", e["velocity_max"]);
+    let (p, v) = still_tank(&src);
+    eprintln!("lesson 1 with Fickian shifting over [0.1, 0.5] s: pressure L2 {p:.4}, speed {v:.4}");
+    assert!(p < 0.05, "refined tank: pressure L2 {p}");
+    assert!(v < 0.25, "refined tank: spurious speed {v}");
 }
 
 #[test]

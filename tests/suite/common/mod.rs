@@ -195,3 +195,20 @@ impl Csv {
         self.header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"))
     }
 }
+
+/// The largest pressure L2 and speed (m/s) of the metrics rows at t >= 0.1 s of `src` run to
+/// 0.5 s.
+pub fn still_tank(src: &SceneSource) -> (f64, f64) {
+    let dir = tempfile::tempdir().unwrap();
+    let metrics = dir.path().join("m.csv");
+    let opts =
+        vrsph::run::RunOptions { until: Some(0.5), threads: 2, metrics: Some(metrics.clone()), ..Default::default() };
+    let out = vrsph::run::run(src, &opts).expect("run");
+    assert!(out.summary.stable, "{:?}", out.summary.error);
+    assert!(out.summary.mass_rel_drift.abs() < 1e-12);
+    let csv = Csv::read(&metrics);
+    let (ct, cp, cv) = (csv.col("time"), csv.col("pressure_l2_rel"), csv.col("velocity_max"));
+    let rows: Vec<&Vec<f64>> = csv.rows.iter().filter(|r| r[ct] >= 0.1).collect();
+    assert!(rows.len() > 30, "{} rows", rows.len());
+    rows.iter().fold((0.0f64, 0.0f64), |(p, v), r| (p.max(r[cp]), v.max(r[cv])))
+}
