@@ -72,7 +72,12 @@ impl Simulation {
             }
         };
         if stale {
-            self.evaluate_stale(t);
+            if top == 0 {
+                // Every particle in one bin: the global step, whose inherited rates keep momentum.
+                self.parts.stale.fill(false);
+            } else {
+                self.evaluate_stale(t);
+            }
         }
         if changed {
             self.resplit(t);

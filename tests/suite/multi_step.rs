@@ -126,6 +126,29 @@ fn on_one_level_per_level_stepping_is_the_global_step() {
     assert!(bits(&a) == bits(&b), "per-level stepping on one level differs from the global step");
 }
 
+#[test]
+fn with_every_particle_in_one_bin_per_level_stepping_is_the_global_step() {
+    // The refined tank splits with the paper's h rule (daughters at 0.9 of their mother's h),
+    // so its two levels' step limits stay within a factor two and every particle lands in bin
+    // 0: each cycle is then one global step, refinement passes included (the daughters keep
+    // their inherited rates, as with the global step, instead of being evaluated again).
+    let base = case("hydrostatic_tank_refined.toml", &[]);
+    let multi = case("hydrostatic_tank_refined.toml", &["time.multi_step=levels"]);
+    let (mut a, mut b) = (base.scene.build(2), multi.scene.build(2));
+    for _ in 0..60 {
+        a.step().unwrap();
+        b.step().unwrap();
+    }
+    assert!(b.total_refine.splits > 100, "{:?}", b.total_refine);
+    assert!(b.parts.level.iter().any(|&l| l > 0) && b.parts.bin.iter().all(|&k| k == 0), "one bin, two levels");
+    let bits = |s: &vrsph::sim::Simulation| -> Vec<u64> {
+        let p = &s.parts;
+        (0..p.len()).flat_map(|i| [p.x[i].x, p.x[i].y, p.v[i].x, p.v[i].y, p.rho[i]]).map(f64::to_bits).collect()
+    };
+    assert_eq!((a.steps, a.parts.len()), (b.steps, b.parts.len()));
+    assert!(bits(&a) == bits(&b), "per-level stepping in one bin differs from the global step");
+}
+
 /// The refined Taylor-Green at half its resolution (base 25 x 25, zone at dx/2 over the central
 /// quarter) from a 5%-jittered start, with `sets`.
 fn refined_tg(sets: &[&str]) -> vrsph::scene::SceneSource {
