@@ -123,7 +123,7 @@ fn a_corrected_jump_keeps_the_tank_at_rest_with_the_default_split() {
         "refinement.jump=corrected",
     ];
     let (p_c, v_c) = still_tank(&case("hydrostatic_tank_refined.toml", &default_split));
-    let (p_u, v_u) = still_tank(&case("hydrostatic_tank.toml", &[]));
+    let (p_u, v_u) = uniform_tank().1;
     eprintln!(
         "still tank over [0.1, 0.5] s: corrected jump p {p_c:.4}, speed {v_c:.4}; no zone p {p_u:.4}, speed {v_u:.4}"
     );

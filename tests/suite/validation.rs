@@ -112,7 +112,7 @@ fn hydrostatic_column_pressure() {
     assert!(w["pressure_l2_rel"] < 0.06, "Wendland {}", w["pressure_l2_rel"]);
     let shipped = case("hydrostatic_tank.toml", &[]);
     assert_eq!(shipped.scene.resolution.kernel, vrsph::sim::kernel::KernelKind::CubicSpline);
-    let c = errors_at(&shipped, 0.5);
+    let c = &uniform_tank().0;
     assert!(c["pressure_l2_rel"] < 0.01, "cubic {}", c["pressure_l2_rel"]);
     // The water stays essentially at rest: spurious speeds below 2% of sqrt(g H) = 2 m/s.
     assert!(c["velocity_max"] < 0.04, "spurious speed {}", c["velocity_max"]);

@@ -199,6 +199,19 @@ impl Csv {
 /// The largest pressure L2 and speed (m/s) of the metrics rows at t >= 0.1 s of `src` run to
 /// 0.5 s.
 pub fn still_tank(src: &SceneSource) -> (f64, f64) {
+    still_tank_run(src).1
+}
+
+/// The shipped uniform tank (cases/hydrostatic_tank.toml) run once for the tests that read it
+/// (the first to ask runs it, the others wait): its summary's errors at t = 0.5 s and
+/// [`still_tank`]'s largest pressure L2 and speed.
+pub fn uniform_tank() -> &'static (std::collections::BTreeMap<String, f64>, (f64, f64)) {
+    static RUN: std::sync::OnceLock<(std::collections::BTreeMap<String, f64>, (f64, f64))> = std::sync::OnceLock::new();
+    RUN.get_or_init(|| still_tank_run(&case("hydrostatic_tank.toml", &[])))
+}
+
+/// [`still_tank`] with the summary's errors at the end.
+fn still_tank_run(src: &SceneSource) -> (std::collections::BTreeMap<String, f64>, (f64, f64)) {
     let dir = tempfile::tempdir().unwrap();
     let metrics = dir.path().join("m.csv");
     let opts =
@@ -210,5 +223,6 @@ pub fn still_tank(src: &SceneSource) -> (f64, f64) {
     let (ct, cp, cv) = (csv.col("time"), csv.col("pressure_l2_rel"), csv.col("velocity_max"));
     let rows: Vec<&Vec<f64>> = csv.rows.iter().filter(|r| r[ct] >= 0.1).collect();
     assert!(rows.len() > 30, "{} rows", rows.len());
-    rows.iter().fold((0.0f64, 0.0f64), |(p, v), r| (p.max(r[cp]), v.max(r[cv])))
+    let worst = rows.iter().fold((0.0f64, 0.0f64), |(p, v), r| (p.max(r[cp]), v.max(r[cv])));
+    (out.summary.errors.expect("errors"), worst)
 }
