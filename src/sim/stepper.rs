@@ -57,7 +57,10 @@ impl Simulation {
         let p = &self.params;
         let key = (self.neighbour_builds, self.parts.len(), self.parts.fluid_count(), spread);
         let kept = match self.stepper.bins_for {
-            Some((k, top)) if k == key && integrate::bins_hold(&self.parts, dt, p.cfl, p.eos.c0, p.nu, spread) => {
+            // Bin 0 is safe for every particle: one bin always holds.
+            Some((k, top))
+                if k == key && (top == 0 || integrate::bins_hold(&self.parts, dt, p.cfl, p.eos.c0, p.nu, spread)) =>
+            {
                 Some(top)
             }
             _ => None,
