@@ -1,6 +1,7 @@
 //! Malformed and out-of-range scenes are refused before the run, each with the file, line,
 //! column and a message naming the key and what was expected.
 
+use crate::common::Edit;
 use vrsph::scene::SceneSource;
 
 const GOOD: &str = r#"version = 1
@@ -34,7 +35,7 @@ fn expect(edit: (&str, &str), want: &[&str]) {
 
 /// Edits `base` once and checks the error holds every `want`.
 fn expect_in(base: &str, edit: (&str, &str), want: &[&str]) {
-    let text = base.replacen(edit.0, edit.1, 1);
+    let text = base.edit_n(edit.0, edit.1, 1);
     assert_ne!(text, base, "edit {edit:?} did not apply");
     let err = check(&text).expect_err(&format!("accepted: {edit:?}"));
     for w in want {
@@ -161,7 +162,7 @@ fn a_run_with_non_finite_totals_is_not_stable() {
     // inside a solid wall has no fluid mass, so its totals are NaN. Such a run is reported
     // unstable with the quantity named, never `stable: true` with nulls.
     let text =
-        GOOD.replacen("[[block]]", "[[wall]]\nshape = \"box\"\nmin = [-0.1, -0.1]\nmax = [1.1, 1.1]\n[[block]]", 1);
+        GOOD.edit_n("[[block]]", "[[wall]]\nshape = \"box\"\nmin = [-0.1, -0.1]\nmax = [1.1, 1.1]\n[[block]]", 1);
     let s = SceneSource::parse(&text, "buried.toml").unwrap();
     s.validate().unwrap();
     assert!(s.check_fluid_left().is_err());
@@ -195,18 +196,18 @@ fn a_zone_that_follows_a_wall_by_name_needs_that_wall_and_one_attachment() {
     let z = format!("{wall}{wall}[[block]]");
     expect(("[[block]]", &z), &["wall[1].name", "another wall has that name"]);
     // A wall that does not move.
-    let z = format!("{}{zone}wall = \"plate\"\n[[block]]", wall.replace("moves = true", "moves = false"));
+    let z = format!("{}{zone}wall = \"plate\"\n[[block]]", wall.edit("moves = true", "moves = false"));
     expect(("[[block]]", &z), &["zone[0].wall", "does not move", "moves = true"]);
     // And the good one passes.
     let z = format!("{wall}{zone}wall = \"plate\"\n[[block]]");
-    check(&GOOD.replacen("[[block]]", &z, 1)).expect("a zone following a named moving wall");
+    check(&GOOD.edit_n("[[block]]", &z, 1)).expect("a zone following a named moving wall");
 }
 
 #[test]
 fn a_zone_deeper_than_four_levels_is_refused() {
     let z = "[[zone]]\nshape = \"box\"\nmin = [0.2, 0.2]\nmax = [0.4, 0.4]\ndx = 0.003\n[[block]]";
     expect(("[[block]]", z), &["bad.toml:20:6", "zone[0].dx", "16x refinement"]);
-    let ok = GOOD.replacen(
+    let ok = GOOD.edit_n(
         "[[block]]",
         "[[zone]]\nshape = \"box\"\nmin = [0.2, 0.2]\nmax = [0.4, 0.4]\ndx = 0.003125\n[[block]]",
         1,
@@ -219,26 +220,26 @@ fn a_wall_no_fluid_can_reach_is_refused() {
     // A unit mistake: a small wall 1000 m from a 1 m domain (it used to stretch the neighbour
     // grid over the gap: 2.1 GB and 700 times the time per step).
     let far = "[[wall]]\nshape = \"box\"\nmin = [1000.0, 0.4]\nmax = [1000.2, 0.6]\n[[block]]";
-    let text = GOOD.replace("periodic = [true, true]", "periodic = [false, true]").replacen("[[block]]", far, 1);
+    let text = GOOD.edit("periodic = [true, true]", "periodic = [false, true]").edit_n("[[block]]", far, 1);
     let err = check(&text).expect_err("accepted a box 1000 m away");
     assert!(err.starts_with("bad.toml:16:1") && err.contains("wall[0]") && err.contains("along x"), "{err}");
     // A moving wall that can arrive within the run is accepted; one that cannot is refused.
-    let open_x = GOOD.replace("periodic = [true, true]", "periodic = [false, true]");
+    let open_x = GOOD.edit("periodic = [true, true]", "periodic = [false, true]");
     // (3 m from x = 1 less its 3 layers: a 1.85 m gap; reach 10 h = 0.65 m plus |v| x 0.1 s.)
     let coming = "[[wall]]\nshape = \"box\"\nmin = [3.0, 0.4]\nmax = [3.1, 0.6]\nvelocity = [-20.0, 0.0]\nmoves = true\n[[block]]";
-    check(&open_x.replacen("[[block]]", coming, 1)).unwrap();
-    let too_far = coming.replace("velocity = [-20.0, 0.0]", "velocity = [-10.0, 0.0]");
-    let err = check(&open_x.replacen("[[block]]", &too_far, 1)).unwrap_err();
+    check(&open_x.edit_n("[[block]]", coming, 1)).unwrap();
+    let too_far = coming.edit("velocity = [-20.0, 0.0]", "velocity = [-10.0, 0.0]");
+    let err = check(&open_x.edit_n("[[block]]", &too_far, 1)).unwrap_err();
     assert!(err.contains("during the run"), "{err}");
     // Along a periodic x the same wall is accepted: its particles wrap into the domain.
-    check(&GOOD.replacen("[[block]]", far, 1)).unwrap();
+    check(&GOOD.edit_n("[[block]]", far, 1)).unwrap();
     let far = "[[wall]]\nshape = \"circle\"\ncenter = [0.5, -300.0]\nradius = 0.1\n[[block]]";
-    let closed = GOOD.replace("periodic = [true, true]", "periodic = [true, false]");
-    let text = closed.replacen("[[block]]", far, 1);
+    let closed = GOOD.edit("periodic = [true, true]", "periodic = [true, false]");
+    let text = closed.edit_n("[[block]]", far, 1);
     let err = check(&text).expect_err("accepted a circle 300 m below a closed domain");
     assert!(err.contains("wall[0]") && err.contains("along y"), "{err}");
     // On a periodic axis nothing is outside, and a wall next to the domain is fine.
-    check(&GOOD.replacen("[[block]]", "[[wall]]\nshape = \"box\"\nmin = [0.4, 0.4]\nmax = [0.6, 0.6]\n[[block]]", 1))
+    check(&GOOD.edit_n("[[block]]", "[[wall]]\nshape = \"box\"\nmin = [0.4, 0.4]\nmax = [0.6, 0.6]\n[[block]]", 1))
         .unwrap();
 }
 
@@ -246,15 +247,15 @@ fn a_wall_no_fluid_can_reach_is_refused() {
 fn side_velocities_only_on_a_container_side_that_exists() {
     let box_wall = "[[wall]]\nshape = \"box\"\nmin = [0.4, 0.4]\nmax = [0.6, 0.6]\nside_velocity = { top = [1.0, 0.0] }\n[[block]]";
     expect(("[[block]]", box_wall), &["wall[0].side_velocity", "for containers"]);
-    let closed = GOOD.replace("periodic = [true, true]", "periodic = [false, false]");
+    let closed = GOOD.edit("periodic = [true, true]", "periodic = [false, false]");
     let no_top = "[[wall]]\nshape = \"container\"\nmin = [0.0, 0.0]\nmax = [1.0, 1.0]\nsides = [\"bottom\"]\nside_velocity = { top = [1.0, 0.0] }\n[[block]]";
-    let err = check(&closed.replacen("[[block]]", no_top, 1)).unwrap_err();
+    let err = check(&closed.edit_n("[[block]]", no_top, 1)).unwrap_err();
     assert!(err.contains("Top side, which this container does not have"), "{err}");
     let moving = "[[wall]]\nshape = \"container\"\nmin = [0.0, 0.0]\nmax = [1.0, 1.0]\nmoves = true\nside_velocity = { top = [1.0, 0.0] }\n[[block]]";
-    let err = check(&closed.replacen("[[block]]", moving, 1)).unwrap_err();
+    let err = check(&closed.edit_n("[[block]]", moving, 1)).unwrap_err();
     assert!(err.contains("moves = true"), "{err}");
     let typo = "[[wall]]\nshape = \"container\"\nmin = [0.0, 0.0]\nmax = [1.0, 1.0]\nside_velocity = { lid = [1.0, 0.0] }\n[[block]]";
-    let err = check(&closed.replacen("[[block]]", typo, 1)).unwrap_err();
+    let err = check(&closed.edit_n("[[block]]", typo, 1)).unwrap_err();
     assert!(err.contains("unknown field `lid`"), "{err}");
 }
 
@@ -277,10 +278,10 @@ fn bad_bodies_are_refused_where_they_are_written() {
     let twice = format!("{}[[body]]\nname = \"b\"\nshape = \"box\"\nmin = [0.1, 0.1]\nmax = [0.2, 0.2]\n", body(""));
     let err = check(&twice).unwrap_err();
     assert!(err.contains("body[1].name") && err.contains("another body"), "{err}");
-    let err = check(&body("").replace("radius = 0.1\n", "")).unwrap_err();
+    let err = check(&body("").edit("radius = 0.1\n", "")).unwrap_err();
     assert!(err.contains("body[0]") && err.contains("missing field `radius`"), "{err}");
     // A body towed out of a closed domain before the end is refused; along a periodic axis it wraps.
-    let closed = GOOD.replace("periodic = [true, true]", "periodic = [false, false]");
+    let closed = GOOD.edit("periodic = [true, true]", "periodic = [false, false]");
     let towed = format!(
         "{closed}[[body]]\nname = \"b\"\nshape = \"circle\"\ncenter = [0.5, 0.5]\nradius = 0.1\n[body.motion]\nlaw = \"ramp\"\nvelocity = [5.0, 0.0]\nramp = 0.01\n"
     );
@@ -291,12 +292,12 @@ fn bad_bodies_are_refused_where_they_are_written() {
     let zone = "[[zone]]\nshape = \"box\"\nmin = [0.3, 0.3]\nmax = [0.7, 0.7]\ndx = 0.025\nbody = \"c\"\n";
     let err = check(&format!("{}{zone}", body(""))).unwrap_err();
     assert!(err.contains("zone[0].body") && err.contains("no such body") && err.contains("[\"b\"]"), "{err}");
-    check(&format!("{}{}", body(""), zone.replace("\"c\"", "\"b\""))).unwrap();
+    check(&format!("{}{}", body(""), zone.edit("\"c\"", "\"b\""))).unwrap();
     // A probe names a body that exists and has a sane number of points.
     let probe = "[[probe]]\nname = \"p\"\na = [0.1, 0.1]\nb = [0.9, 0.1]\nn = 0\n";
     let err = check(&format!("{GOOD}{probe}")).unwrap_err();
     assert!(err.contains("probe[0].n") && err.contains("1 to 10000"), "{err}");
-    let err = check(&format!("{GOOD}{}", probe.replace("n = 0", "body = \"x\""))).unwrap_err();
+    let err = check(&format!("{GOOD}{}", probe.edit("n = 0", "body = \"x\""))).unwrap_err();
     assert!(err.contains("probe[0].body") && err.contains("no such body"), "{err}");
 }
 
@@ -307,9 +308,9 @@ fn a_zone_no_particle_would_split_for_is_refused() {
     // for 4 (it used to be accepted and to refine nothing).
     let z = "[refinement]\npattern = \"hex_centre\"\n[[zone]]\nshape = \"box\"\nmin = [0.2, 0.2]\nmax = [0.4, 0.4]\ndx = 0.025\n[[block]]";
     expect(("[[block]]", z), &["zone[0].dx", "no particle would split", "r_split = 4.284"]);
-    check(&GOOD.replacen("[[block]]", &z.replace("dx = 0.025", "dx = 0.024"), 1)).unwrap();
+    check(&GOOD.edit_n("[[block]]", &z.edit("dx = 0.025", "dx = 0.024"), 1)).unwrap();
     // The default square pattern splits at half the spacing.
-    check(&GOOD.replacen("[[block]]", &z.replace("pattern = \"hex_centre\"", "pattern = \"square\""), 1)).unwrap();
+    check(&GOOD.edit_n("[[block]]", &z.edit("pattern = \"hex_centre\"", "pattern = \"square\""), 1)).unwrap();
 }
 
 #[test]
@@ -319,13 +320,13 @@ fn a_corrected_jump_with_xu_shifting_alone_is_refused() {
     // models that work; Xu-Fickian (Fickian next to the jump) and Fickian are accepted.
     let z = "[physics.shifting]\nmodel = \"xu\"\nbeta = 1.0\n[refinement]\njump = \"corrected\"\n[[zone]]\nshape = \"box\"\nmin = [0.2, 0.2]\nmax = [0.4, 0.4]\ndx = 0.025\n[[block]]";
     expect(("[[block]]", z), &["bad.toml:20:8", "refinement.jump", "xu_fickian"]);
-    check(&GOOD.replacen("[[block]]", &z.replace("\"xu\"", "\"xu_fickian\""), 1)).unwrap();
-    check(&GOOD.replacen("[[block]]", &z.replace("\"corrected\"", "\"symmetric\""), 1)).unwrap();
+    check(&GOOD.edit_n("[[block]]", &z.edit("\"xu\"", "\"xu_fickian\""), 1)).unwrap();
+    check(&GOOD.edit_n("[[block]]", &z.edit("\"corrected\"", "\"symmetric\""), 1)).unwrap();
     // Without shifting (no table, or its coefficient 0) the band's particles cluster (the
     // refined tank: -51% density at t = 0.79 s): refused too, naming what to add.
-    let unshifted = z.replace("[physics.shifting]\nmodel = \"xu\"\nbeta = 1.0\n", "");
+    let unshifted = z.edit("[physics.shifting]\nmodel = \"xu\"\nbeta = 1.0\n", "");
     expect(("[[block]]", &unshifted), &["refinement.jump", "needs particle shifting", "fickian"]);
-    let zero = z.replace("model = \"xu\"\nbeta = 1.0", "model = \"fickian\"\na = 0.0");
+    let zero = z.edit("model = \"xu\"\nbeta = 1.0", "model = \"fickian\"\na = 0.0");
     expect(("[[block]]", &zero), &["refinement.jump", "needs particle shifting"]);
 }
 
@@ -353,7 +354,7 @@ fn bad_lessons_are_refused_at_the_step() {
     let empty = format!("{GOOD}[lesson]\ntitle = \"t\"\nstep = []\n");
     assert!(check(&empty).unwrap_err().contains("no steps"));
     assert!(check(&lesson("compare = true")).unwrap_err().contains("from the second step on"));
-    let blank = lesson("").replace("do this", " ");
+    let blank = lesson("").edit("do this", " ");
     assert!(check(&blank).unwrap_err().contains("lesson.step[0].text"));
 }
 
@@ -444,7 +445,7 @@ fn bad_inlets_and_outlets_are_refused_where_they_are_written() {
     expect_open(("u = 0.5", "u = 0.5\nlayers = 1"), &["bad.toml:20:10", "inlet[0].layers", "columns"]);
     // The buffer covers the support and the lists' skin: 3 columns do at h/dx 1.3 and the
     // default skin (2.3 x 1.3 = 2.99), not with `resolution.skin = 0.6` (2.6 x 1.3 = 3.38).
-    let three = OPEN.replace("u = 0.5", "u = 0.5\nlayers = 3");
+    let three = OPEN.edit("u = 0.5", "u = 0.5\nlayers = 3");
     check(&three).unwrap();
     expect_in(&three, ("dx = 0.02", "dx = 0.02\nskin = 0.6"), &["inlet[0].layers", "expected 4 to 32", "skin 0.6 h"]);
     expect_open(("u = 0.5", "table = [[0.1, 0.5], [0.05, 0.2]]"), &["bad.toml:19:9", "inlet[0].table", "increasing"]);
@@ -473,14 +474,14 @@ fn bad_inlets_and_outlets_are_refused_where_they_are_written() {
     // End to end on one edge is fine.
     check(
         &OPEN
-            .replacen("a = [1.0, 0.0]\nb = [1.0, 0.2]", "a = [0.0, 0.2]\nb = [0.0, 0.3]", 1)
-            .replace("max = [1.0, 0.2]", "max = [1.0, 0.3]"),
+            .edit_n("a = [1.0, 0.0]\nb = [1.0, 0.2]", "a = [0.0, 0.2]\nb = [0.0, 0.3]", 1)
+            .edit("max = [1.0, 0.2]", "max = [1.0, 0.3]"),
     )
     .unwrap();
     expect_open(("pressure = 0.0", "pressure = 0.0\nwidth = 2"), &["bad.toml:24:1", "unknown field `width`"]);
-    let no_inlet = OPEN.replacen("[[inlet]]\na = [0.0, 0.0]\nb = [0.0, 0.2]\nu = 0.5\n", "", 1);
+    let no_inlet = OPEN.edit_n("[[inlet]]\na = [0.0, 0.0]\nb = [0.0, 0.2]\nu = 0.5\n", "", 1);
     check(&no_inlet).unwrap();
-    let err = check(&no_inlet.replacen("pressure = 0.0", "pressure = 0.0\nabsorbing = true", 1)).unwrap_err();
+    let err = check(&no_inlet.edit_n("pressure = 0.0", "pressure = 0.0\nabsorbing = true", 1)).unwrap_err();
     assert!(err.contains("bad.toml:20:13") && err.contains("outlet[0]") && err.contains("no inlet"), "{err}");
     expect_open(
         ("max = [1.0, 0.2]\n[fluid]", "max = [1.0, 0.2]\nperiodic = [true, false]\n[fluid]"),

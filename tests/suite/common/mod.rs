@@ -16,6 +16,25 @@ pub fn replaced(text: &str, from: &str, to: &str) -> String {
     text.replace(from, to)
 }
 
+/// Checked edits of a case or scene text: like `str::replace` and `str::replacen`, but the
+/// test fails when the text holds no `from`, so that an edit cannot silently stop applying.
+pub trait Edit {
+    /// Every `from` replaced by `to` ([`replaced`]).
+    fn edit(&self, from: &str, to: &str) -> String;
+    /// The first `n` of `from` replaced by `to`.
+    fn edit_n(&self, from: &str, to: &str, n: usize) -> String;
+}
+
+impl Edit for str {
+    fn edit(&self, from: &str, to: &str) -> String {
+        replaced(self, from, to)
+    }
+    fn edit_n(&self, from: &str, to: &str, n: usize) -> String {
+        assert!(self.contains(from), "the edit `{from}` -> `{to}` does not apply: no `{from}` in the text");
+        self.replacen(from, to, n)
+    }
+}
+
 /// A small deterministic generator (xorshift64*), so tests need no extra crate.
 pub struct Rng(pub u64);
 
