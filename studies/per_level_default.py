@@ -18,6 +18,10 @@ table of each case's own error measure under both, the wall times and the rate e
 - cylinder_re20_small (studies/cases): the summary's C_D mean over its averaging window.
 
 The long refined cases (cylinder_re20, cylinder_re100, schafer_turek_2d2_refined) are not run.
+
+--set KEY=VALUE (repeatable) is passed to every run, both modes: `--set time.bin_band=none`
+measures per-level stepping's band (the global step does not read it). Give each set of
+overrides its own --out, as runs are reused by file name.
 """
 
 import argparse
@@ -32,12 +36,13 @@ CASES = ["cases/taylor_green_refined.toml", "cases/poiseuille_refined.toml", "ca
 MODES = ["off", "levels"]
 
 
-def run(binary, case, mode, out):
+def run(binary, case, mode, out, sets):
     name = pathlib.Path(case).stem
     summary, metrics = out / f"{name}.{mode}.json", out / f"{name}.{mode}.csv"
     if not summary.exists():
         subprocess.run([binary, "run", str(ROOT / case), "--threads", "2", "--quiet", "--set",
-                        f"time.multi_step={mode}", "--summary", str(summary), "--metrics", str(metrics)],
+                        f"time.multi_step={mode}", "--summary", str(summary), "--metrics", str(metrics)]
+                       + [arg for kv in sets for arg in ("--set", kv)],
                        check=True, capture_output=True)
     return json.loads(summary.read_text()), list(csv.DictReader(open(metrics)))
 
@@ -75,6 +80,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bin", default=str(ROOT / "target/release/vrsph"))
     ap.add_argument("--out", default="out/per_level")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     a = ap.parse_args()
     out = pathlib.Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -82,7 +88,7 @@ def main():
     print("|---|---|---:|---:|")
     for case in CASES:
         name = pathlib.Path(case).stem
-        res = {m: run(a.bin, case, m, out) for m in MODES}
+        res = {m: run(a.bin, case, m, out, a.set) for m in MODES}
         got = {m: measures(name, *res[m]) for m in MODES}
         for (label, g), (_, lv) in zip(got["off"], got["levels"]):
             print(f"| {name} | {label} | {g} | {lv} |")

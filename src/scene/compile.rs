@@ -23,6 +23,7 @@ impl Scene {
         p.density_bound = fresh.density_bound;
         p.open = fresh.open;
         p.multi_step = fresh.multi_step;
+        p.bin_band = fresh.bin_band;
         p.wall_p_floor = fresh.wall_p_floor;
         p.jump = fresh.jump;
     }
@@ -63,6 +64,7 @@ impl Scene {
             refine: self.refine_params(),
             open: self.open_boundaries(),
             multi_step: !self.time.multi_step.is_off(),
+            bin_band: self.time.bin_band.rings(),
             jump: self.refinement.as_ref().map_or_else(Default::default, |r| r.jump),
         }
     }

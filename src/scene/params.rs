@@ -4,7 +4,7 @@
 
 pub use super::param_decl::{ParamDecl, ParamKind, ParamValue};
 use super::types::{
-    BodyForceCfg, DiffusionCfg, MultiStep, RefinementCfg, Scene, ShiftCorrection, ShiftModel, ShiftSurface,
+    BinBand, BodyForceCfg, DiffusionCfg, MultiStep, RefinementCfg, Scene, ShiftCorrection, ShiftModel, ShiftSurface,
     ShiftingCfg, ViscosityCfg,
 };
 use crate::sim::jump::JumpTreatment;
@@ -208,6 +208,22 @@ pub const PARAMS: &[ParamDecl] = &[
                 && let Some(m) = MultiStep::from_name(name)
             {
                 s.time.multi_step = m;
+            }
+        },
+    },
+    ParamDecl {
+        key: "time.bin_band",
+        unit: "",
+        kind: ParamKind::Choice(BinBand::NAMES),
+        help: "per-level stepping's band round a finer bin: lists (a particle with a finer-bin particle in its neighbour list takes that bin: the narrowest band that keeps every pair within the CFL limit of its mean h), none (every particle keeps its own limit's bin: up to 4/3 over a 2:1 pair's limit; for study) or wide (two rings of list neighbours)",
+        live: true,
+        on: None,
+        get: |s| Some(ParamValue::Choice(s.time.bin_band.name().into())),
+        set: |s, v| {
+            if let ParamValue::Choice(name) = v
+                && let Some(b) = BinBand::from_name(name)
+            {
+                s.time.bin_band = b;
             }
         },
     },

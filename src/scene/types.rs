@@ -166,6 +166,9 @@ pub struct TimeCfg {
     /// Per-level time stepping: `"off"` (every particle takes the finest step) or `"levels"`.
     #[serde(default, skip_serializing_if = "MultiStep::is_off")]
     pub multi_step: MultiStep,
+    /// Per-level stepping's band round a finer bin: which coarser particles take the finer step.
+    #[serde(default, skip_serializing_if = "BinBand::is_default")]
+    pub bin_band: BinBand,
 }
 
 /// `time.multi_step`: one global time step, or per-level steps (`dt_0 2^k` for particles `k`
@@ -204,6 +207,62 @@ impl MultiStep {
     /// True for one global step.
     pub fn is_off(&self) -> bool {
         *self == MultiStep::Off
+    }
+}
+
+/// `time.bin_band`: under per-level stepping, the coarser particles that take a finer
+/// neighbour's step (`SimParams::bin_band`, [`crate::sim::integrate::assign_bins`]).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum BinBand {
+    /// None: every particle keeps the bin of its own step limit. At a 2:1 jump a coarse
+    /// particle then steps up to 4/3 over the CFL limit of its pairs with finer ones (their
+    /// mean h is 3/4 of its own); for measuring what the band does, not for production.
+    None,
+    /// The default: a particle with a finer-bin particle in its neighbour list (the support
+    /// and the lists' skin) takes that bin, the narrowest band that keeps every pair within
+    /// the CFL limit of its mean h for as long as the lists hold.
+    #[default]
+    Lists,
+    /// Two rings: also the list neighbours of those particles.
+    Wide,
+}
+
+impl BinBand {
+    /// The scene-file names, in declaration order.
+    pub const NAMES: &'static [&'static str] = &["none", "lists", "wide"];
+
+    /// The scene-file name.
+    pub fn name(self) -> &'static str {
+        match self {
+            BinBand::None => "none",
+            BinBand::Lists => "lists",
+            BinBand::Wide => "wide",
+        }
+    }
+
+    /// Parses a scene-file name.
+    pub fn from_name(s: &str) -> Option<BinBand> {
+        match s {
+            "none" => Some(BinBand::None),
+            "lists" => Some(BinBand::Lists),
+            "wide" => Some(BinBand::Wide),
+            _ => None,
+        }
+    }
+
+    /// The rings of list neighbours that take a finer bin (0, 1 or 2).
+    pub fn rings(self) -> u8 {
+        match self {
+            BinBand::None => 0,
+            BinBand::Lists => 1,
+            BinBand::Wide => 2,
+        }
+    }
+
+    /// True for the default band.
+    pub fn is_default(&self) -> bool {
+        *self == BinBand::Lists
     }
 }
 

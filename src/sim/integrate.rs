@@ -258,21 +258,15 @@ pub fn bins_hold(parts: &Particles, dt0: f64, cfl: f64, c0: f64, nu: Option<f64>
 /// 1. its own bin: the largest `k <= max_bin` with `dt0 2^k <= BIN_SLACK dt_i`, where `dt_i` is
 ///    the three limits of [`dt_limits`] with its own `h` and `|a|` (and the fastest speed);
 /// 2. a particle next to a finer bin takes the finer one: the smallest own bin among its
-///    neighbours in the lists (within the pair's support and the lists' skin);
+///    neighbours in the lists (within the pair's support and the lists' skin), repeated
+///    `rings` times (`SimParams::bin_band`: 1 by default; 0 skips the rule);
 /// 3. then neighbours differ by at most one bin (repeatedly `k_i <= k_j + 1`), so that every
 ///    pair of different steps has a ratio of 2.
 ///
 /// Particles that are not fluid get bin 0. Deterministic with any number of threads (each
 /// pass reads the previous one's bins and writes its own slot).
-pub fn assign_bins(
-    parts: &mut Particles,
-    nbrs: &NeighborList,
-    dt0: f64,
-    cfl: f64,
-    c0: f64,
-    nu: Option<f64>,
-    max_bin: u8,
-) -> u8 {
+pub fn assign_bins(parts: &mut Particles, nbrs: &NeighborList, dt0: f64, params: &super::SimParams, max_bin: u8) -> u8 {
+    let (cfl, c0, nu, rings) = (params.cfl, params.eos.c0, params.nu, params.bin_band);
     let n = parts.len();
     let v_max = fluid_speed_max(parts);
     let (h, a, kind) = (&parts.h, &parts.a, &parts.kind);
@@ -285,8 +279,15 @@ pub fn assign_bins(
     // List neighbours (the support and the lists' skin): the bins stay valid for as long as the
     // lists do.
     let fluid_nbrs = |i: usize| nbrs.of(i).iter().map(|&j| j as usize).filter(|&j| kind[j] == Kind::Fluid);
-    let mut bins: Vec<u8> =
-        (0..n).into_par_iter().with_min_len(512).map(|i| fluid_nbrs(i).fold(own[i], |k, j| k.min(own[j]))).collect();
+    let mut bins = own;
+    for _ in 0..rings {
+        let prev = bins;
+        bins = (0..n)
+            .into_par_iter()
+            .with_min_len(512)
+            .map(|i| fluid_nbrs(i).fold(prev[i], |k, j| k.min(prev[j])))
+            .collect();
+    }
     for _ in 0..max_bin {
         let next: Vec<u8> = (0..n)
             .into_par_iter()

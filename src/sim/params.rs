@@ -46,6 +46,10 @@ pub struct SimParams {
     /// `dt_0 2^k` in power-of-two bins synchronised at the coarsest step
     /// ([`integrate::assign_bins`]); `false`: every particle takes the finest step.
     pub multi_step: bool,
+    /// Per-level stepping's band (live): the rings of list neighbours round a finer bin that
+    /// take its step (0, 1 or 2; 1, the default, is the narrowest that keeps every pair within
+    /// the CFL limit of its mean h; [`integrate::assign_bins`]).
+    pub bin_band: u8,
     /// The pair terms at a resolution jump (live; [`jump::JumpTreatment`]). A scene that does
     /// not refine has no jump and pays nothing for the choice.
     pub jump: jump::JumpTreatment,

@@ -69,7 +69,7 @@ impl Simulation {
             Some(top) => (top, false),
             None => {
                 let before = self.parts.bin.clone();
-                let top = integrate::assign_bins(&mut self.parts, &self.cache.nbrs, dt, p.cfl, p.eos.c0, p.nu, spread);
+                let top = integrate::assign_bins(&mut self.parts, &self.cache.nbrs, dt, p, spread);
                 self.stepper.bins_for = Some((key, top));
                 (top, before != self.parts.bin)
             }

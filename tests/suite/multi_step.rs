@@ -191,6 +191,40 @@ fn the_bins_follow_the_levels_and_neighbours_differ_by_at_most_one() {
 }
 
 #[test]
+fn the_band_round_the_finer_bin_follows_time_bin_band() {
+    // `time.bin_band` after five cycles of the refined Taylor-Green at half resolution: with
+    // `none` a coarse particle keeps its own limit's bin next to the zone, so some coarse
+    // particles with a fine one in their lists take the double step; with `lists` (the default)
+    // none does; `wide` adds their list neighbours. The finest bin and the rate evaluations grow
+    // strictly from one band to the next, and every listed pair differs by at most one bin.
+    let at = |band: &str| {
+        let set = format!("time.bin_band={band}");
+        let mut sim = refined_tg(&["time.multi_step=levels", &set]).scene.build(2);
+        for _ in 0..5 {
+            sim.step().unwrap();
+        }
+        let p = &sim.parts;
+        let fine = p.level.iter().copied().max().unwrap();
+        let (mut in_bin0, mut coarse_by_fine_bin1) = (0, 0);
+        for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid) {
+            let nb: Vec<usize> =
+                sim.neighbours().of(i).iter().map(|&j| j as usize).filter(|&j| p.kind[j] == Kind::Fluid).collect();
+            assert!(nb.iter().all(|&j| p.bin[i].abs_diff(p.bin[j]) <= 1), "{band}: bins more than one apart");
+            in_bin0 += usize::from(p.bin[i] == 0);
+            let by_fine = p.level[i] < fine && nb.iter().any(|&j| p.level[j] == fine);
+            coarse_by_fine_bin1 += usize::from(by_fine && p.bin[i] == 1);
+        }
+        (in_bin0, coarse_by_fine_bin1, sim.evaluations)
+    };
+    let [none, lists, wide] = ["none", "lists", "wide"].map(at);
+    eprintln!("finest bin, coarse next to fine in bin 1, evaluations: none {none:?}, lists {lists:?}, wide {wide:?}");
+    assert!(none.1 > 0, "no coarse particle next to the zone kept its own bin: {none:?}");
+    assert_eq!(lists.1, 0, "the default band left a coarse particle next to the zone at the double step");
+    assert!(none.0 < lists.0 && lists.0 < wide.0, "finest bin: {none:?} {lists:?} {wide:?}");
+    assert!(none.2 < lists.2 && lists.2 < wide.2, "evaluations: {none:?} {lists:?} {wide:?}");
+}
+
+#[test]
 fn the_refined_taylor_green_with_per_level_steps_follows_the_global_step() {
     // The refined Taylor-Green at half resolution to t = 0.5, with the global step and with
     // per-level steps (the coarse particles away from the zone at twice the step). Measured
