@@ -165,15 +165,18 @@ u = 1.0
 
 #[test]
 fn zone_on_and_off_twenty_times() {
-    // The defaults (square, daughters' and merged h from the spacing): h/dx stays 1.3 and the
-    // neighbour count near 21 (measured: at most 37 with the coarse neighbours of fine ones).
+    // The defaults (square, daughters' and merged h from the spacing): h/dx stays 1.3 (measured
+    // 1.294 to 1.309 over the twenty cycles, at f60983c) and the neighbour count near 21 (at
+    // most 56 with the coarse neighbours of fine ones). Bounds 1.25 to 1.35 and 60.
     cycles(zone_case_with(""), 1.25, 1.35, 60);
     // The paper's h = alpha h_mother and kernel-matched merges: h/dx 0.9 x 1.3 /
     // sqrt(lambda_min) = 3.46 after a split; over twenty cycles it levels off at 3.85 with at
     // most 168 neighbours (measured from cycle 7 on; 3.70 and 134 when a pass ran every step,
-    // before passes moved to the neighbour rebuilds). Bounds 4.0 and 190.
+    // before passes moved to the neighbour rebuilds). Nothing in the scheme lowers h/dx, so the
+    // particles a pass never touched keep the start's 1.3 (measured 1.299 to 1.301). Bounds 1.25
+    // to 4.0 and 190.
     let paper = "pattern = \"hex_centre\"\neps = 0.4\nsplit_h = \"alpha\"\nmerge_h = \"kernel\"\nr_merge = 0.4\nr_merge_max = 1.0\n";
-    cycles(zone_case_with(paper), 1.0, 4.0, 190);
+    cycles(zone_case_with(paper), 1.25, 4.0, 190);
 }
 
 fn cycles(src: vrsph::scene::SceneSource, hdx_lo: f64, hdx_hi: f64, max_neighbours: usize) {
@@ -212,9 +215,10 @@ fn cycles(src: vrsph::scene::SceneSource, hdx_lo: f64, hdx_hi: f64, max_neighbou
         // times 2 (a merged pair): 18.
         let p = &sim.parts;
         let mut worst_ratio: f64 = 1.0;
-        let hmax = (0..p.len()).map(|i| p.h[i] / (p.m[i] / p.rho[i]).sqrt()).fold(0.0, f64::max);
+        let hdx = |i: usize| p.h[i] / (p.m[i] / p.rho[i]).sqrt();
+        let (hmin, hmax) = (0..p.len()).map(hdx).fold((f64::MAX, 0.0f64), |(lo, hi), r| (lo.min(r), hi.max(r)));
         let nmax = (0..p.len()).map(|i| sim.neighbours_in_support(i).count()).max().unwrap_or(0);
-        eprintln!("cycle {cycle}: max h/dx {hmax:.2}, max neighbours {nmax}, particles {}", p.len());
+        eprintln!("cycle {cycle}: h/dx {hmin:.3} to {hmax:.3}, max neighbours {nmax}, particles {}", p.len());
         for i in 0..p.len() {
             let hdx = p.h[i] / (p.m[i] / p.rho[i]).sqrt();
             assert!(hdx > hdx_lo && hdx < hdx_hi, "cycle {cycle}: h/dx = {hdx}");
