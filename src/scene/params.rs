@@ -43,6 +43,15 @@ fn real(v: &ParamValue) -> f64 {
     }
 }
 
+/// A choice value parsed by `from_name` (`None` for a real or an unknown name, which the
+/// table's kind has already refused).
+fn choice<T>(v: &ParamValue, from_name: fn(&str) -> Option<T>) -> Option<T> {
+    match v {
+        ParamValue::Choice(name) => from_name(name),
+        ParamValue::Real(_) => None,
+    }
+}
+
 const fn r(min: f64, max: f64) -> ParamKind {
     ParamKind::Real { min, max }
 }
@@ -148,8 +157,8 @@ pub const PARAMS: &[ParamDecl] = &[
         on: None,
         get: |s| Some(ParamValue::Choice(s.resolution.kernel.name().to_string())),
         set: |s, v| {
-            if let ParamValue::Choice(n) = v {
-                s.resolution.kernel = KernelKind::from_name(n).unwrap_or_default();
+            if let Some(k) = choice(v, KernelKind::from_name) {
+                s.resolution.kernel = k;
             }
         },
     },
@@ -204,9 +213,7 @@ pub const PARAMS: &[ParamDecl] = &[
         on: None,
         get: |s| Some(ParamValue::Choice(s.time.multi_step.name().into())),
         set: |s, v| {
-            if let ParamValue::Choice(name) = v
-                && let Some(m) = MultiStep::from_name(name)
-            {
+            if let Some(m) = choice(v, MultiStep::from_name) {
                 s.time.multi_step = m;
             }
         },
@@ -220,9 +227,7 @@ pub const PARAMS: &[ParamDecl] = &[
         on: None,
         get: |s| Some(ParamValue::Choice(s.time.bin_band.name().into())),
         set: |s, v| {
-            if let ParamValue::Choice(name) = v
-                && let Some(b) = BinBand::from_name(name)
-            {
+            if let Some(b) = choice(v, BinBand::from_name) {
                 s.time.bin_band = b;
             }
         },
@@ -256,9 +261,7 @@ pub const PARAMS: &[ParamDecl] = &[
         on: None,
         get: |s| s.physics.shifting.as_ref().map(|d| ParamValue::Choice(d.model.name().into())),
         set: |s, v| {
-            if let ParamValue::Choice(name) = v
-                && let Some(m) = ShiftModel::from_name(name)
-            {
+            if let Some(m) = choice(v, ShiftModel::from_name) {
                 s.physics.shifting.get_or_insert_with(ShiftingCfg::default).model = m;
             }
         },
@@ -297,9 +300,7 @@ pub const PARAMS: &[ParamDecl] = &[
                 .map(|d| ParamValue::Choice(d.surface_for(s.physics.body_force.is_some()).name().into()))
         },
         set: |s, v| {
-            if let ParamValue::Choice(name) = v
-                && let Some(m) = ShiftSurface::from_name(name)
-            {
+            if let Some(m) = choice(v, ShiftSurface::from_name) {
                 s.physics.shifting.get_or_insert_with(ShiftingCfg::default).surface = Some(m);
             }
         },
@@ -313,9 +314,7 @@ pub const PARAMS: &[ParamDecl] = &[
         on: None,
         get: |s| s.physics.shifting.as_ref().map(|d| ParamValue::Choice(d.correction.name().into())),
         set: |s, v| {
-            if let ParamValue::Choice(name) = v
-                && let Some(m) = ShiftCorrection::from_name(name)
-            {
+            if let Some(m) = choice(v, ShiftCorrection::from_name) {
                 s.physics.shifting.get_or_insert_with(ShiftingCfg::default).correction = m;
             }
         },
@@ -489,9 +488,7 @@ pub const PARAMS: &[ParamDecl] = &[
         on: None,
         get: |s| s.refinement.as_ref().map(|r| ParamValue::Choice(r.jump.name().into())),
         set: |s, v| {
-            if let ParamValue::Choice(name) = v
-                && let Some(j) = JumpTreatment::from_name(name)
-            {
+            if let Some(j) = choice(v, JumpTreatment::from_name) {
                 refinement(s).jump = j;
             }
         },
@@ -505,9 +502,7 @@ pub const PARAMS: &[ParamDecl] = &[
         on: None,
         get: |s| s.refinement.as_ref().map(|r| ParamValue::Choice(r.split_field.name().into())),
         set: |s, v| {
-            if let ParamValue::Choice(name) = v
-                && let Some(f) = SplitField::from_name(name)
-            {
+            if let Some(f) = choice(v, SplitField::from_name) {
                 refinement(s).split_field = f;
             }
         },
