@@ -218,6 +218,13 @@ struct BinLimits {
 }
 
 impl BinLimits {
+    /// The limits for a cycle of `dt0` (s) with the solver's CFL number, speed of sound and
+    /// viscosity, at most `max_bin`, with the fluid's fastest speed now.
+    fn new(parts: &Particles, dt0: f64, params: &super::SimParams, max_bin: u8) -> Self {
+        let (cfl, c0, nu) = (params.cfl, params.eos.c0, params.nu);
+        BinLimits { dt0, cfl, c0, nu, v_max: fluid_speed_max(parts), max_bin }
+    }
+
     /// The largest bin `k <= max_bin` with `dt0 2^k <= BIN_SLACK dt_i`, `dt_i` the three limits
     /// of [`dt_limits`] with the particle's own `h` (m) and `|a|` (m/s^2).
     fn own_bin(&self, h: f64, a: f64) -> u8 {
@@ -244,8 +251,8 @@ pub fn fluid_speed_max(parts: &Particles) -> f64 {
 /// Whether the bins in `parts.bin` still hold for a cycle of `dt0`: no fluid particle's own
 /// limit asks for a finer bin than it has (the neighbour rules of [`assign_bins`] hold while
 /// the neighbour lists they were built from do).
-pub fn bins_hold(parts: &Particles, dt0: f64, cfl: f64, c0: f64, nu: Option<f64>, max_bin: u8) -> bool {
-    let limits = BinLimits { dt0, cfl, c0, nu, v_max: fluid_speed_max(parts), max_bin };
+pub fn bins_hold(parts: &Particles, dt0: f64, params: &super::SimParams, max_bin: u8) -> bool {
+    let limits = BinLimits::new(parts, dt0, params, max_bin);
     (0..parts.len())
         .into_par_iter()
         .with_min_len(1024)
@@ -259,18 +266,16 @@ pub fn bins_hold(parts: &Particles, dt0: f64, cfl: f64, c0: f64, nu: Option<f64>
 ///    the three limits of [`dt_limits`] with its own `h` and `|a|` (and the fastest speed);
 /// 2. a particle next to a finer bin takes the finer one: the smallest own bin among its
 ///    neighbours in the lists (within the pair's support and the lists' skin), repeated
-///    `rings` times (`SimParams::bin_band`: 1 by default; 0 skips the rule);
+///    `SimParams::bin_band` times (1 by default; 0 skips the rule);
 /// 3. then neighbours differ by at most one bin (repeatedly `k_i <= k_j + 1`), so that every
 ///    pair of different steps has a ratio of 2.
 ///
 /// Particles that are not fluid get bin 0. Deterministic with any number of threads (each
 /// pass reads the previous one's bins and writes its own slot).
 pub fn assign_bins(parts: &mut Particles, nbrs: &NeighborList, dt0: f64, params: &super::SimParams, max_bin: u8) -> u8 {
-    let (cfl, c0, nu, rings) = (params.cfl, params.eos.c0, params.nu, params.bin_band);
     let n = parts.len();
-    let v_max = fluid_speed_max(parts);
+    let limits = BinLimits::new(parts, dt0, params, max_bin);
     let (h, a, kind) = (&parts.h, &parts.a, &parts.kind);
-    let limits = BinLimits { dt0, cfl, c0, nu, v_max, max_bin };
     let own: Vec<u8> = (0..n)
         .into_par_iter()
         .with_min_len(1024)
@@ -280,7 +285,7 @@ pub fn assign_bins(parts: &mut Particles, nbrs: &NeighborList, dt0: f64, params:
     // lists do.
     let fluid_nbrs = |i: usize| nbrs.of(i).iter().map(|&j| j as usize).filter(|&j| kind[j] == Kind::Fluid);
     let mut bins = own;
-    for _ in 0..rings {
+    for _ in 0..params.bin_band {
         let prev = bins;
         bins = (0..n)
             .into_par_iter()

@@ -58,11 +58,7 @@ impl Simulation {
         let key = (self.neighbour_builds, self.parts.len(), self.parts.fluid_count(), spread);
         let kept = match self.stepper.bins_for {
             // Bin 0 is safe for every particle: one bin always holds.
-            Some((k, top))
-                if k == key && (top == 0 || integrate::bins_hold(&self.parts, dt, p.cfl, p.eos.c0, p.nu, spread)) =>
-            {
-                Some(top)
-            }
+            Some((k, top)) if k == key && (top == 0 || integrate::bins_hold(&self.parts, dt, p, spread)) => Some(top),
             _ => None,
         };
         let (top, changed) = match kept {

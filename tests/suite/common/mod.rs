@@ -12,8 +12,7 @@ use vrsph::sim::particles::{Kind, NewParticle, Particles};
 /// `text` with every `from` replaced by `to`; fails the test when `text` holds no `from`, so
 /// that an edit of a case or scene text cannot silently stop applying.
 pub fn replaced(text: &str, from: &str, to: &str) -> String {
-    assert!(text.contains(from), "the edit `{from}` -> `{to}` does not apply: no `{from}` in the text");
-    text.replace(from, to)
+    text.edit_n(from, to, usize::MAX)
 }
 
 /// Checked edits of a case or scene text: like `str::replace` and `str::replacen`, but the
