@@ -11,11 +11,7 @@ const FILE_LINES: usize = 600;
 /// The most lines a function may have.
 const FN_LINES: usize = 80;
 /// The functions above [`FN_LINES`] today, with their length: `(file under src/, name, lines)`.
-const LONGER: &[(&str, &str, usize)] = &[
-    // The pair loop of the rate pass, kept whole until the pass is rewritten as a pure
-    // function of plain arrays (issue 41).
-    ("sim/rates.rs", "gather", 105),
-];
+const LONGER: &[(&str, &str, usize)] = &[];
 
 fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
     for e in std::fs::read_dir(dir).expect("src/ is readable").flatten() {

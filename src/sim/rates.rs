@@ -123,101 +123,190 @@ fn gather<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
 ) {
     let Particles { x, v, v_eval, rho_eval, p, m, h, kind, a, a_x, drho, shift, shift_n, surface, grad_v, bin, .. } =
         parts;
-    let (x, v, v_eval, rho_eval, p, m, h, kind, bin) = (&*x, &*v, &*v_eval, &*rho_eval, &*p, &*m, &*h, &*kind, &*bin);
-    let kernel = rp.kernel;
-    let nu = rp.nu.unwrap_or(0.0);
-    let xi = rp.xi.unwrap_or(0.0);
-    let (c0, g) = (rp.c0, rp.g);
     let sp = rp.shift.unwrap_or(ShiftParams::OFF);
-    // Only the surface treatment reads the normals and flags.
-    let tangential = SHIFT && sp.surface == ShiftSurface::Tangential;
-    // Only the velocity correction reads the velocity gradient.
-    let correct = SHIFT && sp.correction == ShiftCorrection::Velocity;
-    let corrected = rp.jump == JumpTreatment::Corrected;
+    let g = GatherIn {
+        x,
+        v,
+        v_eval,
+        rho_eval,
+        p,
+        m,
+        h,
+        kind,
+        bin,
+        nbrs,
+        domain,
+        rp,
+        sp,
+        // Only the surface treatment reads the normals and flags.
+        tangential: SHIFT && sp.surface == ShiftSurface::Tangential,
+        // Only the velocity correction reads the velocity gradient.
+        correct: SHIFT && sp.correction == ShiftCorrection::Velocity,
+    };
     let out = a.par_iter_mut().zip(a_x.par_iter_mut()).zip(drho.par_iter_mut()).zip(shift.par_iter_mut());
     let out = out.zip(shift_n.par_iter_mut()).zip(surface.par_iter_mut()).zip(grad_v.par_iter_mut());
     out.enumerate().with_min_len(128).for_each(|(i, ((((((ai, axi), di), si), ni), surf_i), gvi))| {
-        if kind[i] != Kind::Fluid {
+        if g.kind[i] != Kind::Fluid {
             (*ai, *axi, *di, *si) = (DVec2::ZERO, DVec2::ZERO, 0.0, DVec2::ZERO);
             return;
         }
-        let bi = bin[i];
+        let bi = g.bin[i];
         match sel {
             Select::Only(only) if !only[i] => return,
             Select::Ending(sub) if !sub.ends(bi) => {
                 // Between its own step's ends a particle next to the finer bin takes, at that
                 // bin's step ends, the reactions of its finer neighbours.
                 if bi > 0 && sub.ends(bi - 1) {
+                    let GatherIn { x, v_eval, rho_eval, p, m, h, kind, bin, .. } = g;
+                    let (kernel, nu) = (&rp.kernel, rp.nu.unwrap_or(0.0));
                     *axi = finer_accel::<VISC>(
-                        i, x, v_eval, rho_eval, p, m, h, kind, bin, nbrs, domain, &kernel, nu, rp.jump,
+                        i, x, v_eval, rho_eval, p, m, h, kind, bin, nbrs, domain, kernel, nu, rp.jump,
                     );
                 }
                 return;
             }
             _ => {}
         }
-        let (xi_, vi, rhoi, pi, hi) = (x[i], v_eval[i], rho_eval[i], p[i], h[i]);
-        let (mut acc_p, mut acc_v, mut acc_x) = (DVec2::ZERO, DVec2::ZERO, DVec2::ZERO);
-        let (mut d_div, mut d_dif) = (0.0, 0.0);
-        let band = corrected && near_jump(hi, h, kind, nbrs.of(i));
-        let mut jump = BandSums::default();
-        let (mut gvx, mut gvy) = (DVec2::ZERO, DVec2::ZERO);
-        let mut sums = ShiftSums::new(if SHIFT { m[i] / rhoi * kernel.w0(hi) } else { 0.0 }, tangential);
-        for &j in nbrs.of(i) {
-            let j = j as usize;
-            let hj = h[j];
-            let Some(Pair { d, r2, r, f }) = pair(&kernel, domain, xi_, x[j], hi, hj) else { continue };
-            let rhoj = rho_eval[j];
-            let vol_j = m[j] / rhoj;
-            let wall_j = kind[j] == Kind::Wall;
-            let vj_cont = if wall_j { v[j] } else { v_eval[j] };
-            d_div += divergence_term(rhoi, vol_j, (vi - vj_cont).dot(d), f);
-            if DIFF {
-                d_dif += diffusion_term(vol_j, rhoi, rhoj, r2, f, hi);
-            }
-            if SHIFT {
-                sums.add(&kernel, sp.model, vol_j, d, r2, r, hi, hj, f, !wall_j);
-                if correct {
-                    // gradW_ij = d F; walls with their extrapolated no-slip velocity.
-                    let dv = vol_j * f * (v_eval[j] - vi);
-                    gvx += dv * d.x;
-                    gvy += dv * d.y;
-                }
-            }
-            let (ap, av) = momentum_pair::<VISC>(m[j], rhoi, rhoj, pi, p[j], hi, hj, vi - v_eval[j], nu, d, r2, f);
-            // A finer-bin fluid neighbour's pair share is kicked with its step (`a_x`).
-            let finer = bi > 0 && bin[j] < bi && kind[j] == Kind::Fluid;
-            if finer {
-                acc_x += ap + av;
-            } else {
-                acc_p += ap;
-                if VISC {
-                    acc_v += av;
-                }
-            }
-            if band {
-                jump.add_matrix(hi, hj, kind[j], vol_j, f, d);
-                jump.add_divergence(vol_j, f, vi - vj_cont, d);
-                jump.add_pressure(pressure_difference(m[j], rhoi, rhoj, pi, p[j], d, f), finer, av);
-            }
-        }
-        let diffusion = if DIFF { xi * hi * c0 * d_dif } else { 0.0 };
-        // In the jump band (near a neighbour of another h) the corrected terms apply (`jump.rs`).
-        (*di, *ai, *axi) = match band.then(|| jump.matrix()).flatten() {
-            Some(l) => (jump.divergence(rhoi, l) + diffusion, l * jump.dp + acc_v + g, l * jump.dp_x + jump.visc_x),
-            None => (d_div + diffusion, acc_p + acc_v + g, acc_x),
-        };
-        *si = if SHIFT { shifting::shift_velocity(&sp, &sums, hi) } else { DVec2::ZERO };
+        let o = gather_one::<VISC, DIFF, SHIFT>(&g, i);
+        (*di, *ai, *axi, *si) = (o.drho, o.a, o.a_x, o.shift);
         // Without the correction a shifting scene stores zero, so that switching it on during
         // a run does not apply a gradient left from an earlier spell at the next drift.
         if SHIFT {
-            *gvi = if correct { DMat2::from_cols(gvx, gvy) } else { DMat2::ZERO };
+            *gvi = o.grad_v;
         }
-        if tangential {
-            *ni = sums.fickian_grad(sp.model);
-            *surf_i = sums.c < sp.surface_c && !sums.jump;
+        if g.tangential {
+            (*ni, *surf_i) = (o.normal, o.surface);
         }
     });
+}
+
+/// What the gather reads: the store's arrays, the lists and the pass's constants.
+#[derive(Clone, Copy)]
+struct GatherIn<'a> {
+    x: &'a [DVec2],
+    v: &'a [DVec2],
+    v_eval: &'a [DVec2],
+    rho_eval: &'a [f64],
+    p: &'a [f64],
+    m: &'a [f64],
+    h: &'a [f64],
+    kind: &'a [Kind],
+    bin: &'a [u8],
+    nbrs: &'a NeighborList,
+    domain: &'a Domain,
+    rp: &'a RateParams,
+    sp: ShiftParams,
+    tangential: bool,
+    correct: bool,
+}
+
+/// One fluid particle's rates from the gather.
+struct GatherOut {
+    /// Acceleration (m/s^2) without, and the share of the fluid neighbours in finer bins.
+    a: DVec2,
+    a_x: DVec2,
+    /// Density rate (kg/m^3/s).
+    drho: f64,
+    /// Shifting velocity (m/s), velocity gradient (1/s), Fickian normal and surface flag.
+    shift: DVec2,
+    grad_v: DMat2,
+    normal: DVec2,
+    surface: bool,
+}
+
+/// Particle `i`'s rates: its list's pair sums ([`gather_sums`]), in the jump band with the
+/// corrected terms (`jump.rs`).
+#[inline(always)]
+fn gather_one<const VISC: bool, const DIFF: bool, const SHIFT: bool>(g: &GatherIn, i: usize) -> GatherOut {
+    let (rhoi, hi) = (g.rho_eval[i], g.h[i]);
+    let rp = g.rp;
+    let band = rp.jump == JumpTreatment::Corrected && near_jump(hi, g.h, g.kind, g.nbrs.of(i));
+    let s = gather_sums::<VISC, DIFF, SHIFT>(g, i, band);
+    let diffusion = if DIFF { rp.xi.unwrap_or(0.0) * hi * rp.c0 * s.d_dif } else { 0.0 };
+    // In the jump band (near a neighbour of another h) the corrected terms apply (`jump.rs`).
+    let (drho, a, a_x) = match band.then(|| s.jump.matrix()).flatten() {
+        Some(l) => {
+            (s.jump.divergence(rhoi, l) + diffusion, l * s.jump.dp + s.acc_v + rp.g, l * s.jump.dp_x + s.jump.visc_x)
+        }
+        None => (s.d_div + diffusion, s.acc_p + s.acc_v + rp.g, s.acc_x),
+    };
+    let shift = if SHIFT { shifting::shift_velocity(&g.sp, &s.shift, hi) } else { DVec2::ZERO };
+    let grad_v = if SHIFT && g.correct { DMat2::from_cols(s.gvx, s.gvy) } else { DMat2::ZERO };
+    let (normal, surface) = if g.tangential {
+        (s.shift.fickian_grad(g.sp.model), s.shift.c < g.sp.surface_c && !s.shift.jump)
+    } else {
+        (DVec2::ZERO, false)
+    };
+    GatherOut { a, a_x, drho, shift, grad_v, normal, surface }
+}
+
+/// A gathered particle's running sums over its list.
+struct GatherSums {
+    acc_p: DVec2,
+    acc_v: DVec2,
+    acc_x: DVec2,
+    d_div: f64,
+    d_dif: f64,
+    jump: BandSums,
+    gvx: DVec2,
+    gvy: DVec2,
+    shift: ShiftSums,
+}
+
+/// Particle `i`'s sums over its whole list: continuity (and diffusion), pressure and viscosity
+/// (a finer-bin fluid neighbour's share apart), shifting, the velocity gradient, and in the
+/// jump `band` the corrected terms' sums.
+#[inline(always)]
+fn gather_sums<const VISC: bool, const DIFF: bool, const SHIFT: bool>(
+    g: &GatherIn,
+    i: usize,
+    band: bool,
+) -> GatherSums {
+    let GatherIn { x, v, v_eval, rho_eval, p, m, h, kind, bin, nbrs, domain, rp, sp, tangential, correct } = *g;
+    let (kernel, nu) = (rp.kernel, rp.nu.unwrap_or(0.0));
+    let (xi_, vi, rhoi, pi, hi, bi) = (x[i], v_eval[i], rho_eval[i], p[i], h[i], bin[i]);
+    let shift = ShiftSums::new(if SHIFT { m[i] / rhoi * kernel.w0(hi) } else { 0.0 }, tangential);
+    let (z, jump) = (DVec2::ZERO, BandSums::default());
+    let mut s = GatherSums { acc_p: z, acc_v: z, acc_x: z, d_div: 0.0, d_dif: 0.0, jump, gvx: z, gvy: z, shift };
+    for &j in nbrs.of(i) {
+        let j = j as usize;
+        let hj = h[j];
+        let Some(Pair { d, r2, r, f }) = pair(&kernel, domain, xi_, x[j], hi, hj) else { continue };
+        let rhoj = rho_eval[j];
+        let vol_j = m[j] / rhoj;
+        let wall_j = kind[j] == Kind::Wall;
+        let vj_cont = if wall_j { v[j] } else { v_eval[j] };
+        s.d_div += divergence_term(rhoi, vol_j, (vi - vj_cont).dot(d), f);
+        if DIFF {
+            s.d_dif += diffusion_term(vol_j, rhoi, rhoj, r2, f, hi);
+        }
+        if SHIFT {
+            s.shift.add(&kernel, sp.model, vol_j, d, r2, r, hi, hj, f, !wall_j);
+            if correct {
+                // gradW_ij = d F; walls with their extrapolated no-slip velocity.
+                let dv = vol_j * f * (v_eval[j] - vi);
+                s.gvx += dv * d.x;
+                s.gvy += dv * d.y;
+            }
+        }
+        let (ap, av) = momentum_pair::<VISC>(m[j], rhoi, rhoj, pi, p[j], hi, hj, vi - v_eval[j], nu, d, r2, f);
+        // A finer-bin fluid neighbour's pair share is kicked with its step (`a_x`).
+        let finer = bi > 0 && bin[j] < bi && kind[j] == Kind::Fluid;
+        if finer {
+            s.acc_x += ap + av;
+        } else {
+            s.acc_p += ap;
+            if VISC {
+                s.acc_v += av;
+            }
+        }
+        if band {
+            s.jump.add_matrix(hi, hj, kind[j], vol_j, f, d);
+            s.jump.add_divergence(vol_j, f, vi - vj_cont, d);
+            s.jump.add_pressure(pressure_difference(m[j], rhoi, rhoj, pi, p[j], d, f), finer, av);
+        }
+    }
+    s
 }
 
 /// Shifting next to a free surface ([`ShiftSurface::Tangential`]): the shifting velocity of a
