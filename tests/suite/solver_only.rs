@@ -6,8 +6,8 @@
 //! `<target>/solver-only` (a separate target directory: the outer `cargo test` holds the lock on
 //! its own), so one `cargo test --all-features` checks every feature combination the project
 //! ships. The first run compiles the small dependency tree of the solver (about a minute on two
-//! cores); later runs are incremental. The crate is built unoptimised (the test needs it to
-//! build and refuse, not to be fast).
+//! cores); later runs rebuild only this crate, incrementally. The crate is built unoptimised
+//! (the test needs it to build and refuse, not to be fast).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -28,6 +28,10 @@ fn solver_only_binary() -> PathBuf {
         // Unoptimised: the binary runs three steps of 400 particles, and at the dev profile's
         // opt-level 2 this crate's build was the longest test of the suite (BENCHMARKS.md, "CI").
         .env("CARGO_PROFILE_DEV_OPT_LEVEL", "0")
+        // Incremental, whatever the outer build says (`.ci/run` turns it off for the suite,
+        // whose code it would slow): a rebuild after a change then reuses what did not change
+        // (BENCHMARKS.md, "CI").
+        .env("CARGO_INCREMENTAL", "1")
         .output()
         .expect("cargo runs");
     assert!(out.status.success(), "the solver-only build failed:\n{}", String::from_utf8_lossy(&out.stderr));
