@@ -220,7 +220,7 @@ fn cycles(src: vrsph::scene::SceneSource, hdx_lo: f64, hdx_hi: f64, max_neighbou
         let nmax = (0..p.len()).map(|i| sim.neighbours_in_support(i).count()).max().unwrap_or(0);
         eprintln!("cycle {cycle}: h/dx {hmin:.3} to {hmax:.3}, max neighbours {nmax}, particles {}", p.len());
         for i in 0..p.len() {
-            let hdx = p.h[i] / (p.m[i] / p.rho[i]).sqrt();
+            let hdx = hdx(i);
             assert!(hdx > hdx_lo && hdx < hdx_hi, "cycle {cycle}: h/dx = {hdx}");
             let mut count = 0;
             for j in sim.neighbours_in_support(i) {

@@ -14,10 +14,7 @@ fn errors_at(src: &SceneSource, t: f64) -> std::collections::BTreeMap<String, f6
 fn errors_and_time(src: &SceneSource, t: f64) -> (std::collections::BTreeMap<String, f64>, f64) {
     let out = run(src, &RunOptions { until: Some(t), threads: 2, ..Default::default() }).expect("run");
     assert!(out.summary.stable, "{:?}", out.summary.error);
-    // Mass moves only where particles split and merge (a uniform case's masses are constants).
-    if !src.scene.zones.is_empty() {
-        assert!(out.summary.mass_rel_drift.abs() < 1e-12, "mass drift {}", out.summary.mass_rel_drift);
-    }
+    mass_kept(src, &out.summary);
     (out.summary.errors.expect("errors"), out.summary.sim_time)
 }
 

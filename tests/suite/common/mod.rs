@@ -214,6 +214,14 @@ impl Csv {
     }
 }
 
+/// Holds a run's fluid mass to round-off where `src` has zones, the one place it can move
+/// (splits and merges); a uniform case's masses are constants, so there the check could not fail.
+pub fn mass_kept(src: &SceneSource, summary: &vrsph::run::Summary) {
+    if !src.scene.zones.is_empty() {
+        assert!(summary.mass_rel_drift.abs() < 1e-12, "mass drift {}", summary.mass_rel_drift);
+    }
+}
+
 /// The largest pressure L2 and speed (m/s) of the metrics rows at t >= 0.1 s of `src` run to
 /// 0.5 s.
 pub fn still_tank(src: &SceneSource) -> (f64, f64) {
@@ -236,10 +244,7 @@ fn still_tank_run(src: &SceneSource) -> (std::collections::BTreeMap<String, f64>
         vrsph::run::RunOptions { until: Some(0.5), threads: 2, metrics: Some(metrics.clone()), ..Default::default() };
     let out = vrsph::run::run(src, &opts).expect("run");
     assert!(out.summary.stable, "{:?}", out.summary.error);
-    // Mass moves only where particles split and merge (a uniform tank's masses are constants).
-    if !src.scene.zones.is_empty() {
-        assert!(out.summary.mass_rel_drift.abs() < 1e-12, "mass drift {}", out.summary.mass_rel_drift);
-    }
+    mass_kept(src, &out.summary);
     let csv = Csv::read(&metrics);
     let (ct, cp, cv) = (csv.col("time"), csv.col("pressure_l2_rel"), csv.col("velocity_max"));
     let rows: Vec<&Vec<f64>> = csv.rows.iter().filter(|r| r[ct] >= 0.1).collect();
