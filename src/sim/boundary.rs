@@ -23,6 +23,7 @@
 //! (no penetration), the extrapolated `v^_w` the viscous term (no slip). A wall with no fluid
 //! neighbour keeps `p = p_b`, `rho = rho0`, `v^ = v_w`.
 
+use super::diagnostics::slot_chunks;
 use super::domain::Domain;
 use super::eos::Tait;
 use super::kernel::Kernel;
@@ -51,10 +52,8 @@ pub fn extrapolate_walls(
 ) {
     let (x, h, kind, v, group) = (&parts.x, &parts.h, &parts.kind, &parts.v, &parts.group);
     let (p_f, rho_f, v_f) = (&parts.p, &parts.rho_eval, &parts.v_eval);
-    let out: Vec<(usize, f64, f64, DVec2)> = (0..parts.len())
-        .into_par_iter()
-        .with_min_len(256)
-        .filter(|&i| kind[i] == Kind::Wall && only.is_none_or(|o| o[i]))
+    let out: Vec<(usize, f64, f64, DVec2)> = slot_chunks(parts.len(), 256)
+        .flat_map_iter(|r| r.filter(|&i| kind[i] == Kind::Wall && only.is_none_or(|o| o[i])))
         .map(|i| {
             let (mut sw, mut sp, mut srx, mut sv) = (0.0, 0.0, DVec2::ZERO, DVec2::ZERO);
             for &j in nbrs.of(i) {

@@ -6,7 +6,7 @@
 //! steps). The boundaries (`boundaries.rs`: the open ones) add and remove their particles just
 //! before a rebuild, when the lists are remade anyway.
 
-use super::diagnostics::larger_lower_slot;
+use super::diagnostics::{larger_lower_slot, slot_chunks};
 use super::domain::Domain;
 use super::neighbors::{CellGrid, LevelGrids, NeighborList};
 use super::particles::Particles;
@@ -72,10 +72,9 @@ impl NeighbourCache {
         if self.x_built.len() != parts.len() {
             return None;
         }
-        let found = (0..parts.len())
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|i| (i, d.delta(parts.x[i], self.x_built[i]).length_squared()))
+        let moved = |i: usize| (i, d.delta(parts.x[i], self.x_built[i]).length_squared());
+        let found = slot_chunks(parts.len(), 4096)
+            .map(|r| r.map(moved).fold((0, f64::NEG_INFINITY), larger_lower_slot))
             .reduce(|| (0, f64::NEG_INFINITY), larger_lower_slot);
         // At least 0, as a maximum from 0 (an empty store, or one of NaN positions, moved by nothing).
         Some((found.0, found.1.max(0.0)))
@@ -163,7 +162,11 @@ impl NeighbourCache {
 
     /// The particles of `0..n` a pass visits (those with `visits(slot)`) and their list
     /// entries, for the `evaluations` and `interactions` counters.
-    pub(crate) fn list_work(&self, n: usize, visits: impl Fn(usize) -> bool) -> (u64, u64) {
-        (0..n).filter(|&i| visits(i)).fold((0, 0), |(c, e), i| (c + 1, e + self.nbrs.of(i).len() as u64))
+    pub(crate) fn list_work(&self, n: usize, visits: impl Fn(usize) -> bool + Sync) -> (u64, u64) {
+        use rayon::prelude::*;
+        let add = |(c, e): (u64, u64), (dc, de): (u64, u64)| (c + dc, e + de);
+        slot_chunks(n, 4096)
+            .map(|r| r.filter(|&i| visits(i)).map(|i| (1, self.nbrs.of(i).len() as u64)).fold((0, 0), add))
+            .reduce(|| (0, 0), add)
     }
 }

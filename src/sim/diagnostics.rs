@@ -11,6 +11,15 @@ use serde::Serialize;
 
 const SUM_CHUNK: usize = 4096;
 
+/// The slots `0..n` as ranges of `len` (the last one shorter), in parallel: a light loop over
+/// the store (a test, a maximum, a filter) runs each range as a plain sequential loop. Rayon's
+/// adaptors item by item (`filter`, `position_first`, `map` with `reduce`) cost more than such
+/// a loop's own work: the stability check took 18 ns a particle through `position_first`
+/// against 4 ns this way (BENCHMARKS.md, "Light loops over the store").
+pub(crate) fn slot_chunks(n: usize, len: usize) -> impl IndexedParallelIterator<Item = std::ops::Range<usize>> {
+    (0..n.div_ceil(len)).into_par_iter().map(move |c| c * len..((c + 1) * len).min(n))
+}
+
 /// The reduction of an argmax over `(slot, value)` pairs: the larger value, the lower slot among
 /// equals (NaN values never win), so a parallel reduction finds the same slot on any thread
 /// count.
@@ -64,15 +73,15 @@ pub fn diagnostics(parts: &Particles, rho0: f64) -> Diagnostics {
     let ke = fluid_sum(parts, |i| 0.5 * parts.m[i] * parts.v[i].length_squared());
     let mass = fluid_sum(parts, |i| parts.m[i]);
     let mom: DVec2 = fluid_sum(parts, |i| parts.m[i] * parts.v[i]);
-    let (v2, lo, hi) = (0..parts.len())
-        .into_par_iter()
-        .with_min_len(1024)
-        .filter(|&i| parts.kind[i] == Kind::Fluid)
-        .map(|i| {
-            let e = parts.rho[i] / rho0 - 1.0;
-            (parts.v[i].length_squared(), e, e)
-        })
-        .reduce(|| (0.0, f64::INFINITY, f64::NEG_INFINITY), |a, b| (a.0.max(b.0), a.1.min(b.1), a.2.max(b.2)));
+    let none = (0.0, f64::INFINITY, f64::NEG_INFINITY);
+    let bounds = |a: (f64, f64, f64), b: (f64, f64, f64)| (a.0.max(b.0), a.1.min(b.1), a.2.max(b.2));
+    let of = |i: usize| {
+        let e = parts.rho[i] / rho0 - 1.0;
+        (parts.v[i].length_squared(), e, e)
+    };
+    let (v2, lo, hi) = slot_chunks(parts.len(), SUM_CHUNK)
+        .map(|r| r.filter(|&i| parts.kind[i] == Kind::Fluid).map(of).fold(none, bounds))
+        .reduce(|| none, bounds);
     let n = parts.fluid_count();
     Diagnostics {
         fluid_particles: n,
@@ -119,7 +128,7 @@ pub fn check_stability(
                 && e.abs() <= density_bound
                 && domain.contains_closed(x, margin))
     };
-    let i = (0..p.len()).into_par_iter().with_min_len(4096).position_first(|i| !sound(i))?;
+    let i = slot_chunks(p.len(), SUM_CHUNK).find_map_first(|mut r| r.find(|&i| !sound(i)))?;
     let bad = |quantity, value: f64, limit: String| Some(Violation { slot: i, quantity, value, limit });
     let (x, v, rho) = (p.x[i], p.v[i], p.rho[i]);
     if !x.is_finite() {

@@ -48,13 +48,13 @@ impl Domain {
     pub fn wrap(&self, mut x: DVec2) -> DVec2 {
         let l = self.max - self.min;
         if self.periodic[0] {
-            x.x = self.min.x + (x.x - self.min.x).rem_euclid(l.x);
+            x.x = self.min.x + rem_period(x.x - self.min.x, l.x);
             if x.x >= self.max.x {
                 x.x = self.min.x;
             }
         }
         if self.periodic[1] {
-            x.y = self.min.y + (x.y - self.min.y).rem_euclid(l.y);
+            x.y = self.min.y + rem_period(x.y - self.min.y, l.y);
             if x.y >= self.max.y {
                 x.y = self.min.y;
             }
@@ -67,5 +67,31 @@ impl Domain {
     pub fn contains_closed(&self, x: DVec2, margin: f64) -> bool {
         (self.periodic[0] || (x.x >= self.min.x - margin && x.x <= self.max.x + margin))
             && (self.periodic[1] || (x.y >= self.min.y - margin && x.y <= self.max.y + margin))
+    }
+}
+
+/// `y.rem_euclid(l)` for a period `l > 0`, without the library's `fmod` where `y` already lies
+/// in `[0, l)` (nearly every particle of every drift), where the remainder is `y` itself: the
+/// same bits either way.
+#[inline(always)]
+fn rem_period(y: f64, l: f64) -> f64 {
+    if (0.0..l).contains(&y) { y } else { y.rem_euclid(l) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::rem_period;
+
+    #[test]
+    fn rem_period_is_rem_euclid_to_the_bit() {
+        // The drift's wrap skips `fmod` inside the period; it must give rem_euclid's bits
+        // everywhere, the edges, signed zeros, values a period or more away and NaN included.
+        let l = 0.7;
+        let mut ys = vec![0.0, -0.0, l, -l, 2.0 * l, 1e-300, -1e-300, l - 1e-16, f64::NAN, 1e20, -1e20];
+        ys.extend((0..2000).map(|k| -2.0 + 0.002_137 * k as f64));
+        for y in ys {
+            let (a, b) = (rem_period(y, l), y.rem_euclid(l));
+            assert!(a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()), "y = {y}: {a} against {b}");
+        }
     }
 }

@@ -18,6 +18,7 @@
 //! so fluid plus walls conserve momentum to round-off: `sum_fluid m_i a_i = M_fluid g - sum_groups
 //! F_group` (tests/suite/bodies.rs). Forces and moments are per metre of depth (N/m, N).
 
+use super::diagnostics::slot_chunks;
 use super::domain::Domain;
 use super::momentum::{pressure_coeff, viscous_coeff};
 use super::neighbors::NeighborList;
@@ -53,9 +54,8 @@ pub fn group_loads(
     let (v_eval, rho, p) = (&parts.v_eval, &parts.rho_eval, &parts.p);
     let kernel = rp.kernel;
     let nu = rp.nu.unwrap_or(0.0);
-    let on_wall: Vec<(usize, DVec2, f64)> = (0..parts.len())
-        .into_par_iter()
-        .with_min_len(256)
+    let on_wall: Vec<(usize, DVec2, f64)> = slot_chunks(parts.len(), 256)
+        .flat_map_iter(|r| r.filter(|&j| kind[j] == Kind::Wall))
         .filter_map(|j| {
             if kind[j] != Kind::Wall {
                 return None;

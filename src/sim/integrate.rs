@@ -43,6 +43,7 @@
 //! it made or whose neighbours it changed are evaluated again (inherited rates do not split by
 //! pairs).
 
+use super::diagnostics::slot_chunks;
 use super::domain::Domain;
 use super::neighbors::NeighborList;
 use super::particles::{Kind, Particles};
@@ -78,12 +79,13 @@ impl DtLimits {
 
 /// Time-step limits from the current state (deterministic: max-reductions only).
 pub fn dt_limits(parts: &Particles, cfl: f64, c0: f64, nu: Option<f64>) -> DtLimits {
-    let (v_max2, a_max2) = (0..parts.len())
-        .into_par_iter()
-        .with_min_len(1024)
-        .filter(|&i| parts.kind[i] == Kind::Fluid)
-        .map(|i| (parts.v[i].length_squared(), parts.a[i].length_squared()))
-        .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+    let max2 = |a: (f64, f64), b: (f64, f64)| (a.0.max(b.0), a.1.max(b.1));
+    let fluid = |i: &usize| parts.kind[*i] == Kind::Fluid;
+    let (v_max2, a_max2) = slot_chunks(parts.len(), 4096)
+        .map(|r| {
+            r.filter(fluid).map(|i| (parts.v[i].length_squared(), parts.a[i].length_squared())).fold((0.0, 0.0), max2)
+        })
+        .reduce(|| (0.0, 0.0), max2);
     DtLimits::at(parts.h_min_fluid(), v_max2.sqrt(), a_max2.sqrt(), cfl, c0, nu)
 }
 
@@ -239,11 +241,8 @@ impl BinLimits {
 
 /// The fastest fluid particle's speed (m/s).
 pub fn fluid_speed_max(parts: &Particles) -> f64 {
-    (0..parts.len())
-        .into_par_iter()
-        .with_min_len(1024)
-        .filter(|&i| parts.kind[i] == Kind::Fluid)
-        .map(|i| parts.v[i].length_squared())
+    slot_chunks(parts.len(), 4096)
+        .map(|r| r.filter(|&i| parts.kind[i] == Kind::Fluid).map(|i| parts.v[i].length_squared()).fold(0.0, f64::max))
         .reduce(|| 0.0, f64::max)
         .sqrt()
 }
@@ -253,10 +252,9 @@ pub fn fluid_speed_max(parts: &Particles) -> f64 {
 /// the neighbour lists they were built from do).
 pub fn bins_hold(parts: &Particles, dt0: f64, params: &super::SimParams, max_bin: u8) -> bool {
     let limits = BinLimits::new(parts, dt0, params, max_bin);
-    (0..parts.len())
-        .into_par_iter()
-        .with_min_len(1024)
-        .all(|i| parts.kind[i] != Kind::Fluid || limits.own_bin(parts.h[i], parts.a[i].length()) >= parts.bin[i])
+    slot_chunks(parts.len(), 1024).all(|mut r| {
+        r.all(|i| parts.kind[i] != Kind::Fluid || limits.own_bin(parts.h[i], parts.a[i].length()) >= parts.bin[i])
+    })
 }
 
 /// Assigns every fluid particle its time-step bin for the next cycle (per-level stepping,

@@ -328,7 +328,7 @@ impl Simulation {
 
     /// The particles a pass visits (those with `visits(slot)`) and their neighbour-list
     /// entries, for the `evaluations` and `interactions` counters.
-    fn list_work(&self, visits: impl Fn(usize) -> bool) -> (u64, u64) {
+    fn list_work(&self, visits: impl Fn(usize) -> bool + Sync) -> (u64, u64) {
         self.cache.list_work(self.parts.len(), visits)
     }
 

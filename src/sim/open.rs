@@ -35,6 +35,7 @@
 //! replacement waiting (as a [`Pending`] position) only at the buffer's far end, which no fluid
 //! particle sees.
 
+use super::diagnostics::slot_chunks;
 use super::domain::Domain;
 use super::eos::Tait;
 use super::kernel::{Kernel, SUPPORT};
@@ -335,10 +336,8 @@ pub fn extrapolate(
     margin: f64,
 ) {
     let ps = &*parts;
-    let out: Vec<(usize, f64, DVec2, f64)> = (0..ps.len())
-        .into_par_iter()
-        .with_min_len(256)
-        .filter(|&i| ps.kind[i] == Kind::Buffer)
+    let out: Vec<(usize, f64, DVec2, f64)> = slot_chunks(ps.len(), 256)
+        .flat_map_iter(|r| r.filter(|&i| ps.kind[i] == Kind::Buffer))
         .map(|i| {
             let ob = &open[ps.open[i] as usize];
             let (s, d) = ob.coords(ps.x[i], domain);

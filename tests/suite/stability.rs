@@ -51,3 +51,35 @@ fn a_collapsing_time_step_stops_the_run_with_a_diagnostic() {
     assert!(err.contains(&format!("particle {}", sim.parts.id[k])), "{err}");
     assert_eq!((sim.time, sim.steps), (t, steps), "nothing advanced");
 }
+
+#[test]
+fn the_stability_check_names_the_lowest_unsound_fluid_slot() {
+    // The check scans the store in chunks of slots (4096) in parallel and must report the
+    // lowest-slot fluid particle that fails, whichever chunk finds one first, and skip the
+    // particles that are not fluid. A store of 10 000 sound particles, then failures placed
+    // on both sides of a chunk edge.
+    use glam::DVec2;
+    use vrsph::sim::diagnostics::check_stability;
+    use vrsph::sim::particles::{Kind, NewParticle, Particles};
+    let d = vrsph::sim::domain::Domain { min: DVec2::ZERO, max: DVec2::splat(1.0), periodic: [false, false] };
+    let mut p = Particles::new();
+    for i in 0..10_000 {
+        let x = DVec2::new((i % 100) as f64 * 0.01, (i / 100) as f64 * 0.01);
+        let kind = if i % 7 == 3 { Kind::Wall } else { Kind::Fluid };
+        p.push(NewParticle { x, v: DVec2::ZERO, rho: 1000.0, m: 0.1, h: 0.013, kind, level: 0, group: 0, open: 0 });
+    }
+    let check = |p: &Particles| check_stability(p, &d, 1000.0, 0.5, 0.1).map(|v| (v.slot, v.quantity));
+    assert_eq!(check(&p), None, "a sound store");
+    // A wall particle out of bounds is not the fluid's failure (slot 4091 is a wall).
+    assert_eq!(p.kind[4091], Kind::Wall);
+    p.rho[4091] = 5000.0;
+    assert_eq!(check(&p), None, "a wall particle failed the check");
+    p.rho[9000] = 2000.0;
+    assert_eq!(check(&p), Some((9000, "density rho/rho0 - 1")));
+    p.v[4096].x = f64::NAN;
+    assert_eq!(check(&p), Some((4096, "velocity")));
+    p.x[4095].y = -1.0;
+    assert_eq!(check(&p), Some((4095, "position y")));
+    p.x[18].x = f64::INFINITY;
+    assert_eq!(check(&p), Some((18, "position")));
+}
