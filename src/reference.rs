@@ -196,7 +196,8 @@ pub const METRICS_TEXT: &str = "One row at t = 0, every `output.metrics_every` o
      density_err_max`, with open boundaries `mass_in, mass_out` (kg/m since the start), then the case's analytic \
      error keys, then per body `body.NAME.fx`, `.fy` (force from the fluid, N per metre of depth, averaged over the \
      interval since the previous row: a low-pass filter of the per-step load), `.cd`, `.cl` (the same as \
-     coefficients).";
+     coefficients), `.cd_p`, `.cd_v` (the drag's pressure and viscous parts, eq. 6's and eq. 7's pairs: \
+     `cd_p + cd_v = cd`).";
 
 /// A range bound as a reader writes it: `1e-12`, not `0.000000000001`.
 fn num(x: f64) -> String {

@@ -49,8 +49,10 @@ pub struct BodySummary {
 pub(super) struct BodyLog {
     params: Vec<BodyParams>,
     rho0: f64,
-    /// Since the last row: integral of F dt (N s/m) and the time covered (s).
+    /// Since the last row: integral of F dt (N s/m), of its viscous part, and the time
+    /// covered (s).
     acc: Vec<DVec2>,
+    acc_v: Vec<DVec2>,
     acc_t: f64,
     /// In the window: integral of (C_D, C_L) dt and the time covered.
     win: Vec<DVec2>,
@@ -66,6 +68,7 @@ impl BodyLog {
             params: sim.params.bodies.clone(),
             rho0: sim.params.eos.rho0,
             acc: vec![DVec2::ZERO; n],
+            acc_v: vec![DVec2::ZERO; n],
             acc_t: 0.0,
             win: vec![DVec2::ZERO; n],
             win_t: vec![0.0; n],
@@ -77,6 +80,7 @@ impl BodyLog {
     pub(super) fn step(&mut self, sim: &Simulation, dt: f64) {
         for (k, l) in sim.loads.iter().enumerate().take(self.params.len()) {
             self.acc[k] += dt * l.force;
+            self.acc_v[k] += dt * l.viscous;
             let b = &self.params[k];
             if sim.time - dt >= b.average_from - 1e-12 {
                 let (cd, cl) = b.coefficients(l.force, self.rho0);
@@ -92,21 +96,27 @@ impl BodyLog {
     pub(super) fn row(&mut self, sim: &Simulation) -> Vec<(String, String)> {
         let mut s = Vec::new();
         for (k, b) in self.params.iter().enumerate() {
-            let f = if self.acc_t > 0.0 {
-                self.acc[k] / self.acc_t
+            let (f, fv) = if self.acc_t > 0.0 {
+                (self.acc[k] / self.acc_t, self.acc_v[k] / self.acc_t)
             } else {
-                sim.loads.get(k).map_or(DVec2::ZERO, |l| l.force)
+                sim.loads.get(k).map_or((DVec2::ZERO, DVec2::ZERO), |l| (l.force, l.viscous))
             };
             let (cd, cl) = b.coefficients(f, self.rho0);
+            // The drag's parts: the viscous terms' and the rest (the pressure's).
+            let cd_v = b.coefficients(fv, self.rho0).0;
+            let cd_p = b.coefficients(f - fv, self.rho0).0;
             let n = &b.name;
             s.push((format!("body.{n}.fx"), format!("{:.6e}", f.x)));
             s.push((format!("body.{n}.fy"), format!("{:.6e}", f.y)));
             s.push((format!("body.{n}.cd"), format!("{cd:.6e}")));
             s.push((format!("body.{n}.cl"), format!("{cl:.6e}")));
+            s.push((format!("body.{n}.cd_p"), format!("{cd_p:.6e}")));
+            s.push((format!("body.{n}.cd_v"), format!("{cd_v:.6e}")));
             if sim.time >= b.average_from - 1e-12 && self.acc_t > 0.0 {
                 self.rows[k].push((sim.time, cd, cl));
             }
             self.acc[k] = DVec2::ZERO;
+            self.acc_v[k] = DVec2::ZERO;
         }
         self.acc_t = 0.0;
         s

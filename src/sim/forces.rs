@@ -32,6 +32,9 @@ use rayon::prelude::*;
 pub struct Load {
     /// Force from the fluid (N per m of depth).
     pub force: DVec2,
+    /// Of `force`, the viscous terms' part (eq. 7's pairs; N per m of depth): the rest is the
+    /// pressure's (eq. 6), the split the SPHERIC references give their drag in.
+    pub viscous: DVec2,
     /// Moment about the group's reference point (N m per m of depth).
     pub moment: f64,
 }
@@ -54,7 +57,7 @@ pub fn group_loads(
     let (v_eval, rho, p) = (&parts.v_eval, &parts.rho_eval, &parts.p);
     let kernel = rp.kernel;
     let nu = rp.nu.unwrap_or(0.0);
-    let on_wall: Vec<(usize, DVec2, f64)> = slot_chunks(parts.len(), 256)
+    let on_wall: Vec<(usize, DVec2, DVec2, f64)> = slot_chunks(parts.len(), 256)
         .flat_map_iter(|r| r.filter(|&j| kind[j] == Kind::Wall))
         .filter_map(|j| {
             if kind[j] != Kind::Wall {
@@ -64,7 +67,7 @@ pub fn group_loads(
             if k == usize::MAX {
                 return None;
             }
-            let mut f = DVec2::ZERO;
+            let (mut f, mut fv) = (DVec2::ZERO, DVec2::ZERO);
             for &i in nbrs.of(j) {
                 let i = i as usize;
                 if kind[i] != Kind::Fluid {
@@ -73,17 +76,20 @@ pub fn group_loads(
                 let Some(Pair { d, r2, f: fk, .. }) = pair(&kernel, domain, x[i], x[j], h[i], h[j]) else { continue };
                 let mut a = pressure_coeff(m[j], rho[i], rho[j], p[i], p[j], fk) * d;
                 if rp.nu.is_some() {
-                    a += viscous_coeff(m[j], nu, r2, fk, rho[i], rho[j], h[i], h[j]) * (v_eval[i] - v_eval[j]);
+                    let av = viscous_coeff(m[j], nu, r2, fk, rho[i], rho[j], h[i], h[j]) * (v_eval[i] - v_eval[j]);
+                    a += av;
+                    fv -= m[i] * av;
                 }
                 f -= m[i] * a;
             }
             let arm = domain.delta(x[j], groups[k].1);
-            Some((k, f, arm.perp_dot(f)))
+            Some((k, f, fv, arm.perp_dot(f)))
         })
         .collect();
     let mut out = vec![Load::default(); groups.len()];
-    for (k, f, mz) in on_wall {
+    for (k, f, fv, mz) in on_wall {
         out[k].force += f;
+        out[k].viscous += fv;
         out[k].moment += mz;
     }
     out

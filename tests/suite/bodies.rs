@@ -230,6 +230,7 @@ fn the_coarse_moving_square_has_a_smooth_drag_history() {
     let (t, cd, fx) = (csv.col("time"), csv.col("body.square.cd"), csv.col("body.square.fx"));
     csv.col("body.square.fy");
     csv.col("body.square.cl");
+    let (cd_p, cd_v) = (csv.col("body.square.cd_p"), csv.col("body.square.cd_v"));
     let rows = csv.rows;
     let late: Vec<&Vec<f64>> = rows.iter().filter(|r| r[t] >= 1.0).collect();
     let mean = late.iter().map(|r| r[cd]).sum::<f64>() / late.len() as f64;
@@ -239,6 +240,17 @@ fn the_coarse_moving_square_has_a_smooth_drag_history() {
         assert!((r[cd] - mean).abs() < mean, "t = {:.3}: C_D {:.3} against the mean {mean:.3}", r[t], r[cd]);
         // C_D = 2 F_drag / (rho0 U^2 D) with rho0 = U = D = 1, the stream along -x.
         assert!((r[cd] + 2.0 * r[fx]).abs() < 1e-5 * r[cd].abs().max(1.0));
+        // The drag's pressure and viscous parts make it up (to the rows' six digits), and
+        // the shear on a body towed through still water drags it: a positive viscous part,
+        // smaller than the whole at Re 100 (in the SPHERIC reference a fifth to a tenth of it).
+        assert!(
+            (r[cd_p] + r[cd_v] - r[cd]).abs() < 1e-5 * r[cd].abs().max(1.0),
+            "parts {} + {} against {}",
+            r[cd_p],
+            r[cd_v],
+            r[cd]
+        );
+        assert!(r[cd_v] > 0.0 && r[cd_v] < r[cd], "t = {:.3}: viscous part {} of {}", r[t], r[cd_v], r[cd]);
     }
     // The summary's time mean agrees with the rows' mean (they average the same loads).
     let cd_mean = b.cd_mean.unwrap();

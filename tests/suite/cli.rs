@@ -221,7 +221,12 @@ fn a_body_case_reports_the_documented_bodies_block_and_metrics_columns() {
     // 20 steps end long before the window (t >= 5 s): no means yet, and null says so.
     assert!(b["cd_mean"].is_null() && b["strouhal"].is_null() && b["cd_max_fit"].is_null(), "{b}");
     let header = m.lines().next().unwrap();
-    assert!(header.ends_with(",body.square.fx,body.square.fy,body.square.cd,body.square.cl"), "{header}");
+    assert!(
+        header.ends_with(
+            ",body.square.fx,body.square.fy,body.square.cd,body.square.cl,body.square.cd_p,body.square.cd_v"
+        ),
+        "{header}"
+    );
 }
 
 #[test]
