@@ -27,26 +27,30 @@ pub(crate) fn larger_lower_slot(a: (usize, f64), b: (usize, f64)) -> (usize, f64
     if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a }
 }
 
-/// A deterministic parallel sum of `f(i)` over fluid particles.
+/// A deterministic parallel sum of `f(i)` over fluid particles: each chunk of slots summed in
+/// slot order, the chunks' sums added in chunk order.
 pub fn fluid_sum<T, F>(parts: &Particles, f: F) -> T
 where
     T: Send + Copy + Default + std::ops::Add<Output = T>,
     F: Fn(usize) -> T + Sync,
 {
-    let n = parts.len();
-    let partial: Vec<T> = (0..n.div_ceil(SUM_CHUNK))
-        .into_par_iter()
-        .map(|c| {
-            let mut s = T::default();
-            for i in c * SUM_CHUNK..((c + 1) * SUM_CHUNK).min(n) {
-                if parts.kind[i] == Kind::Fluid {
-                    s = s + f(i);
-                }
-            }
-            s
-        })
-        .collect();
+    let fluid = |i: &usize| parts.kind[*i] == Kind::Fluid;
+    let partial: Vec<T> =
+        slot_chunks(parts.len(), SUM_CHUNK).map(|r| r.filter(fluid).fold(T::default(), |s, i| s + f(i))).collect();
     partial.into_iter().fold(T::default(), |a, b| a + b)
+}
+
+/// A parallel reduction of `f(i)` over fluid particles by `op` from `identity`, for an `op`
+/// whose result does not depend on the order it combines in (a maximum, a minimum,
+/// [`larger_lower_slot`]): then any thread count gives the same value.
+pub(crate) fn fluid_reduce<T, F, Op>(parts: &Particles, identity: T, f: F, op: Op) -> T
+where
+    T: Send + Sync + Copy,
+    F: Fn(usize) -> T + Sync,
+    Op: Fn(T, T) -> T + Sync + Send,
+{
+    let fluid = |i: &usize| parts.kind[*i] == Kind::Fluid;
+    slot_chunks(parts.len(), SUM_CHUNK).map(|r| r.filter(fluid).map(&f).fold(identity, &op)).reduce(|| identity, &op)
 }
 
 /// Whole-system figures at one instant.
@@ -79,9 +83,7 @@ pub fn diagnostics(parts: &Particles, rho0: f64) -> Diagnostics {
         let e = parts.rho[i] / rho0 - 1.0;
         (parts.v[i].length_squared(), e, e)
     };
-    let (v2, lo, hi) = slot_chunks(parts.len(), SUM_CHUNK)
-        .map(|r| r.filter(|&i| parts.kind[i] == Kind::Fluid).map(of).fold(none, bounds))
-        .reduce(|| none, bounds);
+    let (v2, lo, hi) = fluid_reduce(parts, none, of, bounds);
     let n = parts.fluid_count();
     Diagnostics {
         fluid_particles: n,

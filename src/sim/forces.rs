@@ -60,9 +60,6 @@ pub fn group_loads(
     let on_wall: Vec<(usize, DVec2, DVec2, f64)> = slot_chunks(parts.len(), 256)
         .flat_map_iter(|r| r.filter(|&j| kind[j] == Kind::Wall))
         .filter_map(|j| {
-            if kind[j] != Kind::Wall {
-                return None;
-            }
             let k = *slot_of.get(group[j] as usize)?;
             if k == usize::MAX {
                 return None;

@@ -43,7 +43,7 @@
 //! it made or whose neighbours it changed are evaluated again (inherited rates do not split by
 //! pairs).
 
-use super::diagnostics::slot_chunks;
+use super::diagnostics::{fluid_reduce, slot_chunks};
 use super::domain::Domain;
 use super::neighbors::NeighborList;
 use super::particles::{Kind, Particles};
@@ -80,12 +80,8 @@ impl DtLimits {
 /// Time-step limits from the current state (deterministic: max-reductions only).
 pub fn dt_limits(parts: &Particles, cfl: f64, c0: f64, nu: Option<f64>) -> DtLimits {
     let max2 = |a: (f64, f64), b: (f64, f64)| (a.0.max(b.0), a.1.max(b.1));
-    let fluid = |i: &usize| parts.kind[*i] == Kind::Fluid;
-    let (v_max2, a_max2) = slot_chunks(parts.len(), 4096)
-        .map(|r| {
-            r.filter(fluid).map(|i| (parts.v[i].length_squared(), parts.a[i].length_squared())).fold((0.0, 0.0), max2)
-        })
-        .reduce(|| (0.0, 0.0), max2);
+    let (v_max2, a_max2) =
+        fluid_reduce(parts, (0.0, 0.0), |i| (parts.v[i].length_squared(), parts.a[i].length_squared()), max2);
     DtLimits::at(parts.h_min_fluid(), v_max2.sqrt(), a_max2.sqrt(), cfl, c0, nu)
 }
 
@@ -241,10 +237,7 @@ impl BinLimits {
 
 /// The fastest fluid particle's speed (m/s).
 pub fn fluid_speed_max(parts: &Particles) -> f64 {
-    slot_chunks(parts.len(), 4096)
-        .map(|r| r.filter(|&i| parts.kind[i] == Kind::Fluid).map(|i| parts.v[i].length_squared()).fold(0.0, f64::max))
-        .reduce(|| 0.0, f64::max)
-        .sqrt()
+    fluid_reduce(parts, 0.0, |i| parts.v[i].length_squared(), f64::max).sqrt()
 }
 
 /// Whether the bins in `parts.bin` still hold for a cycle of `dt0`: no fluid particle's own

@@ -437,17 +437,14 @@ impl Simulation {
     /// moves, at the particle whose acceleration or speed sets it (a step below
     /// [`DT_COLLAPSE`] of the first step's).
     fn check_dt(&mut self, lim: &DtLimits) -> Result<(), SimError> {
-        use rayon::prelude::*;
         let dt = lim.dt();
         let first = *self.stepper.dt_first.get_or_insert(dt);
         if !(dt.is_nan() || dt < DT_COLLAPSE * first) {
             return Ok(());
         }
-        let (i, _) = (0..self.parts.len())
-            .into_par_iter()
-            .filter(|&i| self.parts.kind[i] == Kind::Fluid)
-            .map(|i| (i, self.parts.a[i].length() + self.parts.v[i].length() / first.max(f64::MIN_POSITIVE)))
-            .reduce(|| (0, f64::NEG_INFINITY), diagnostics::larger_lower_slot);
+        let p = &self.parts;
+        let rate = |i: usize| (i, p.a[i].length() + p.v[i].length() / first.max(f64::MIN_POSITIVE));
+        let (i, _) = diagnostics::fluid_reduce(p, (0, f64::NEG_INFINITY), rate, diagnostics::larger_lower_slot);
         Err(SimError::Unstable {
             step: self.steps + 1,
             time: self.time,
